@@ -1,0 +1,1 @@
+# bench: Google Benchmark programs (built with -DGRASPD_BUILD_BENCHMARKS=ON or the `bench` preset).

@@ -1,0 +1,1 @@
+# client: see issue; targets added when the folder has sources.

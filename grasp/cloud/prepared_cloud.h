@@ -1,0 +1,59 @@
+#pragma once
+// The result of preprocessing one request's cloud, shared read-only by every later stage
+// (synthesis, collision, features, metrics). Built once per request (DESIGN.md, request path 2).
+
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "grasp/cloud/kdtree.h"
+#include "grasp/types.h"
+
+namespace grasp {
+
+struct PreprocessOptions {
+  Workspace workspace;                    ///< crop box in C (disabled by default)
+  bool remove_table_plane = false;        ///< RANSAC plane removal (largest plane)
+  double plane_distance_threshold_m = 0.01;
+  int plane_max_iterations = 200;
+  double voxel_size_m = 0.003;            ///< voxel-grid leaf size; <= 0 disables downsampling
+  int normal_neighbours = 15;             ///< k for PCA normals
+  std::uint64_t seed = 0;                 ///< seeds RANSAC
+};
+
+/// Object frame O from PCA of the prepared points.
+struct ObjectFrame {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();       ///< p_CO_C [m]
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();       ///< R_CO: columns major, middle, minor
+  Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero();    ///< PCA variances, descending [m^2]
+  Eigen::Vector3d extent_min = Eigen::Vector3d::Zero();     ///< min coordinate along each axis in O [m]
+  Eigen::Vector3d extent_max = Eigen::Vector3d::Zero();     ///< max coordinate along each axis in O [m]
+  Eigen::Vector3d extents() const { return extent_max - extent_min; }
+};
+
+/// Counts of what preprocessing removed, for the response and logs.
+struct PreprocessStats {
+  std::size_t input_points = 0;
+  std::size_t non_finite_removed = 0;
+  std::size_t outside_workspace_removed = 0;
+  std::size_t plane_removed = 0;
+  std::size_t after_downsample = 0;
+  std::optional<Plane> table_plane;       ///< the removed plane, if any
+};
+
+/// Not copyable (owns the kd-tree over its own points); pass by const reference.
+struct PreparedCloud {
+  PointCloud cloud;                       ///< downsampled, finite, with unit normals oriented to the viewpoint
+  std::unique_ptr<KdTree> tree;           ///< over cloud.points
+  ObjectFrame frame;
+  double voxel_size_m = 0.0;
+  PreprocessStats stats;
+};
+
+/// Drops non-finite points, crops, optionally removes the table plane, voxel-downsamples,
+/// estimates normals oriented toward the viewpoint, builds the kd-tree and the object frame.
+/// Errors: INVALID_ARGUMENT for an empty cloud or one with nothing left after filtering.
+absl::StatusOr<std::unique_ptr<PreparedCloud>> Preprocess(const PointCloud& input,
+                                                          const PreprocessOptions& options);
+
+}  // namespace grasp

@@ -1,0 +1,89 @@
+#include "grasp/gripper.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
+namespace grasp {
+
+GripperBoxes MakeGripperBoxes(const Grasp& grasp, const GripperSpec& spec) {
+  const Eigen::Matrix3d& R_CG = grasp.rotation;
+  const Eigen::Vector3d& p_CG = grasp.position;
+  const double w = grasp.width_m;
+  const double t = spec.finger_thickness_m;
+  GripperBoxes boxes;
+  boxes.closing_region.center = p_CG;
+  boxes.closing_region.rotation = R_CG;
+  boxes.closing_region.size = {w, spec.finger_width_m, spec.finger_length_m};
+
+  const Eigen::Vector3d finger_offset_C = R_CG.col(0) * (0.5 * w + 0.5 * t);
+  boxes.left_finger = {p_CG - finger_offset_C, R_CG, {t, spec.finger_width_m, spec.finger_length_m}};
+  boxes.right_finger = {p_CG + finger_offset_C, R_CG, {t, spec.finger_width_m, spec.finger_length_m}};
+
+  // The palm spans the fully opened hand so it does not change with the grasp width.
+  const Eigen::Vector3d palm_offset_C =
+      -R_CG.col(2) * (0.5 * spec.finger_length_m + 0.5 * spec.palm_depth_m);
+  boxes.palm = {p_CG + palm_offset_C, R_CG,
+                {spec.max_width_m + 2.0 * t, spec.finger_width_m, spec.palm_depth_m}};
+  return boxes;
+}
+
+bool BoxContains(const OrientedBox& box, const Eigen::Vector3d& p_C, double margin) {
+  // p_B = R_CB^T (p_C - p_CB)
+  const Eigen::Vector3d p_B = box.rotation.transpose() * (p_C - box.center);
+  const Eigen::Vector3d half = 0.5 * box.size.array() + margin;
+  return (p_B.array().abs() <= half.array()).all();
+}
+
+namespace {
+absl::Status CheckPositive(const char* name, double v) {
+  if (!std::isfinite(v) || v <= 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat("gripper.", name, " must be finite and > 0, got ", v));
+  }
+  return absl::OkStatus();
+}
+}  // namespace
+
+absl::Status ValidateGripperSpec(const GripperSpec& spec) {
+  for (auto [name, v] : {std::pair<const char*, double>{"max_width_m", spec.max_width_m},
+                         {"finger_width_m", spec.finger_width_m},
+                         {"finger_length_m", spec.finger_length_m},
+                         {"finger_thickness_m", spec.finger_thickness_m},
+                         {"palm_depth_m", spec.palm_depth_m},
+                         {"max_grip_force_n", spec.max_grip_force_n}}) {
+    if (auto s = CheckPositive(name, v); !s.ok()) return s;
+  }
+  if (!std::isfinite(spec.min_width_m) || spec.min_width_m < 0.0 || spec.min_width_m > spec.max_width_m) {
+    return absl::InvalidArgumentError(absl::StrCat("gripper.min_width_m must be in [0, max_width_m=",
+                                                   spec.max_width_m, "], got ", spec.min_width_m));
+  }
+  if (!std::isfinite(spec.pre_grasp_distance_m) || spec.pre_grasp_distance_m < 0.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("gripper.pre_grasp_distance_m must be finite and >= 0, got ", spec.pre_grasp_distance_m));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ValidateGrasp(const Grasp& grasp, double tol) {
+  if (!grasp.position.allFinite()) {
+    return absl::InvalidArgumentError(absl::StrCat("grasp ", grasp.id, ": position (", grasp.position.x(), ", ",
+                                                   grasp.position.y(), ", ", grasp.position.z(),
+                                                   ") is not finite"));
+  }
+  if (!grasp.rotation.allFinite()) {
+    return absl::InvalidArgumentError(absl::StrCat("grasp ", grasp.id, ": orientation is not finite"));
+  }
+  const double ortho_err = (grasp.rotation.transpose() * grasp.rotation - Eigen::Matrix3d::Identity()).norm();
+  if (ortho_err > tol || grasp.rotation.determinant() < 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat("grasp ", grasp.id,
+                                                   ": rotation is not orthonormal/right-handed (|R^T R - I| = ",
+                                                   ortho_err, ", det = ", grasp.rotation.determinant(), ")"));
+  }
+  if (!std::isfinite(grasp.width_m) || grasp.width_m < 0.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("grasp ", grasp.id, ": width_m must be finite and >= 0, got ", grasp.width_m));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace grasp

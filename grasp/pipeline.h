@@ -1,0 +1,75 @@
+#pragma once
+// The geometric half of the request path (DESIGN.md steps 2-5): preprocess once, synthesize,
+// collide, describe. The task models (models/) consume PlanResult's feature/metric matrices.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "grasp/cloud/prepared_cloud.h"
+#include "grasp/collision/collision_checker.h"
+#include "grasp/features/feature_extractor.h"
+#include "grasp/metrics/quality_metrics.h"
+#include "grasp/synthesis/synthesizer.h"
+#include "grasp/types.h"
+
+namespace grasp {
+
+/// Returns a non-OK status (DEADLINE_EXCEEDED / CANCELLED) when the request should stop.
+/// Checked between stages.
+using StopCheck = std::function<absl::Status()>;
+
+struct PlanOptions {
+  PreprocessOptions preprocess;
+  SynthesisOptions synthesis;
+  FeatureOptions features;
+  MetricOptions metrics;
+  int max_grasps = 10;              ///< 0 = all surviving candidates
+  bool compute_features = true;     ///< features are needed by task models
+  bool compute_metrics = true;
+};
+
+/// Wall time per stage in milliseconds.
+struct StageTimings {
+  double preprocess_ms = 0, synthesis_ms = 0, collision_ms = 0, features_ms = 0, metrics_ms = 0, total_ms = 0;
+};
+
+struct PlannedGrasp {
+  Grasp grasp;
+  double geometric_score = 0.0;   ///< task-agnostic score (documented in pipeline.cc), higher is better
+  int row = -1;                   ///< row in PlanResult::features / metrics
+};
+
+struct PlanResult {
+  std::vector<PlannedGrasp> grasps;      ///< collision-free, sorted by geometric_score descending
+  Eigen::MatrixXd features;              ///< grasps.size() x FeatureNames().size() (empty if not asked)
+  Eigen::MatrixXd metrics;               ///< grasps.size() x 12 (empty if not asked)
+  std::size_t candidates_synthesized = 0;
+  std::size_t rejected_cloud_collision = 0, rejected_scene_collision = 0, rejected_too_wide = 0,
+              rejected_empty = 0;
+  PreprocessStats preprocess;
+  ObjectFrame object_frame;
+  StageTimings timings;
+};
+
+/// Synthesizes, filters and describes grasps on `cloud`. Keeps all collision-free candidates
+/// when max_grasps == 0, else the top max_grasps by geometric score (features/metrics are
+/// computed only for the kept ones unless a later stage needs more: see `describe_all`).
+absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scene, const GripperSpec& spec,
+                                      const PlanOptions& options, const StopCheck& stop = nullptr);
+
+/// Describes grasps the caller already has (no synthesis); each is also collision-checked and
+/// the reason reported. Output rows align with `grasps`.
+struct EvaluateResult {
+  std::vector<RejectReason> reasons;
+  std::vector<double> geometric_scores;
+  Eigen::MatrixXd features, metrics;
+  PreprocessStats preprocess;
+  StageTimings timings;
+};
+absl::StatusOr<EvaluateResult> EvaluateGrasps(const PointCloud& cloud, const Scene& scene, const GripperSpec& spec,
+                                              const std::vector<Grasp>& grasps, const PlanOptions& options,
+                                              const StopCheck& stop = nullptr);
+
+}  // namespace grasp

@@ -1,0 +1,1 @@
+# models: see issue; targets added when the folder has sources.

@@ -1,0 +1,1 @@
+# server: see issue; targets added when the folder has sources.

@@ -1,0 +1,1 @@
+# sim: see issue; targets added when the folder has sources.
