@@ -1,1 +1,9 @@
-# client: see issue; targets added when the folder has sources.
+# client: graspctl. Library graspd_client_lib (cloud file → proto, printing, commands) used by
+# main.cc and the tests; executable graspctl in build/bin.
+add_library(graspd_client_lib STATIC cloud_convert.cc commands.cc printing.cc)
+target_include_directories(graspd_client_lib PUBLIC ${GRASPD_ROOT})
+target_link_libraries(graspd_client_lib PUBLIC graspd_proto grasp gRPC::grpc++ absl::status absl::statusor
+                                        PRIVATE absl::strings absl::str_format)
+
+add_executable(graspctl main.cc)
+target_link_libraries(graspctl PRIVATE graspd_client_lib CLI11::CLI11)

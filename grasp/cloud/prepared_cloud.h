@@ -3,6 +3,7 @@
 // (synthesis, collision, features, metrics). Built once per request (DESIGN.md, request path 2).
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -18,6 +19,9 @@ struct PreprocessOptions {
   int plane_max_iterations = 200;
   double voxel_size_m = 0.003;            ///< voxel-grid leaf size; <= 0 disables downsampling
   int normal_neighbours = 15;             ///< k for PCA normals
+  /// Keep the input's normals (voxel-averaged, renormalized, not re-oriented) instead of
+  /// estimating them; only when the input has normals. Points with a non-finite normal are dropped.
+  bool use_input_normals = false;
   std::uint64_t seed = 0;                 ///< seeds RANSAC
 };
 

@@ -3,6 +3,7 @@
 // Local features come from the points inside each grasp's closing region (the "bounding box
 // around the grasp"); global ones from the whole prepared cloud.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,12 @@ struct FpfhCodebook {
 
 struct FeatureOptions {
   FpfhCodebook codebook = FpfhCodebook::Default();
-  double fpfh_radius_m = 0.015;
+  double fpfh_radius_m = 0.015;        ///< FPFH support radius (neighbours farther away are ignored)
+  int fpfh_max_neighbours = 12;        ///< FPFH uses at most this many nearest neighbours inside the radius
+  int fpfh_max_points_per_grasp = 16;  ///< closing-region points described by FPFH per grasp (0 = all)
+  std::uint64_t seed = 0;              ///< seeds the RANSAC circle search of the opening detector
+  /// INVALID_ARGUMENT naming the offending field (codebook shape, radius, counts).
+  absl::Status Validate() const;
 };
 
 /// Names of every column, in order; stable across versions of the same layout.
@@ -40,5 +46,14 @@ absl::StatusOr<Eigen::MatrixXd> ComputeFeatures(const PreparedCloud& cloud,
                                                 const std::vector<Grasp>& grasps,
                                                 const GripperSpec& spec,
                                                 const FeatureOptions& options);
+
+/// Builds a `num_words` x 33 FPFH codebook by seeded k-means (k-means++ initialisation, Lloyd
+/// iterations) over the FPFH descriptors of up to `max_descriptors_per_cloud` points per cloud
+/// (chosen with the seed), using the FPFH parameters of `options`. Same inputs and seed -> same
+/// codebook. Errors: INVALID_ARGUMENT for no clouds, clouds without normals or kd-tree, or fewer
+/// descriptors than words.
+absl::StatusOr<FpfhCodebook> BuildFpfhCodebook(const std::vector<const PreparedCloud*>& clouds, int num_words = 30,
+                                               std::uint64_t seed = 0, const FeatureOptions& options = {},
+                                               int max_descriptors_per_cloud = 2000);
 
 }  // namespace grasp

@@ -1,0 +1,137 @@
+// Shake-test throughput: trials per second for a primitive, a ~2k-triangle mesh and a 10k-point
+// cloud (convex hull and voxel spheres), 4 s simulated at a 1 ms step (default protocol), no
+// perturbation-induced early exits (the grasps hold). One trial per iteration; items/s = trials/s.
+//
+//   sim_bench --benchmark_format=json --benchmark_out=bench/results/sim_bench.json
+
+#include <benchmark/benchmark.h>
+
+#include <thread>
+#include <vector>
+
+#include "sim/mesh_primitives.h"
+#include "sim/prepared_object.h"
+#include "sim/shake_simulator.h"
+
+namespace graspd::sim {
+namespace {
+
+// Side grasp on an upright cylinder r = 3 cm, h = 12 cm: approach +x, closing +y, axis +z,
+// centre 1.5 cm in front of the axis so the palm clears the surface.
+grasp::Grasp SideGrasp() {
+  grasp::Grasp g;
+  g.rotation.col(0) = Eigen::Vector3d::UnitY();
+  g.rotation.col(1) = Eigen::Vector3d::UnitZ();
+  g.rotation.col(2) = Eigen::Vector3d::UnitX();
+  g.position = {-0.015, 0.0, 0.0};
+  g.width_m = 0.06;
+  return g;
+}
+
+// 100 segments x 9 rings: 2 * 100 * 9 + 2 * 100 = 2000 triangles.
+TriangleMesh BenchMesh() { return MakeCylinderMesh(0.03, 0.12, 100, 9); }
+
+SimObject MakeObject(int kind) {
+  switch (kind) {
+    case 0: return SimObject::Cylinder(0.03, 0.12);
+    case 1: return SimObject::Mesh(BenchMesh());
+    case 2: return SimObject::Cloud(SampleMeshSurface(BenchMesh(), 10000, 7), CloudModel::kConvexHull);
+    default: {
+      SimObject o = SimObject::Cloud(SampleMeshSurface(BenchMesh(), 10000, 7), CloudModel::kVoxelSpheres);
+      o.cloud.voxel_size_m = 0.005;
+      return o;
+    }
+  }
+}
+
+const char* KindName(int kind) {
+  static const char* names[] = {"primitive_cylinder", "mesh_2k_triangles", "cloud_10k_convex_hull",
+                                "cloud_10k_voxel_spheres"};
+  return names[kind];
+}
+
+ShakeOptions BenchOptions() {
+  ShakeOptions o;
+  o.num_trials = 1;
+  // The voxel-sphere surface lies 2.5 mm outside the points: open a little wider so that the
+  // benchmark measures held trials, not early approach collisions.
+  o.protocol.open_clearance_m = 0.0125;
+  return o;
+}
+
+void BM_ShakeTrial(benchmark::State& state) {
+  const int kind = static_cast<int>(state.range(0));
+  const grasp::GripperSpec spec;
+  const ShakeOptions options = BenchOptions();
+  absl::StatusOr<PreparedObject> object = PrepareObject(MakeObject(kind), options.limits);
+  if (!object.ok()) {
+    state.SkipWithError(std::string(object.status().message()).c_str());
+    return;
+  }
+  ShakeSimulator sim;
+  const grasp::Grasp grasp = SideGrasp();
+  int index = 0, held = 0;
+  double simulated = 0.0;
+  for (auto _ : state) {
+    absl::StatusOr<TrialResult> r = sim.RunTrial(*object, grasp, spec, options, index++ % options.max_trials);
+    if (!r.ok()) {
+      state.SkipWithError(std::string(r.status().message()).c_str());
+      return;
+    }
+    held += r->success ? 1 : 0;
+    simulated += r->simulated_time_s;
+  }
+  state.SetLabel(KindName(kind));
+  state.SetItemsProcessed(state.iterations());
+  state.counters["held_fraction"] = static_cast<double>(held) / state.iterations();
+  state.counters["simulated_s_per_trial"] = simulated / state.iterations();
+  state.counters["trials_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ShakeTrial)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// Two simulators on two threads (the step is serialised process-wide for determinism):
+// how much of the second core the shake test can use.
+void BM_ShakeTrialTwoThreads(benchmark::State& state) {
+  const int kind = static_cast<int>(state.range(0));
+  const grasp::GripperSpec spec;
+  const ShakeOptions options = BenchOptions();
+  absl::StatusOr<PreparedObject> object = PrepareObject(MakeObject(kind), options.limits);
+  if (!object.ok()) {
+    state.SkipWithError(std::string(object.status().message()).c_str());
+    return;
+  }
+  const grasp::Grasp grasp = SideGrasp();
+  constexpr int kTrialsPerThread = 4;
+  for (auto _ : state) {
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 2; ++t) {
+      threads.emplace_back([&, t] {
+        ShakeSimulator sim;
+        for (int i = 0; i < kTrialsPerThread; ++i) {
+          benchmark::DoNotOptimize(sim.RunTrial(*object, grasp, spec, options, t * kTrialsPerThread + i));
+        }
+      });
+    }
+    for (auto& th : threads) th.join();
+  }
+  state.SetLabel(KindName(kind));
+  state.SetItemsProcessed(state.iterations() * 2 * kTrialsPerThread);
+  state.counters["trials_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * 2 * kTrialsPerThread), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ShakeTrialTwoThreads)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+// Preparing an object (validation, hull / voxels, mass properties), done once per object.
+void BM_PrepareObject(benchmark::State& state) {
+  const int kind = static_cast<int>(state.range(0));
+  const SimObject object = MakeObject(kind);
+  const ObjectLimits limits;
+  for (auto _ : state) benchmark::DoNotOptimize(PrepareObject(object, limits));
+  state.SetLabel(KindName(kind));
+}
+BENCHMARK(BM_PrepareObject)->DenseRange(1, 3)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace graspd::sim
+
+BENCHMARK_MAIN();

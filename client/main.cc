@@ -1,0 +1,75 @@
+// graspctl: command-line client of graspd. Only flags live here; see commands.h.
+//   graspctl --target HOST:PORT [--timeout-ms N] health [--service S]
+//   graspctl ... tasks [--json] [--names]
+//   graspctl ... score --cloud FILE [--task T] [--top K] [--candidates N] [--seed S]
+//                      [--remove-plane] [--voxel M] [--features] [--metrics] [--json]
+//   graspctl ... evaluate --cloud FILE --grasps JSON_FILE [--task T] [--json]
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "client/commands.h"
+
+int main(int argc, char** argv) {
+  using namespace graspd::client;
+  CLI::App app{"graspctl: talk to graspd (grasp.v1.GraspPlanner)"};
+  app.require_subcommand(1);
+  ClientOptions options;
+  app.add_option("--target", options.target, "graspd address HOST:PORT")->capture_default_str();
+  app.add_option("--timeout-ms", options.timeout_ms, "per-call deadline in milliseconds")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+
+  std::string health_service;
+  CLI::App* health = app.add_subcommand("health", "grpc.health.v1 check (exit 0 if SERVING, 3 if not)");
+  health->add_option("--service", health_service, "service name; empty = the whole server");
+
+  bool tasks_json = false, tasks_names = false;
+  CLI::App* tasks = app.add_subcommand("tasks", "list the loaded task models");
+  tasks->add_flag("--json", tasks_json, "print the ListTasksResponse as proto3 JSON");
+  tasks->add_flag("--names", tasks_names, "print only the names of serving tasks, one a line");
+
+  ScoreArgs score_args;
+  double score_voxel = -1;
+  CLI::App* score = app.add_subcommand("score", "synthesize and score grasps on a cloud file");
+  score->add_option("--cloud", score_args.cloud_path, ".pcd, .ply or .xyz file")->required()->check(CLI::ExistingFile);
+  score->add_option("--task", score_args.task, "task model; empty = task-agnostic geometric grasps");
+  score->add_option("--top", score_args.top, "grasps to return (0 = server default)")->check(CLI::NonNegativeNumber);
+  score->add_option("--candidates", score_args.candidates, "candidates to synthesize (0 = server default)")
+      ->check(CLI::NonNegativeNumber);
+  score->add_option("--seed", score_args.seed, "random seed (same seed, same answer)");
+  score->add_option("--gripper", score_args.gripper, "gripper name (empty = server default)");
+  score->add_option("--frame-id", score_args.frame_id, "frame name of the cloud (default 'cloud')");
+  score->add_flag("--remove-plane", score_args.remove_plane, "remove the largest plane (table) first");
+  score->add_option("--voxel", score_voxel, "voxel size in metres (0 = no downsampling)")->check(CLI::NonNegativeNumber);
+  score->add_flag("--features", score_args.features, "return the feature vector of each grasp");
+  score->add_flag("--metrics", score_args.metrics, "return the 12 quality metrics of each grasp");
+  score->add_flag("--json", score_args.json, "print the ScoreGraspsResponse as proto3 JSON");
+
+  EvaluateArgs eval_args;
+  double eval_voxel = -1;
+  CLI::App* evaluate = app.add_subcommand("evaluate", "score grasps you already have on a cloud file");
+  evaluate->add_option("--cloud", eval_args.cloud_path, ".pcd, .ply or .xyz file")->required()->check(CLI::ExistingFile);
+  evaluate->add_option("--grasps", eval_args.grasps_path, "JSON: {\"grasps\": [...]} (e.g. score --json) or [...]")
+      ->required()
+      ->check(CLI::ExistingFile);
+  evaluate->add_option("--task", eval_args.task, "task model; empty = geometric score only");
+  evaluate->add_option("--gripper", eval_args.gripper, "gripper name (empty = server default)");
+  evaluate->add_option("--frame-id", eval_args.frame_id, "frame name of the cloud (default 'cloud')");
+  evaluate->add_flag("--remove-plane", eval_args.remove_plane, "remove the largest plane (table) first");
+  evaluate->add_option("--voxel", eval_voxel, "voxel size in metres (0 = no downsampling)")->check(CLI::NonNegativeNumber);
+  evaluate->add_flag("--features", eval_args.features, "return the feature vector of each grasp");
+  evaluate->add_flag("--metrics", eval_args.metrics, "return the 12 quality metrics of each grasp");
+  evaluate->add_flag("--json", eval_args.json, "print the EvaluateGraspsResponse as proto3 JSON");
+
+  CLI11_PARSE(app, argc, argv);
+  if (score_voxel >= 0) score_args.voxel_m = score_voxel;
+  if (eval_voxel >= 0) eval_args.voxel_m = eval_voxel;
+
+  if (*health) return RunHealth(options, health_service, std::cout, std::cerr);
+  if (*tasks) return RunTasks(options, tasks_json, tasks_names, std::cout, std::cerr);
+  if (*score) return RunScore(options, score_args, std::cout, std::cerr);
+  if (*evaluate) return RunEvaluate(options, eval_args, std::cout, std::cerr);
+  return kLocalError;
+}

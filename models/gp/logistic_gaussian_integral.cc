@@ -1,0 +1,83 @@
+#include "models/gp/logistic_gaussian_integral.h"
+
+#include <array>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+
+namespace graspd::models {
+namespace {
+
+constexpr int kHermiteNodes = 48;
+constexpr double kGridStep = 0.5;
+constexpr int kGridHalf = 80;  // f in [-40, 40]
+constexpr double kPi = 3.14159265358979323846264338327950288;
+
+double Phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+double Kappa() { return std::sqrt(kPi / 8.0); }
+
+// r(f) = sigma(f) - Phi(kappa f)
+double Remainder(double f) { return Sigmoid(f) - Phi(Kappa() * f); }
+
+struct Tables {
+  // Gauss–Hermite (weight e^{-x^2}) nodes x_i and weights w_i / sqrt(pi), by Golub–Welsch:
+  // the nodes are the eigenvalues of the symmetric tridiagonal Jacobi matrix with
+  // off-diagonal sqrt(i / 2); w_i = sqrt(pi) v_{0i}^2 (v the unit eigenvectors).
+  std::array<double, kHermiteNodes> x{};
+  std::array<double, kHermiteNodes> w{};
+  std::array<double, 2 * kGridHalf + 1> r_grid{};
+
+  Tables() {
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(kHermiteNodes, kHermiteNodes);
+    for (int i = 1; i < kHermiteNodes; ++i) J(i, i - 1) = J(i - 1, i) = std::sqrt(i / 2.0);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(J);
+    for (int i = 0; i < kHermiteNodes; ++i) {
+      x[i] = eig.eigenvalues()[i];
+      w[i] = eig.eigenvectors()(0, i) * eig.eigenvectors()(0, i);  // already / sqrt(pi)
+    }
+    for (int i = -kGridHalf; i <= kGridHalf; ++i) r_grid[i + kGridHalf] = Remainder(i * kGridStep);
+  }
+};
+
+const Tables& GetTables() {
+  static const Tables tables;  // thread-safe initialisation (C++11 magic statics)
+  return tables;
+}
+
+}  // namespace
+
+double Sigmoid(double f) {
+  if (f >= 0.0) return 1.0 / (1.0 + std::exp(-f));
+  const double e = std::exp(f);
+  return e / (1.0 + e);
+}
+
+double LogisticGaussianIntegral(double mean, double variance) {
+  const double V = variance > 0.0 ? variance : 0.0;
+  const double sd = std::sqrt(V);
+  const double kappa = Kappa();
+  // Closed-form probit part: Phi(kappa mu / sqrt(1 + kappa^2 V))
+  const double probit = Phi(kappa * mean / std::sqrt(1.0 + kappa * kappa * V));
+  const Tables& t = GetTables();
+  double remainder = 0.0;
+  if (sd <= 2.0) {
+    // E[r(f)] = sum_i (w_i / sqrt(pi)) r(mu + sqrt(2) sd x_i)
+    for (int i = 0; i < kHermiteNodes; ++i) {
+      remainder += t.w[i] * Remainder(mean + std::sqrt(2.0) * sd * t.x[i]);
+    }
+  } else {
+    // E[r(f)] = h sum_i r(f_i) N(f_i; mu, V)
+    const double inv_2v = 0.5 / V;
+    const double norm = kGridStep / std::sqrt(2.0 * kPi * V);
+    for (int i = -kGridHalf; i <= kGridHalf; ++i) {
+      const double d = i * kGridStep - mean;
+      remainder += t.r_grid[i + kGridHalf] * std::exp(-d * d * inv_2v);
+    }
+    remainder *= norm;
+  }
+  const double p = probit + remainder;
+  return p < 0.0 ? 0.0 : (p > 1.0 ? 1.0 : p);
+}
+
+}  // namespace graspd::models

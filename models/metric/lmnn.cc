@@ -1,0 +1,319 @@
+#include "models/metric/lmnn.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <set>
+
+#include "absl/strings/str_cat.h"
+#include "models/linalg/pairwise_distances.h"
+
+namespace graspd::models {
+
+absl::Status LmnnOptions::Validate() const {
+  if (num_target_neighbours < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("LmnnOptions: num_target_neighbours must be >= 1, got ", num_target_neighbours));
+  }
+  if (!(mu >= 0.0 && mu <= 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat("LmnnOptions: mu must be in [0, 1], got ", mu));
+  }
+  if (max_iterations < 0 || impostor_refresh_every < 1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "LmnnOptions: need max_iterations >= 0 and impostor_refresh_every >= 1, got ",
+        max_iterations, " and ", impostor_refresh_every));
+  }
+  if (!(initial_step > 0.0) || !(step_increase >= 1.0) || !(step_decrease > 0.0 && step_decrease < 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "LmnnOptions: need initial_step > 0, step_increase >= 1, 0 < step_decrease < 1; got ",
+        initial_step, ", ", step_increase, ", ", step_decrease));
+  }
+  if (passes < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("LmnnOptions: passes must be >= 1, got ", passes));
+  }
+  if (!(tolerance >= 0.0) || max_impostor_pairs < 1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "LmnnOptions: need tolerance >= 0 and max_impostor_pairs >= 1; got ", tolerance, ", ",
+        max_impostor_pairs));
+  }
+  return absl::OkStatus();
+}
+
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Impostor pairs (i, l), grouped by ascending i, with the re-weighting of a subsample.
+struct ImpostorSet {
+  std::vector<int> i;
+  std::vector<int> l;
+  double weight = 1.0;  // active / kept (1 unless subsampled)
+};
+
+class LmnnProblem {
+ public:
+  // Target neighbours are chosen in the metric diag(target_metric) (ones = Euclidean).
+  LmnnProblem(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const LmnnOptions& options,
+              const Eigen::VectorXd& target_metric)
+      : X_(X), y_(y), n_(static_cast<int>(X.rows())), D_(static_cast<int>(X.cols())),
+        mu_(options.mu) {
+    BuildTargets(options.num_target_neighbours, target_metric);
+  }
+
+  // E(m) over the target pairs and the impostor pairs in `imp`; g = sub-gradient.
+  double Evaluate(const Eigen::VectorXd& m, const ImpostorSet& imp, Eigen::VectorXd* g,
+                  std::int64_t* active_triplets) const {
+    // d_t(q) = delta_t(q) . m for every target pair q = (i, j)
+    const Eigen::VectorXd d_t = delta_t_ * m;
+    // pull: (1 - mu) sum_q d_t(q), gradient (1 - mu) sum_q delta_t(q)
+    double loss = (1.0 - mu_) * d_t.sum();
+    *g = pull_gradient_;
+    Eigen::VectorXd w_t = Eigen::VectorXd::Zero(d_t.size());  // push weight per target pair
+    std::int64_t active = 0;
+    const double w = mu_ * imp.weight;
+    const std::size_t P = imp.i.size();
+    const bool dense = static_cast<double>(P) > 0.125 * n_ * static_cast<double>(n_);
+    if (dense) {
+      // Many pairs: distances of all pairs by one GEMM in Z = X diag(sqrt(m)), and the
+      // impostor gradient sum_il W_il delta_il by a second GEMM:
+      //   sum_il W_il (x_id - x_ld)^2 = sum_i r_i x_id^2 + sum_l c_l x_ld^2 - 2 sum_i x_id (W X)_id
+      //   with r = W 1, c = W^T 1.
+      const Eigen::MatrixXd Z = X_ * m.cwiseSqrt().asDiagonal();
+      const Eigen::MatrixXd Dm = PairwiseSquaredDistances<double>(Z, Z);
+      Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n_, n_);
+      for (std::size_t p = 0; p < P; ++p) {
+        const int i = imp.i[p], l = imp.l[p];
+        const double d_il = Dm(i, l);
+        int count = 0;
+        for (int q = target_begin_[i]; q < target_begin_[i + 1]; ++q) {
+          const double hinge = 1.0 + d_t[q] - d_il;  // Eq. 3 slack xi_ijl
+          if (hinge > 0.0) {
+            loss += w * hinge;
+            w_t[q] += w;
+            ++count;
+          }
+        }
+        if (count > 0) W(i, l) += w * count;
+        active += count;
+      }
+      const Eigen::VectorXd r = W.rowwise().sum();
+      const Eigen::VectorXd c = W.colwise().sum().transpose();
+      const Eigen::MatrixXd WX = W * X_;
+      const Eigen::MatrixXd X2 = X_.array().square().matrix();
+      const Eigen::VectorXd push = X2.transpose() * (r + c) -
+                                   2.0 * (X_.array() * WX.array()).colwise().sum().transpose().matrix();
+      *g -= push;
+    } else {
+      Eigen::RowVectorXd sq(D_);
+      Eigen::VectorXd push = Eigen::VectorXd::Zero(D_);
+      for (std::size_t p = 0; p < P; ++p) {
+        const int i = imp.i[p], l = imp.l[p];
+        // delta_il = (x_i - x_l)^2 ; d_il = delta_il . m
+        sq = (Xr_.row(i) - Xr_.row(l)).array().square().matrix();
+        const double d_il = sq.dot(m.transpose());
+        int count = 0;
+        for (int q = target_begin_[i]; q < target_begin_[i + 1]; ++q) {
+          const double hinge = 1.0 + d_t[q] - d_il;
+          if (hinge > 0.0) {
+            loss += w * hinge;
+            w_t[q] += w;
+            ++count;
+          }
+        }
+        if (count > 0) push.noalias() += (w * count) * sq.transpose();
+        active += count;
+      }
+      *g -= push;
+    }
+    // + mu sum_active delta_ij  ( = delta_t^T w_t )
+    g->noalias() += delta_t_.transpose() * w_t;
+    if (active_triplets != nullptr) *active_triplets = active;
+    return loss;
+  }
+
+  // All pairs (i, l), y_l != y_i, with 1 + max_j D_M(i, j) - D_M(i, l) > 0 at m.
+  ImpostorSet Refresh(const Eigen::VectorXd& m, std::int64_t max_pairs, std::mt19937_64& rng) const {
+    const Eigen::VectorXd d_t = delta_t_ * m;
+    const Eigen::MatrixXd Z = X_ * m.cwiseSqrt().asDiagonal();
+    const Eigen::MatrixXd Dm = PairwiseSquaredDistances<double>(Z, Z);
+    ImpostorSet imp;
+    for (int i = 0; i < n_; ++i) {
+      if (target_begin_[i] == target_begin_[i + 1]) continue;
+      double reach = 0.0;
+      for (int q = target_begin_[i]; q < target_begin_[i + 1]; ++q) reach = std::max(reach, d_t[q]);
+      const double threshold = 1.0 + reach;
+      for (int l = 0; l < n_; ++l) {
+        if (y_[l] != y_[i] && Dm(i, l) < threshold) {
+          imp.i.push_back(i);
+          imp.l.push_back(l);
+        }
+      }
+    }
+    const std::int64_t total = static_cast<std::int64_t>(imp.i.size());
+    if (total > max_pairs) {
+      // Seeded uniform subsample; keep the grouping by i (sorted indices).
+      std::vector<std::int64_t> idx(total);
+      std::iota(idx.begin(), idx.end(), 0);
+      std::shuffle(idx.begin(), idx.end(), rng);
+      idx.resize(max_pairs);
+      std::sort(idx.begin(), idx.end());
+      ImpostorSet sub;
+      sub.i.reserve(max_pairs);
+      sub.l.reserve(max_pairs);
+      for (std::int64_t p : idx) {
+        sub.i.push_back(imp.i[p]);
+        sub.l.push_back(imp.l[p]);
+      }
+      sub.weight = static_cast<double>(total) / static_cast<double>(max_pairs);
+      return sub;
+    }
+    return imp;
+  }
+
+ private:
+  void BuildTargets(int k, const Eigen::VectorXd& target_metric) {
+    // Target neighbours: k nearest same-class points in the Euclidean input metric (§2.1) on
+    // the first pass, in the previous pass's learned metric afterwards.
+    const Eigen::MatrixXd Zt = X_ * target_metric.cwiseSqrt().asDiagonal();
+    const Eigen::MatrixXd D2 = PairwiseSquaredDistances<double>(Zt, Zt);
+    target_begin_.assign(n_ + 1, 0);
+    std::vector<int> tj;
+    Eigen::VectorXd row(n_);
+    for (int i = 0; i < n_; ++i) {
+      for (int l = 0; l < n_; ++l) {
+        row[l] = (l == i || y_[l] != y_[i]) ? std::numeric_limits<double>::infinity() : D2(i, l);
+      }
+      for (const Neighbour& nb : SmallestK(row, k)) {
+        if (std::isinf(nb.squared_distance)) break;  // class has fewer than k + 1 members
+        tj.push_back(nb.index);
+      }
+      target_begin_[i + 1] = static_cast<int>(tj.size());
+    }
+    Xr_ = X_;
+    delta_t_.resize(static_cast<int>(tj.size()), D_);
+    for (int i = 0; i < n_; ++i) {
+      for (int q = target_begin_[i]; q < target_begin_[i + 1]; ++q) {
+        delta_t_.row(q) = (Xr_.row(i) - Xr_.row(tj[q])).array().square().matrix();
+      }
+    }
+    pull_gradient_ = (1.0 - mu_) * delta_t_.colwise().sum().transpose();
+  }
+
+  Eigen::MatrixXd X_;
+  RowMatrix Xr_;  // row-major copy: contiguous rows for the sparse pair loop
+  Eigen::VectorXi y_;
+  int n_;
+  int D_;
+  double mu_;
+  std::vector<int> target_begin_;  // targets of i are rows [begin[i], begin[i+1]) of delta_t_
+  Eigen::MatrixXd delta_t_;        // (#target pairs) x D squared differences
+  Eigen::VectorXd pull_gradient_;  // (1 - mu) sum_q delta_t(q)
+};
+
+
+// Scale of m for step sizes: max(m), or 1 when m = 0 (all features switched off).
+double StepScale(const Eigen::VectorXd& m) {
+  const double top = m.maxCoeff();
+  return top > 0.0 ? top : 1.0;
+}
+
+// Projected sub-gradient descent from *m on one set of target neighbours; returns converged.
+bool Descend(const LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& rng,
+             Eigen::VectorXd* m, LmnnResult* result) {
+  ImpostorSet imp = problem.Refresh(*m, options.max_impostor_pairs, rng);
+  ++result->refreshes;
+  Eigen::VectorXd g;
+  double loss = problem.Evaluate(*m, imp, &g, &result->active_triplets);
+  result->loss_history.push_back(loss);
+
+  const double g_max = g.cwiseAbs().maxCoeff();
+  if (!(g_max > 0.0)) {
+    return true;
+  }
+  // eta chosen so that the first step moves the steepest coordinate by initial_step * max(m).
+  double eta = options.initial_step * StepScale(*m) / g_max;
+  int accepted_since_refresh = 0;
+  Eigen::VectorXd g_new;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    ++result->iterations;
+    // m_new = max(0, m - eta g): sub-gradient step + projection onto m >= 0 (diagonal PSD cone)
+    const Eigen::VectorXd m_new = (*m - eta * g).cwiseMax(0.0);
+    std::int64_t active_new = 0;
+    const double loss_new = problem.Evaluate(m_new, imp, &g_new, &active_new);
+    if (loss_new < loss) {
+      const double relative_decrease = (loss - loss_new) / std::max(std::abs(loss), 1e-300);
+      *m = m_new;
+      loss = loss_new;
+      g = g_new;
+      result->active_triplets = active_new;
+      eta *= options.step_increase;
+      ++accepted_since_refresh;
+      const bool small = relative_decrease < options.tolerance;
+      if (small || accepted_since_refresh >= options.impostor_refresh_every) {
+        // Refresh the active set over all pairs and re-evaluate the (now complete) loss.
+        imp = problem.Refresh(*m, options.max_impostor_pairs, rng);
+        ++result->refreshes;
+        accepted_since_refresh = 0;
+        const double loss_full = problem.Evaluate(*m, imp, &g, &result->active_triplets);
+        const bool confirmed = std::abs(loss_full - loss) <= options.tolerance * std::abs(loss_full);
+        loss = loss_full;
+        if (small && confirmed) {
+          result->loss_history.push_back(loss);
+          return true;
+        }
+      }
+      result->loss_history.push_back(loss);
+    } else {
+      eta *= options.step_decrease;
+      // The projected step does not move m, or no step of length >= 1e-12 max(m) lowers E:
+      // a (sub-)stationary point of the loss over the current active set. Confirm it over all
+      // pairs unless the set is fresh.
+      if (m_new == *m || eta * g.cwiseAbs().maxCoeff() < 1e-12 * StepScale(*m)) {
+        if (accepted_since_refresh == 0) return true;
+        imp = problem.Refresh(*m, options.max_impostor_pairs, rng);
+        ++result->refreshes;
+        accepted_since_refresh = 0;
+        loss = problem.Evaluate(*m, imp, &g, &result->active_triplets);
+        const double gm = g.cwiseAbs().maxCoeff();
+        if (!(gm > 0.0)) return true;
+        eta = options.initial_step * StepScale(*m) / gm;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
+                                           const LmnnOptions& options) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  const int n = static_cast<int>(X.rows());
+  const int D = static_cast<int>(X.cols());
+  if (n < 2 || D < 1 || labels.size() != n) {
+    return absl::InvalidArgumentError(absl::StrCat("FitLmnnDiagonal: X is ", n, " x ", D,
+                                                   " and labels has ", labels.size(),
+                                                   " entries (need n >= 2, D >= 1, equal n)"));
+  }
+  if (!X.allFinite()) return absl::InvalidArgumentError("FitLmnnDiagonal: X has non-finite entries");
+  const std::set<int> classes(labels.data(), labels.data() + n);
+  if (classes.size() < 2) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "FitLmnnDiagonal: need at least two classes, all ", n, " labels are ", labels[0]));
+  }
+
+  std::mt19937_64 rng(options.seed);
+  LmnnResult result;
+  Eigen::VectorXd m = Eigen::VectorXd::Ones(D);  // start at the Euclidean metric
+  for (int pass = 0; pass < options.passes; ++pass) {
+    // Later passes: targets re-chosen in the learned metric, descent restarted from it.
+    const LmnnProblem problem(X, labels, options, m);
+    result.converged = Descend(problem, options, rng, &m, &result);
+  }
+  result.diagonal = m;
+  return result;
+}
+
+}  // namespace graspd::models

@@ -1,0 +1,79 @@
+#pragma once
+// Large Margin Nearest Neighbour metric learning with a diagonal Mahalanobis matrix
+// (paper 002 §2.1, Eq. 2-3; Weinberger & Saul, "Distance Metric Learning for Large Margin
+// Nearest Neighbor Classification", JMLR 2009).
+//
+// Terms (rows of X are samples x_i with labels y_i):
+//   M = diag(m), m >= 0                     the learned metric; D_M(a, b) = sum_d m_d (a_d - b_d)^2
+//                                           (Eq. 2 with L = diag(sqrt(m)))
+//   target neighbours N(i)                  the k same-class nearest neighbours of x_i in the
+//                                           *Euclidean* input metric, fixed before learning
+//   impostor l of (i, j in N(i))            a differently-labelled x_l inside the margin:
+//                                           1 + D_M(i, j) - D_M(i, l) > 0
+// Loss (Eq. 3 with the slack xi_ijl eliminated as a hinge):
+//   E(m) = (1 - mu) sum_{i, j in N(i)} D_M(i, j)
+//        +      mu  sum_{i, j in N(i), l: y_l != y_i} [1 + D_M(i, j) - D_M(i, l)]_+
+// E is piecewise linear in m; its sub-gradient is
+//   g = (1 - mu) sum_{ij} delta_ij + mu sum_{active ijl} (delta_ij - delta_il),
+//   delta_ab = (x_a - x_b) .* (x_a - x_b).
+// Optimisation: projected sub-gradient descent m <- max(0, m - eta g) (the projection onto
+// the PSD cone of §2.1 reduces to clipping for a diagonal M; off-diagonals are held at zero,
+// as the paper does "in the update step"), starting from m = 1 (Euclidean).
+// Step adaptation (Weinberger & Saul's scheme): accept a step only if it lowers E, then
+// eta *= step_increase; otherwise reject it and eta *= step_decrease.
+// Active set: the impostor pairs (i, l) are recomputed over all pairs every
+// `impostor_refresh_every` accepted steps and on apparent convergence; in between, only the
+// stored pairs are evaluated (the "subsets of the constraints" of §2.1). Convergence: the
+// relative decrease of E is below `tolerance` and a full refresh confirms the loss.
+// If more than `max_impostor_pairs` pairs are active, a seeded uniform subset is kept and
+// its hinge terms are re-weighted by (active / kept), an unbiased estimate of the full push
+// term (the only random choice; with fewer active pairs the fit is deterministic).
+// Cost per step: O((#target pairs + #active impostor pairs) D), or two n x n x D matrix
+// products when more than n^2/8 pairs are active.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+namespace graspd::models {
+
+struct LmnnOptions {
+  int num_target_neighbours = 3;   ///< k of the target neighbourhoods
+  double mu = 0.5;                 ///< weight of the push (hinge) term; pull gets 1 - mu
+  int max_iterations = 1000;       ///< sub-gradient steps tried (accepted or rejected)
+  int impostor_refresh_every = 10; ///< accepted steps between full active-set refreshes
+  double initial_step = 0.05;      ///< first step moves the largest |g_d| by this * max(m)
+  double step_increase = 1.05;
+  double step_decrease = 0.5;
+  double tolerance = 1e-7;         ///< relative loss decrease that counts as converged
+  std::int64_t max_impostor_pairs = 400000;
+  /// 1 = the paper (targets fixed in the Euclidean metric). > 1: multi-pass LMNN (Weinberger &
+  /// Saul §6): each further pass re-chooses the target neighbours in the metric learned so far
+  /// and restarts the descent from it.
+  int passes = 1;
+  std::uint64_t seed = 1;
+
+  absl::Status Validate() const;
+};
+
+struct LmnnResult {
+  Eigen::VectorXd diagonal;          ///< m: per-feature relevance (paper 002 Fig. 7)
+  std::vector<double> loss_history;  ///< E(m) after each accepted step (entry 0: m = 1)
+  int iterations = 0;                ///< steps tried (all passes)
+  int refreshes = 0;                 ///< full active-set recomputations
+  bool converged = false;
+  std::int64_t active_triplets = 0;  ///< triplets with positive hinge at the returned m
+};
+
+/// Learns the diagonal metric on standardized features `X` (n x D) with integer class
+/// labels (any values; two or more classes).
+/// @return INVALID_ARGUMENT for bad options, sizes, non-finite X or fewer than two classes.
+absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X,
+                                           const Eigen::VectorXi& labels,
+                                           const LmnnOptions& options = {});
+
+}  // namespace graspd::models

@@ -1,0 +1,215 @@
+#include "server/planner_calls.h"
+
+#include <algorithm>
+#include <chrono>
+#include <numeric>
+
+#include "absl/strings/str_cat.h"
+#include "server/convert.h"
+
+namespace graspd::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+constexpr const char* kTaskScoreNames[] = {"knn_vote", "kde_log_likelihood", "p_success", "p_success_variance"};
+
+// absent_scores: every task-aware score that no returned grasp carries, with the reason.
+template <typename Response>
+void FillAbsentScores(const std::shared_ptr<const TaskModel>& model, bool registry_empty,
+                      const std::vector<const TaskScores*>& returned, Response* response) {
+  for (int k = 0; k < 4; ++k) {
+    std::string reason;
+    if (!model) {
+      reason = registry_empty ? kNoTaskModelsReason
+                              : "task-agnostic request (empty task): task-aware scores (knn_vote, "
+                                "kde_log_likelihood, p_success) are absent";
+    } else {
+      bool any = false;
+      for (const TaskScores* s : returned) {
+        const std::optional<double>* fields[] = {&s->knn_vote, &s->kde_log_likelihood, &s->p_success,
+                                                 &s->p_success_variance};
+        any = any || fields[k]->has_value();
+      }
+      if (any || returned.empty()) continue;
+      reason = absl::StrCat("task model '", model->info().task, "' version ", model->info().version,
+                            " does not compute ", kTaskScoreNames[k]);
+    }
+    grasp::v1::AbsentScore* absent = response->add_absent_scores();
+    absent->set_score(kTaskScoreNames[k]);
+    absent->set_reason(reason);
+  }
+}
+
+void CopyRow(const Eigen::MatrixXd& m, int row, google::protobuf::RepeatedField<double>* out) {
+  if (row < 0 || row >= m.rows()) return;
+  out->Reserve(static_cast<int>(m.cols()));
+  for (Eigen::Index c = 0; c < m.cols(); ++c) out->Add(m(row, c));
+}
+
+template <typename Response>
+void FillNames(bool features, bool metrics, Response* response) {
+  if (features) {
+    for (const std::string& n : grasp::FeatureNames()) response->add_feature_names(n);
+  }
+  if (metrics) {
+    for (const std::string& n : grasp::QualityMetricNames()) response->add_metric_names(n);
+  }
+}
+
+std::string EmptyReason(const grasp::PlanResult& plan, std::size_t rejected_by_task, const std::string& task) {
+  if (plan.candidates_synthesized == 0) {
+    return absl::StrCat("no candidates could be synthesized on the ", plan.preprocess.after_downsample,
+                        " points left after preprocessing");
+  }
+  if (plan.grasps.empty()) {
+    return absl::StrCat("all ", plan.candidates_synthesized, " candidates were rejected: ",
+                        plan.rejected_cloud_collision, " collide with the cloud, ", plan.rejected_scene_collision,
+                        " with the scene, ", plan.rejected_too_wide, " are wider than the gripper opens, ",
+                        plan.rejected_empty, " have no points between the fingers");
+  }
+  return absl::StrCat("all ", rejected_by_task, " collision-free candidates were rejected by the task filter of '",
+                      task, "'");
+}
+
+}  // namespace
+
+absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const ValidatedScoreRequest& v,
+                            bool registry_empty, const grasp::StopCheck& stop,
+                            grasp::v1::ScoreGraspsResponse* response) {
+  const Clock::time_point decode_start = Clock::now();
+  std::size_t dropped = 0;
+  absl::StatusOr<grasp::PointCloud> cloud = DecodeCloud(request.cloud(), v.layout, &dropped);
+  if (!cloud.ok()) return cloud.status();
+  response->mutable_timings()->set_decode_ms(MsSince(decode_start));
+  if (absl::Status s = stop(); !s.ok()) return s;
+
+  absl::StatusOr<grasp::PlanResult> plan = grasp::PlanGrasps(*cloud, v.scene, v.gripper, v.plan, stop);
+  if (!plan.ok()) return plan.status();
+  ToProto(plan->timings, response->mutable_timings());
+
+  // Order of the answer: indices into plan->grasps.
+  std::vector<std::size_t> order;
+  std::vector<TaskScores> task_scores;
+  std::size_t rejected_by_task = 0;
+  if (v.model) {
+    if (absl::Status s = stop(); !s.ok()) return s;
+    const Clock::time_point scoring_start = Clock::now();
+    absl::StatusOr<std::vector<TaskScores>> scores = v.model->Score(*plan);
+    if (!scores.ok()) return scores.status();
+    if (scores->size() != plan->grasps.size()) {
+      return absl::InternalError(absl::StrCat("task model '", request.task(), "' returned ", scores->size(),
+                                              " scores for ", plan->grasps.size(), " grasps"));
+    }
+    task_scores = *std::move(scores);
+    for (std::size_t i = 0; i < task_scores.size(); ++i) {
+      if (task_scores[i].accepted) {
+        order.push_back(i);
+      } else {
+        ++rejected_by_task;
+      }
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return task_scores[a].rank_key > task_scores[b].rank_key; });
+    response->mutable_timings()->set_task_scoring_ms(MsSince(scoring_start));
+  } else {
+    order.resize(plan->grasps.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});  // already by geometric score
+  }
+  if (order.size() > static_cast<std::size_t>(v.max_grasps)) order.resize(v.max_grasps);
+
+  std::vector<const TaskScores*> returned_scores;
+  for (std::size_t i : order) {
+    const grasp::PlannedGrasp& planned = plan->grasps[i];
+    grasp::v1::Grasp* g = response->add_grasps();
+    GraspToProto(planned.grasp, v.gripper, g);
+    const TaskScores* ts = v.model ? &task_scores[i] : nullptr;
+    if (ts != nullptr) returned_scores.push_back(ts);
+    ScoresToProto(planned.geometric_score, ts, g->mutable_scores());
+    if (request.return_features()) CopyRow(plan->features, planned.row, g->mutable_features());
+    if (request.return_metrics()) CopyRow(plan->metrics, planned.row, g->mutable_metrics());
+  }
+
+  response->set_frame_id(request.cloud().frame_id());
+  ToProto(v.gripper, response->mutable_gripper());
+  response->set_task(request.task());
+  if (v.model) response->set_task_model_version(v.model->info().version);
+  FillAbsentScores(v.model, registry_empty, returned_scores, response);
+
+  grasp::v1::CandidateCounts* counts = response->mutable_counts();
+  counts->set_synthesized(plan->candidates_synthesized);
+  counts->set_rejected_cloud_collision(plan->rejected_cloud_collision);
+  counts->set_rejected_scene_collision(plan->rejected_scene_collision);
+  counts->set_rejected_too_wide(plan->rejected_too_wide);
+  counts->set_rejected_empty(plan->rejected_empty);
+  counts->set_rejected_by_task(rejected_by_task);
+  counts->set_returned(response->grasps_size());
+
+  ToProto(plan->preprocess, v.plan.preprocess.voxel_size_m, dropped, response->mutable_preprocess());
+  ToProto(plan->object_frame, response->mutable_object_frame());
+  if (response->grasps_size() == 0) response->set_empty_reason(EmptyReason(*plan, rejected_by_task, request.task()));
+  FillNames(request.return_features(), request.return_metrics(), response);
+  response->set_seed(request.seed());
+  return absl::OkStatus();
+}
+
+absl::Status RunEvaluateGrasps(const grasp::v1::EvaluateGraspsRequest& request, const ValidatedEvaluateRequest& v,
+                               bool registry_empty, const grasp::StopCheck& stop,
+                               grasp::v1::EvaluateGraspsResponse* response) {
+  const Clock::time_point decode_start = Clock::now();
+  std::size_t dropped = 0;
+  absl::StatusOr<grasp::PointCloud> cloud = DecodeCloud(request.cloud(), v.layout, &dropped);
+  if (!cloud.ok()) return cloud.status();
+  response->mutable_timings()->set_decode_ms(MsSince(decode_start));
+  if (absl::Status s = stop(); !s.ok()) return s;
+
+  absl::StatusOr<grasp::EvaluateResult> result =
+      grasp::EvaluateGrasps(*cloud, v.scene, v.gripper, v.grasps, v.plan, stop);
+  if (!result.ok()) return result.status();
+  ToProto(result->timings, response->mutable_timings());
+  if (result->reasons.size() != v.grasps.size() || result->geometric_scores.size() != v.grasps.size()) {
+    return absl::InternalError(absl::StrCat("EvaluateGrasps returned ", result->reasons.size(), " reasons and ",
+                                            result->geometric_scores.size(), " scores for ", v.grasps.size(),
+                                            " grasps"));
+  }
+
+  std::vector<TaskScores> task_scores;
+  if (v.model) {
+    if (absl::Status s = stop(); !s.ok()) return s;
+    const Clock::time_point scoring_start = Clock::now();
+    absl::StatusOr<std::vector<TaskScores>> scores = v.model->Score(*result);
+    if (!scores.ok()) return scores.status();
+    if (scores->size() != v.grasps.size()) {
+      return absl::InternalError(absl::StrCat("task model '", request.task(), "' returned ", scores->size(),
+                                              " scores for ", v.grasps.size(), " grasps"));
+    }
+    task_scores = *std::move(scores);
+    response->mutable_timings()->set_task_scoring_ms(MsSince(scoring_start));
+  }
+
+  std::vector<const TaskScores*> returned_scores;
+  for (std::size_t i = 0; i < v.grasps.size(); ++i) {
+    grasp::v1::EvaluatedGrasp* out = response->add_results();
+    GraspToProto(v.grasps[i], v.gripper, out->mutable_grasp());
+    out->set_collision(ToProto(result->reasons[i]));
+    const TaskScores* ts = v.model ? &task_scores[i] : nullptr;
+    if (ts != nullptr) returned_scores.push_back(ts);
+    ScoresToProto(result->geometric_scores[i], ts, out->mutable_grasp()->mutable_scores());
+    if (request.return_features()) CopyRow(result->features, static_cast<int>(i), out->mutable_grasp()->mutable_features());
+    if (request.return_metrics()) CopyRow(result->metrics, static_cast<int>(i), out->mutable_grasp()->mutable_metrics());
+  }
+  response->set_frame_id(request.cloud().frame_id());
+  ToProto(v.gripper, response->mutable_gripper());
+  response->set_task(request.task());
+  if (v.model) response->set_task_model_version(v.model->info().version);
+  FillAbsentScores(v.model, registry_empty, returned_scores, response);
+  ToProto(result->preprocess, v.plan.preprocess.voxel_size_m, dropped, response->mutable_preprocess());
+  FillNames(request.return_features(), request.return_metrics(), response);
+  return absl::OkStatus();
+}
+
+}  // namespace graspd::server

@@ -1,0 +1,76 @@
+#include "server/server_options.h"
+
+#include <cmath>
+#include <set>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "grasp/gripper.h"
+
+namespace graspd::server {
+
+absl::Status ServerOptions::Validate() const {
+  if (listen.empty() || listen.rfind(':') == std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat("listen must be HOST:PORT, got '", listen, "'"));
+  }
+  if (worker_threads < 0 || worker_threads > 1024) {
+    return absl::InvalidArgumentError(absl::StrCat("worker_threads must be in [0, 1024], got ", worker_threads));
+  }
+  if (queue_capacity < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("queue_capacity must be >= 0, got ", queue_capacity));
+  }
+  if (max_receive_message_bytes < (1 << 20) || max_receive_message_bytes > (std::int64_t{2} << 30) - 1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_receive_message_bytes must be in [1 MiB, 2 GiB), got ", max_receive_message_bytes));
+  }
+  if (!std::isfinite(drain_timeout_s) || drain_timeout_s < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("drain_timeout_s must be finite and >= 0, got ", drain_timeout_s));
+  }
+  if (limits.max_points < 1 || limits.max_candidates < 1 || limits.max_grasps < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("limits must be >= 1, got max_points=", limits.max_points,
+                                                   " max_candidates=", limits.max_candidates,
+                                                   " max_grasps=", limits.max_grasps));
+  }
+  if (defaults.num_candidates < 1 || defaults.num_candidates > limits.max_candidates) {
+    return absl::InvalidArgumentError(absl::StrCat("defaults.num_candidates must be in [1, limits.max_candidates=",
+                                                   limits.max_candidates, "], got ", defaults.num_candidates));
+  }
+  if (defaults.max_grasps < 1 || defaults.max_grasps > limits.max_grasps) {
+    return absl::InvalidArgumentError(absl::StrCat("defaults.max_grasps must be in [1, limits.max_grasps=",
+                                                   limits.max_grasps, "], got ", defaults.max_grasps));
+  }
+  if (!std::isfinite(defaults.voxel_size_m) || defaults.voxel_size_m < 0 || defaults.voxel_size_m > 1.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("defaults.voxel_size_m must be in [0, 1] m, got ", defaults.voxel_size_m));
+  }
+  std::set<std::string> names;
+  for (const grasp::GripperSpec& g : grippers) {
+    if (g.name.empty()) return absl::InvalidArgumentError("every gripper needs a non-empty name");
+    if (!names.insert(g.name).second) {
+      return absl::InvalidArgumentError(absl::StrCat("gripper name '", g.name, "' appears twice"));
+    }
+    if (absl::Status s = grasp::ValidateGripperSpec(g); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("gripper '", g.name, "': ", s.message()));
+    }
+  }
+  if (names.count(default_gripper) == 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("default_gripper '", default_gripper, "' is not among the configured grippers"));
+  }
+  if (log_format != "text" && log_format != "json") {
+    return absl::InvalidArgumentError(absl::StrCat("log_format must be 'text' or 'json', got '", log_format, "'"));
+  }
+  static const std::set<std::string> kLevels = {"trace", "debug", "info", "warn", "warning", "error", "critical", "off"};
+  if (kLevels.count(log_level) == 0) {
+    return absl::InvalidArgumentError(absl::StrCat("log_level '", log_level, "' is not a spdlog level"));
+  }
+  return absl::OkStatus();
+}
+
+int ServerOptions::ResolvedWorkerThreads() const {
+  if (worker_threads > 0) return worker_threads;
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+}  // namespace graspd::server

@@ -1,0 +1,52 @@
+#pragma once
+// Everything graspd is configured with: listen address, threads, limits, request defaults,
+// grippers, logging. Built from flags + an optional JSON config file (server_config.h);
+// GraspServer takes it by value. Copyable value; Validate() names the offending field.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "grasp/types.h"
+
+namespace graspd::server {
+
+/// Caps on what one request may ask for. Exceeding one → RESOURCE_EXHAUSTED with both values.
+struct RequestLimits {
+  std::int64_t max_points = 2'000'000;   ///< points in a request cloud
+  std::int32_t max_candidates = 5'000;   ///< ScoreGrasps num_candidates; EvaluateGrasps grasps
+  std::int32_t max_grasps = 1'000;       ///< ScoreGrasps max_grasps
+};
+
+/// Values used when a request leaves a field at 0 / unset.
+struct RequestDefaults {
+  std::int32_t num_candidates = 500;
+  std::int32_t max_grasps = 10;
+  double voxel_size_m = 0.003;
+};
+
+struct ServerOptions {
+  std::string listen = "127.0.0.1:50051";     ///< HOST:PORT; port 0 picks a free port
+  std::string models_dir = "models/zoo";
+  int worker_threads = 0;                     ///< 0 = std::thread::hardware_concurrency()
+  int queue_capacity = 64;                    ///< requests waiting for a worker, beyond that RESOURCE_EXHAUSTED
+  std::int64_t max_receive_message_bytes = 128LL << 20;  ///< 128 MiB: a 1M-point cloud with normals and rgb fits
+  double drain_timeout_s = 10.0;              ///< Shutdown waits this long for in-flight requests
+  bool enable_reflection = true;
+  RequestLimits limits;
+  RequestDefaults defaults;
+  /// Gripper registry; the first one named `default_gripper` is used for an empty request
+  /// field. Always contains at least grasp::GripperSpec{} ("parallel_jaw_85").
+  std::vector<grasp::GripperSpec> grippers = {grasp::GripperSpec{}};
+  std::string default_gripper = "parallel_jaw_85";
+  std::string log_format = "text";            ///< "text" or "json"
+  std::string log_level = "info";             ///< spdlog level name: trace, debug, info, warn, error, off
+
+  /// Checks ranges and consistency (unique gripper names, default gripper present, valid specs).
+  absl::Status Validate() const;
+  /// worker_threads with 0 resolved to the machine's core count (at least 1).
+  int ResolvedWorkerThreads() const;
+};
+
+}  // namespace graspd::server

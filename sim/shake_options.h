@@ -1,0 +1,118 @@
+#pragma once
+// Options of the shake test (grasp-quality-gp-classification §IV.A: "the object will be lifted
+// after grasped by the robot hand, and the robot hand will shake ... If the hand can hold the
+// object during shaking, the grasp is success ... From ten times of repeat test for each single
+// grasp, a success rate will be calculated"). Defaults follow ../shared/notes/ode-shake-test.md.
+//
+// Frames: C = world/cloud frame of the request (gravity is given in C), G = grasp (palm) frame,
+// columns of R_CG = (closing, axis, approach). Shake axes are expressed in G.
+// All types are copyable values; every struct validates itself.
+
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "absl/status/status.h"
+#include "grasp/types.h"
+#include "sim/sim_object.h"
+
+namespace graspd::sim {
+
+/// What the gripper does, phase by phase. Total simulated time =
+/// approach + close + lift + shake + settle (4.0 s with the defaults).
+struct ShakeProtocol {
+  // Approach: the palm moves from the pre-grasp pose (GripperSpec::pre_grasp_distance_m behind the
+  // grasp along -approach) to the grasp pose, fingers open. Any gripper-object contact here is
+  // kCollidedOnApproach (the object is held in place, no gravity, until closing starts).
+  double approach_duration_s = 0.25;
+  double open_clearance_m = 0.01;  ///< per side: pre-grasp opening = min(width + 2 clearance, max width)
+
+  // Close: fingers close at close_speed_mps each, force-limited to grip_force_n (dParamFMax).
+  double close_duration_s = 0.5;
+  double close_speed_mps = 0.1;
+  double grip_force_n = 0.0;  ///< per finger; 0 = GripperSpec::max_grip_force_n; must be <= that
+
+  // Lift: gravity is switched on for the object; the palm rises against gravity.
+  double lift_height_m = 0.10;
+  double lift_duration_s = 1.0;
+
+  // Shake (in G, about the grasp centre): p(t) = A_lin e_lin s(t), theta(t) = A_rot s(t) about e_rot,
+  // s(t) = sin(2 pi f t) times a smooth ramp of shake_ramp_s at both ends.
+  double shake_duration_s = 2.0;
+  double shake_frequency_hz = 2.0;
+  double shake_linear_amplitude_m = 0.02;
+  Eigen::Vector3d shake_linear_axis_G = Eigen::Vector3d::UnitZ();   ///< along approach
+  double shake_angular_amplitude_rad = 0.2;
+  Eigen::Vector3d shake_angular_axis_G = Eigen::Vector3d::UnitX();  ///< about closing: the weak axis
+  double shake_ramp_s = 0.25;
+
+  double settle_duration_s = 0.25;
+
+  Eigen::Vector3d gravity_C = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< [m/s^2], lift goes against it
+
+  double TotalDuration() const {
+    return approach_duration_s + close_duration_s + lift_duration_s + shake_duration_s + settle_duration_s;
+  }
+  /// @param spec the gripper the protocol runs on (grip force must not exceed its maximum).
+  absl::Status Validate(const grasp::GripperSpec& spec) const;
+};
+
+/// Success thresholds (object pose in the palm frame, relative to its pose when the lift starts).
+struct SuccessCriteria {
+  double max_drift_m = 0.015;         ///< final centre-of-mass drift in G
+  double max_rotation_rad = 0.1745;   ///< final rotation in G (10 degrees)
+  double contact_window_s = 0.02;     ///< a finger "touches" if it touched within this window
+  double lost_contact_time_s = 0.1;   ///< no finger touching this long: the object is lost
+  double drop_distance_m = 0.05;      ///< drift beyond this: the object is lost
+  absl::Status Validate() const;
+};
+
+/// Per-trial random perturbations (normal distributions; trial i draws from its own seed).
+/// Zero standard deviations make every trial identical.
+struct Perturbation {
+  double gripper_position_stddev_m = 0.002;
+  double gripper_rotation_stddev_rad = 0.02;
+  double object_position_stddev_m = 0.002;
+  double object_rotation_stddev_rad = 0.02;
+  double friction_relative_stddev = 0.1;  ///< mu_trial = mu (1 + s N(0,1)), clamped to >= 0
+  double mass_relative_stddev = 0.1;      ///< m_trial = m max(0.2, 1 + s N(0,1)), inertia scaled alike
+  absl::Status Validate() const;
+};
+
+/// ODE world and contact parameters (ode-shake-test.md "World and gripper").
+struct PhysicsParams {
+  double time_step_s = 0.001;
+  int solver_iterations = 50;  ///< QuickStep; 20 is borderline
+  double erp = 0.2;
+  double cfm = 1e-6;
+  double contact_surface_layer_m = 5e-4;
+  double contact_max_correcting_vel_mps = 0.5;
+  double contact_soft_erp = 0.2;
+  double contact_soft_cfm = 1e-5;
+  int max_contacts_per_pair = 8;
+  double finger_mass_kg = 0.05;
+  /// Soft-finger model: each contact also resists twist about its normal up to
+  /// (2/3) mu a f_n, the torque of a uniform circular patch of radius a (ODE spinning friction,
+  /// rhoN with dContactApprox1_N). 0 = point contacts only.
+  double soft_finger_patch_radius_m = 0.005;
+  double finger_coupling_gain_per_s = 20.0;  ///< v_i += k (s_other - s_i): fingers close together
+  absl::Status Validate() const;
+};
+
+struct ShakeOptions {
+  int num_trials = 10;
+  std::uint64_t seed = 0;
+  bool record_trajectory = false;
+  double trajectory_period_s = 0.02;  ///< sampling period of the recorded object pose in G
+
+  ShakeProtocol protocol;
+  SuccessCriteria success;
+  Perturbation perturbation;
+  PhysicsParams physics;
+  ObjectLimits limits;
+  int max_trials = 1000;  ///< cap on num_trials (bounded work per request)
+
+  absl::Status Validate(const grasp::GripperSpec& spec) const;
+};
+
+}  // namespace graspd::sim

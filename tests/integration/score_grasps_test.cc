@@ -1,0 +1,360 @@
+// ScoreGrasps / EvaluateGrasps on the real test clouds, through the real stub.
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "client/cloud_convert.h"
+#include "grasp/features/feature_extractor.h"
+#include "grasp/gripper.h"
+#include "grasp/metrics/quality_metrics.h"
+#include "server/convert.h"
+#include "server/planner_calls.h"
+#include "tests/integration/test_server.h"
+
+namespace graspd::testing {
+namespace {
+
+using ::testing::HasSubstr;
+
+class ScoreGraspsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    server_ = new TestServer(TestServer::Start());
+    krylon_ = new grasp::PointCloud(LoadCoreCloud("krylon.pcd"));
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    delete krylon_;
+  }
+
+  static grasp::v1::ScoreGraspsRequest KrylonRequest(std::uint64_t seed = 7) {
+    grasp::v1::ScoreGraspsRequest request;
+    *request.mutable_cloud() = PackedCloud(*krylon_);
+    request.set_seed(seed);
+    request.set_num_candidates(300);
+    request.set_max_grasps(20);
+    return request;
+  }
+
+  static grasp::v1::ScoreGraspsResponse Score(const grasp::v1::ScoreGraspsRequest& request) {
+    grasp::v1::ScoreGraspsResponse response;
+    auto context = Context();
+    const grpc::Status status = server_->planner->ScoreGrasps(context.get(), request, &response);
+    EXPECT_TRUE(status.ok()) << status.error_code() << ": " << status.error_message();
+    return response;
+  }
+
+  static TestServer* server_;
+  static grasp::PointCloud* krylon_;
+};
+TestServer* ScoreGraspsTest::server_ = nullptr;
+grasp::PointCloud* ScoreGraspsTest::krylon_ = nullptr;
+
+// Serialized response without the (wall-clock) timings.
+std::string WithoutTimings(grasp::v1::ScoreGraspsResponse response) {
+  response.clear_timings();
+  std::string bytes;
+  google::protobuf::io::StringOutputStream stream(&bytes);
+  google::protobuf::io::CodedOutputStream coded(&stream);
+  coded.SetSerializationDeterministic(true);
+  response.SerializeToCodedStream(&coded);
+  coded.Trim();
+  return bytes;
+}
+
+Eigen::Vector3d V(const grasp::v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+TEST_F(ScoreGraspsTest, KrylonGivesWellFormedCollisionFreeGrasps) {
+  const grasp::v1::ScoreGraspsResponse r = Score(KrylonRequest());
+  ASSERT_GT(r.grasps_size(), 0) << r.empty_reason();
+  EXPECT_LE(r.grasps_size(), 20);
+  EXPECT_EQ(r.frame_id(), "camera");
+  EXPECT_TRUE(r.empty_reason().empty());
+  EXPECT_EQ(r.seed(), 7u);
+
+  // The gripper spec used is the default one, every dimension.
+  const grasp::GripperSpec expected;
+  const grasp::GripperSpec used = server::FromProto(r.gripper());
+  EXPECT_EQ(used.name, "parallel_jaw_85");
+  EXPECT_EQ(used.max_width_m, expected.max_width_m);
+  EXPECT_EQ(used.min_width_m, expected.min_width_m);
+  EXPECT_EQ(used.finger_width_m, expected.finger_width_m);
+  EXPECT_EQ(used.finger_length_m, expected.finger_length_m);
+  EXPECT_EQ(used.finger_thickness_m, expected.finger_thickness_m);
+  EXPECT_EQ(used.palm_depth_m, expected.palm_depth_m);
+  EXPECT_EQ(used.pre_grasp_distance_m, expected.pre_grasp_distance_m);
+  EXPECT_EQ(used.max_grip_force_n, expected.max_grip_force_n);
+
+  // Task-aware scores are absent, each with the documented reason; none is set to zero.
+  ASSERT_EQ(r.absent_scores_size(), 4);
+  std::set<std::string> absent;
+  for (const auto& a : r.absent_scores()) {
+    absent.insert(a.score());
+    EXPECT_EQ(a.reason(), server::kNoTaskModelsReason);
+  }
+  EXPECT_EQ(absent, (std::set<std::string>{"knn_vote", "kde_log_likelihood", "p_success", "p_success_variance"}));
+
+  const grasp::v1::CandidateCounts& c = r.counts();
+  EXPECT_EQ(c.returned(), static_cast<unsigned>(r.grasps_size()));
+  EXPECT_GE(c.synthesized(), c.rejected_cloud_collision() + c.rejected_scene_collision() + c.rejected_too_wide() +
+                                 c.rejected_empty() + c.returned());
+  EXPECT_EQ(r.preprocess().input_points(), krylon_->size());
+  EXPECT_GT(r.preprocess().points_used(), 0u);
+
+  std::set<std::uint32_t> ids;
+  double previous_score = std::numeric_limits<double>::infinity();
+  for (const grasp::v1::Grasp& g : r.grasps()) {
+    EXPECT_TRUE(ids.insert(g.id()).second) << "duplicate id " << g.id();
+    const auto& q = g.orientation();
+    EXPECT_NEAR(std::sqrt(q.x() * q.x() + q.y() * q.y() + q.z() * q.z() + q.w() * q.w()), 1.0, 1e-9);
+    EXPECT_GE(q.w(), 0.0);
+    EXPECT_GT(g.width_m(), 0.0);
+    EXPECT_LE(g.width_m(), expected.max_width_m);
+    // The reported axes are the columns of R(q), right-handed: closing x axis = approach.
+    const Eigen::Matrix3d R = server::RotationFromProto(q);
+    EXPECT_TRUE(R.col(0).isApprox(V(g.closing()), 1e-9));
+    EXPECT_TRUE(R.col(1).isApprox(V(g.axis()), 1e-9));
+    EXPECT_TRUE(R.col(2).isApprox(V(g.approach()), 1e-9));
+    EXPECT_TRUE(V(g.closing()).cross(V(g.axis())).isApprox(V(g.approach()), 1e-9));
+    // pre-grasp = position - d * approach
+    EXPECT_DOUBLE_EQ(g.pre_grasp_distance_m(), expected.pre_grasp_distance_m);
+    EXPECT_TRUE((V(g.pre_grasp_position()) - (V(g.position()) - g.pre_grasp_distance_m() * V(g.approach())))
+                    .isZero(1e-12));
+    // Ordered by the geometric score; no task-aware score is set.
+    EXPECT_LE(g.scores().geometric_score(), previous_score);
+    previous_score = g.scores().geometric_score();
+    EXPECT_FALSE(g.scores().has_knn_vote());
+    EXPECT_FALSE(g.scores().has_kde_log_likelihood());
+    EXPECT_FALSE(g.scores().has_p_success());
+    EXPECT_FALSE(g.scores().has_p_success_variance());
+    EXPECT_EQ(g.features_size(), 0);
+    EXPECT_EQ(g.metrics_size(), 0);
+  }
+}
+
+TEST_F(ScoreGraspsTest, SameSeedGivesIdenticalBytes) {
+  const std::string a = WithoutTimings(Score(KrylonRequest(42)));
+  const std::string b = WithoutTimings(Score(KrylonRequest(42)));
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+  // A different seed samples different planes, so the answer changes.
+  EXPECT_NE(a, WithoutTimings(Score(KrylonRequest(43))));
+}
+
+TEST_F(ScoreGraspsTest, PointCloud2InputEqualsPackedInput) {
+  grasp::v1::ScoreGraspsRequest packed = KrylonRequest(5);
+  grasp::v1::ScoreGraspsRequest cloud2 = packed;
+  client::EncodeCloud2(*krylon_, cloud2.mutable_cloud());
+  ASSERT_TRUE(cloud2.cloud().has_cloud2());
+  const std::string a = WithoutTimings(Score(packed));
+  EXPECT_EQ(a, WithoutTimings(Score(cloud2)));
+
+  // Same points padded into a 32-byte FLOAT64 layout with an extra ignored field.
+  grasp::v1::ScoreGraspsRequest wide = packed;
+  grasp::v1::PointCloud2* c = wide.mutable_cloud()->mutable_cloud2();
+  const char* names[] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    auto* f = c->add_fields();
+    f->set_name(names[k]);
+    f->set_offset(8 * k);
+    f->set_datatype(grasp::v1::PointField::FLOAT64);
+    f->set_count(1);
+  }
+  auto* intensity = c->add_fields();
+  intensity->set_name("intensity");
+  intensity->set_offset(24);
+  intensity->set_datatype(grasp::v1::PointField::FLOAT32);
+  c->set_point_step(32);
+  c->set_width(static_cast<std::uint32_t>(krylon_->size()));
+  c->set_height(1);
+  c->set_row_step(32 * c->width());
+  c->set_is_dense(true);
+  std::string data(32 * krylon_->size(), '\0');
+  for (std::size_t i = 0; i < krylon_->size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const double v = krylon_->points[i][k];  // float → double → float is exact
+      std::memcpy(&data[32 * i + 8 * k], &v, 8);
+    }
+  }
+  c->set_data(data);
+  EXPECT_EQ(a, WithoutTimings(Score(wide)));
+}
+
+TEST_F(ScoreGraspsTest, NonDensePointCloud2DropsNonFinitePoints) {
+  grasp::v1::ScoreGraspsRequest request = KrylonRequest(5);
+  grasp::PointCloud with_nan = *krylon_;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < 10; ++i) with_nan.points.push_back({nan, nan, nan});
+  client::EncodeCloud2(with_nan, request.mutable_cloud());
+  request.mutable_cloud()->mutable_cloud2()->set_is_dense(false);
+  const grasp::v1::ScoreGraspsResponse r = Score(request);
+  EXPECT_EQ(r.preprocess().non_finite_removed(), 10u);
+  EXPECT_EQ(r.preprocess().input_points(), krylon_->size() + 10);
+  EXPECT_GT(r.grasps_size(), 0);
+}
+
+TEST_F(ScoreGraspsTest, FeaturesAndMetricsComeWithTheirNames) {
+  grasp::v1::ScoreGraspsRequest request = KrylonRequest();
+  request.set_max_grasps(3);
+  request.set_return_features(true);
+  request.set_return_metrics(true);
+  const grasp::v1::ScoreGraspsResponse r = Score(request);
+  ASSERT_GT(r.grasps_size(), 0);
+  EXPECT_LE(r.grasps_size(), 3);
+  ASSERT_EQ(r.feature_names_size(), static_cast<int>(grasp::FeatureNames().size()));
+  ASSERT_EQ(r.metric_names_size(), 12);
+  EXPECT_EQ(r.metric_names(0), grasp::QualityMetricNames()[0]);
+  for (const grasp::v1::Grasp& g : r.grasps()) {
+    EXPECT_EQ(g.features_size(), r.feature_names_size());
+    EXPECT_EQ(g.metrics_size(), 12);
+    for (double f : g.features()) EXPECT_TRUE(std::isfinite(f));
+  }
+}
+
+TEST_F(ScoreGraspsTest, TablePlaneObstacleIsNeverPenetrated) {
+  // A plane through the cloud's centroid, normal toward the camera (-z in the camera frame):
+  // every returned gripper box must stay on the camera side.
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : krylon_->points) centroid += p.cast<double>();
+  centroid /= static_cast<double>(krylon_->size());
+  grasp::v1::ScoreGraspsRequest request = KrylonRequest(3);
+  request.set_max_grasps(100);
+  auto* table = request.mutable_scene()->mutable_table();
+  table->mutable_normal()->set_z(-1.0);     // n = (0, 0, -1)
+  table->set_offset(centroid.z());          // n . p + d = 0 at z = centroid.z
+  const grasp::v1::ScoreGraspsResponse r = Score(request);
+  EXPECT_GT(r.counts().rejected_scene_collision(), 0u);
+  const grasp::GripperSpec spec = server::FromProto(r.gripper());
+  for (const grasp::v1::Grasp& g : r.grasps()) {
+    grasp::Grasp core = server::GraspFromProto(g);
+    const grasp::GripperBoxes boxes = grasp::MakeGripperBoxes(core, spec);
+    for (const grasp::OrientedBox* box : {&boxes.left_finger, &boxes.right_finger, &boxes.palm}) {
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d s((corner & 1) ? 0.5 : -0.5, (corner & 2) ? 0.5 : -0.5, (corner & 4) ? 0.5 : -0.5);
+        const Eigen::Vector3d p = box->center + box->rotation * s.cwiseProduct(box->size);
+        EXPECT_LT(p.z(), centroid.z() + 1e-6) << "grasp " << g.id() << " box corner behind the table plane";
+      }
+    }
+  }
+}
+
+TEST_F(ScoreGraspsTest, WorkspaceCropsPoints) {
+  Eigen::Vector3f lo = krylon_->points[0], hi = krylon_->points[0];
+  for (const auto& p : krylon_->points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  grasp::v1::ScoreGraspsRequest request = KrylonRequest();
+  auto* ws = request.mutable_workspace();
+  ws->mutable_min()->set_x(lo.x() - 1);
+  ws->mutable_min()->set_y(lo.y() - 1);
+  ws->mutable_min()->set_z(lo.z() - 1);
+  ws->mutable_max()->set_x(hi.x() + 1);
+  ws->mutable_max()->set_y(0.5 * (lo.y() + hi.y()));  // the lower half in y
+  ws->mutable_max()->set_z(hi.z() + 1);
+  std::size_t outside = 0;
+  for (const auto& p : krylon_->points) outside += p.y() > 0.5 * (lo.y() + hi.y());
+  const grasp::v1::ScoreGraspsResponse r = Score(request);
+  EXPECT_EQ(r.preprocess().outside_workspace_removed(), outside);
+}
+
+TEST_F(ScoreGraspsTest, EvaluateGraspsAgreesWithScoreGrasps) {
+  const grasp::v1::ScoreGraspsResponse scored = Score(KrylonRequest(11));
+  ASSERT_GT(scored.grasps_size(), 0);
+  grasp::v1::EvaluateGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(*krylon_);
+  request.set_seed(11);
+  *request.mutable_grasps() = scored.grasps();
+  // A grasp far from the object holds no point; one wider than the gripper opens.
+  grasp::v1::Grasp far = scored.grasps(0);
+  far.set_id(1000);
+  far.mutable_position()->set_x(far.position().x() + 5.0);
+  *request.add_grasps() = far;
+  grasp::v1::Grasp wide = scored.grasps(0);
+  wide.set_id(1001);
+  wide.set_width_m(0.5);
+  *request.add_grasps() = wide;
+  request.set_return_metrics(true);
+
+  grasp::v1::EvaluateGraspsResponse r;
+  auto context = Context();
+  const grpc::Status status = server_->planner->EvaluateGrasps(context.get(), request, &r);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(r.results_size(), scored.grasps_size() + 2);
+  EXPECT_EQ(r.frame_id(), "camera");
+  EXPECT_EQ(r.absent_scores_size(), 4);
+  EXPECT_EQ(r.metric_names_size(), 12);
+  for (int i = 0; i < scored.grasps_size(); ++i) {
+    EXPECT_EQ(r.results(i).grasp().id(), scored.grasps(i).id());
+    EXPECT_EQ(r.results(i).collision(), grasp::v1::COLLISION_FREE) << "grasp " << i;
+    EXPECT_NEAR(r.results(i).grasp().scores().geometric_score(), scored.grasps(i).scores().geometric_score(), 1e-6);
+    EXPECT_EQ(r.results(i).grasp().metrics_size(), 12);
+  }
+  EXPECT_EQ(r.results(scored.grasps_size()).collision(), grasp::v1::EMPTY_CLOSING_REGION);
+  EXPECT_EQ(r.results(scored.grasps_size() + 1).collision(), grasp::v1::TOO_WIDE);
+}
+
+// Krylon tiled to one million points with sub-voxel jitter: 12 MB of xyz, far over gRPC's
+// 4 MiB default receive limit.
+grasp::PointCloud MillionPoints(const grasp::PointCloud& base) {
+  grasp::PointCloud big;
+  big.frame_id = base.frame_id;
+  big.viewpoint = base.viewpoint;
+  big.points.reserve(1'000'000);
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<float> jitter(-0.0005f, 0.0005f);
+  while (big.points.size() < 1'000'000) {
+    for (const auto& p : base.points) {
+      if (big.points.size() == 1'000'000) break;
+      big.points.push_back(p + Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng)));
+    }
+  }
+  return big;
+}
+
+TEST_F(ScoreGraspsTest, MillionPointCloudPassesTheMessageLimit) {
+  grasp::v1::ScoreGraspsRequest request = KrylonRequest();
+  *request.mutable_cloud() = PackedCloud(MillionPoints(*krylon_));
+  ASSERT_EQ(request.cloud().packed().xyz().size(), 12'000'000u);
+  const grasp::v1::ScoreGraspsResponse r = Score(request);
+  EXPECT_EQ(r.preprocess().input_points(), 1'000'000u);
+  EXPECT_GT(r.grasps_size(), 0);
+}
+
+TEST(ScoreGraspsCapTest, MillionPointCloudIsRejectedOnlyByALoweredPointCap) {
+  server::ServerOptions options = TestOptions();
+  options.limits.max_points = 999'999;
+  TestServer t = TestServer::Start(options);
+  ASSERT_NE(t.server, nullptr);
+  grasp::PointCloud big;
+  big.points.assign(1'000'000, Eigen::Vector3f(0.0f, 0.0f, 0.5f));
+  grasp::v1::ScoreGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(big);
+  grasp::v1::ScoreGraspsResponse response;
+  auto context = Context();
+  const grpc::Status status = t.planner->ScoreGrasps(context.get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::RESOURCE_EXHAUSTED);
+  // The server's point cap, not gRPC's message limit ("Received message larger than max").
+  EXPECT_THAT(status.error_message(), HasSubstr("1000000 points, more than the server's max_points 999999"));
+}
+
+TEST_F(ScoreGraspsTest, TableMugWithPlaneRemoval) {
+  grasp::v1::ScoreGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(LoadCoreCloud("table_mug.pcd"));
+  request.set_seed(2);
+  request.mutable_preprocessing()->set_remove_table_plane(true);
+  request.mutable_preprocessing()->set_voxel_size_m(0.005);
+  const grasp::v1::ScoreGraspsResponse r = Score(request);
+  EXPECT_GT(r.preprocess().plane_removed(), 0u);
+  ASSERT_TRUE(r.preprocess().has_removed_plane());
+  EXPECT_NEAR(V(r.preprocess().removed_plane().normal()).norm(), 1.0, 1e-6);
+  EXPECT_DOUBLE_EQ(r.preprocess().voxel_size_m(), 0.005);
+  EXPECT_TRUE(r.grasps_size() > 0 || !r.empty_reason().empty());
+}
+
+}  // namespace
+}  // namespace graspd::testing

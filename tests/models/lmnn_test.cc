@@ -1,0 +1,104 @@
+#include "models/metric/lmnn.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include <gtest/gtest.h>
+
+#include "models/metric/knn_classifier.h"
+#include "models/metric/standardizer.h"
+#include "tests/models/synthetic_data.h"
+
+namespace graspd::models {
+namespace {
+
+using testing::InformativeFeatures;
+
+double Accuracy(const Eigen::VectorXi& truth, const Eigen::VectorXi& predicted) {
+  return static_cast<double>((truth.array() == predicted.array()).count()) / truth.size();
+}
+
+// Only 3 of 30 features carry the class: LMNN must weight exactly those highest and its k-NN
+// must beat Euclidean k-NN on held-out data (paper 002 §2.1 feature selection, §3.2).
+TEST(LmnnTest, RecoversInformativeFeaturesAndBeatsEuclideanKnn) {
+  const std::vector<int> informative = {4, 17, 25};
+  const auto train = InformativeFeatures(300, 30, informative, 0.9, 11);
+  const auto test = InformativeFeatures(1000, 30, informative, 0.9, 12);
+  auto standardizer = Standardizer::Fit(train.X);
+  ASSERT_TRUE(standardizer.ok()) << standardizer.status();
+  const Eigen::MatrixXd Xtr = standardizer->Transform(train.X);
+  const Eigen::MatrixXd Xte = standardizer->Transform(test.X);
+
+  auto fit = FitLmnnDiagonal(Xtr, train.y);
+  ASSERT_TRUE(fit.ok()) << fit.status();
+  const Eigen::VectorXd& m = fit->diagonal;
+  ASSERT_EQ(m.size(), 30);
+  EXPECT_TRUE((m.array() >= 0.0).all());
+
+  std::vector<int> order(30);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return m[a] > m[b]; });
+  std::vector<int> top3(order.begin(), order.begin() + 3);
+  std::sort(top3.begin(), top3.end());
+  EXPECT_EQ(top3, informative) << "diagonal: " << m.transpose();
+  // The smallest informative weight clearly exceeds the largest noise weight.
+  EXPECT_GT(m[order[2]], 1.2 * m[order[3]]) << m.transpose();
+
+  auto lmnn_knn = KnnClassifier::Create(Xtr, train.y, m, 5);
+  auto euclid_knn = KnnClassifier::Create(Xtr, train.y, Eigen::VectorXd::Ones(30), 5);
+  ASSERT_TRUE(lmnn_knn.ok() && euclid_knn.ok());
+  const double acc_lmnn = Accuracy(test.y, lmnn_knn->Predict(Xte).labels);
+  const double acc_euclid = Accuracy(test.y, euclid_knn->Predict(Xte).labels);
+  EXPECT_GT(acc_lmnn, acc_euclid + 0.02) << "LMNN " << acc_lmnn << " Euclidean " << acc_euclid;
+  // Bayes accuracy with 3 dims of shift 0.9 is Phi(0.9 sqrt(3)) ~ 0.94.
+  EXPECT_GT(acc_lmnn, 0.85);
+}
+
+TEST(LmnnTest, LossDecreasesAndSameSeedGivesIdenticalFit) {
+  const auto data = InformativeFeatures(200, 12, {0, 5}, 0.8, 3);
+  LmnnOptions options;
+  options.seed = 7;
+  options.max_impostor_pairs = 2000;  // forces the seeded subsample path
+  auto a = FitLmnnDiagonal(data.X, data.y, options);
+  auto b = FitLmnnDiagonal(data.X, data.y, options);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->diagonal, b->diagonal);
+  EXPECT_EQ(a->loss_history, b->loss_history);
+  ASSERT_GE(a->loss_history.size(), 2u);
+  EXPECT_LT(a->loss_history.back(), a->loss_history.front());
+}
+
+TEST(LmnnTest, LossHistoryStartsAtTheEuclideanLossComputedByHand) {
+  // 4 points on a line, two classes, k = 1: targets 0<->1 and 2<->3.
+  //   x = {0, 1, 3, 4}, y = {0, 0, 1, 1}; m = 1:
+  //   pull: (1-mu) * (1 + 1 + 1 + 1) = 2 (mu = 0.5)
+  //   hinge for i=1, j=0, l=2: 1 + d(1,0) - d(1,2) = 1 + 1 - 4 = -2 -> inactive; all others
+  //   are farther, so E(1) = 2.
+  Eigen::MatrixXd X(4, 1);
+  X << 0, 1, 3, 4;
+  Eigen::VectorXi y(4);
+  y << 0, 0, 1, 1;
+  LmnnOptions options;
+  options.num_target_neighbours = 1;
+  auto fit = FitLmnnDiagonal(X, y, options);
+  ASSERT_TRUE(fit.ok()) << fit.status();
+  EXPECT_DOUBLE_EQ(fit->loss_history.front(), 2.0);
+  // Minimizer: shrink m until the margin binds, 1 + m*1 - m*4 = 0 -> m = 1/3;
+  // below it E(m) = 4(1-mu)m + hinges rising; E is minimized at m = 1/3 exactly? Pull slope
+  // is 4 * 0.5 = 2; the hinges of (1,0,2) and (2,3,1) have slope -3 * 0.5 each for m < 1/3,
+  // so E decreases up to m = 1/3 and increases after: m* = 1/3.
+  EXPECT_NEAR(fit->diagonal[0], 1.0 / 3.0, 1e-3);
+}
+
+TEST(LmnnTest, RejectsSingleClassAndBadOptions) {
+  Eigen::MatrixXd X = Eigen::MatrixXd::Random(10, 3);
+  Eigen::VectorXi y = Eigen::VectorXi::Ones(10);
+  EXPECT_EQ(FitLmnnDiagonal(X, y).status().code(), absl::StatusCode::kInvalidArgument);
+  y[0] = 0;
+  LmnnOptions bad;
+  bad.mu = 1.5;
+  EXPECT_EQ(FitLmnnDiagonal(X, y, bad).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace graspd::models

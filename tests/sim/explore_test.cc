@@ -1,0 +1,38 @@
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <gtest/gtest.h>
+#include "sim/shake_simulator.h"
+#include "sim/mesh_primitives.h"
+#include "tests/sim/sim_test_scenes.h"
+using namespace graspd::sim;
+using namespace graspd::sim::testing;
+static double Env(const char* n, double d) { const char* v = getenv(n); return v ? atof(v) : d; }
+TEST(Explore, Sweep) {
+  if (!getenv("SWEEP")) GTEST_SKIP();
+  ShakeSimulator sim;
+  grasp::GripperSpec spec;
+  ShakeOptions o = TestOptions(10, 1);
+  o.physics.solver_iterations = Env("ITERS", 50);
+  o.physics.max_contacts_per_pair = Env("MAXC", 8);
+  o.physics.soft_finger_patch_radius_m = Env("PATCH", 0.005);
+  o.physics.time_step_s = Env("DT", 0.001);
+  std::vector<std::pair<const char*, SimObject>> objs = {
+    {"cyl", SimObject::Cylinder(0.03, 0.12)},
+    {"mesh", SimObject::Mesh(MakeCylinderMesh(0.03, 0.12, 100, 9))},
+    {"hull", SimObject::Cloud(SampleMeshSurface(MakeCylinderMesh(0.03, 0.12, 100, 9), 10000, 7))}};
+  for (auto& [name, obj] : objs) {
+    auto t0 = std::chrono::steady_clock::now();
+    auto r = sim.Run(obj, SideGrasp({-0.015, 0, 0}, 0.06), spec, o);
+    double dtw = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(r.ok());
+    double md = 0, mr = 0; for (auto& t : r->trials) { md = std::max(md, t.final_drift_m); mr = std::max(mr, t.final_rotation_rad); }
+    printf("%-5s rate %.1f  %.1f trials/s  max final drift %.4f rot %.3f\n", name, r->success_rate, 10 / dtw, md, mr);
+  }
+  auto bar = SimObject::Box({0.30, 0.03, 0.03}); bar.density_kg_m3 = 1000;
+  auto r = sim.Run(bar, TopDownGrasp({0.14, 0, 0.0}, {0, 1, 0}, 0.03), spec, o);
+  printf("bar tip rate %.1f\n", r->success_rate);
+  auto box = SimObject::Box({0.05, 0.05, 0.10});
+  r = sim.Run(box, TopDownGrasp({0, 0, 0.035}, {1, 0, 0}, 0.05), spec, o);
+  printf("box top rate %.1f\n", r->success_rate);
+}

@@ -1,0 +1,44 @@
+#pragma once
+// Shared scenes of the sim tests: objects at the origin of C (gravity -z) and grasps on them.
+
+#include <Eigen/Core>
+
+#include "grasp/types.h"
+#include "sim/shake_options.h"
+#include "sim/shake_result.h"
+
+namespace graspd::sim::testing {
+
+/// Top-down grasp: approach -z, closing along `closing_C` (horizontal unit vector), centre at p.
+inline grasp::Grasp TopDownGrasp(const Eigen::Vector3d& p, const Eigen::Vector3d& closing_C, double width) {
+  grasp::Grasp g;
+  const Eigen::Vector3d approach(0, 0, -1);
+  // columns (closing, axis, approach) right-handed: axis = approach x closing
+  const Eigen::Vector3d axis = approach.cross(closing_C);
+  g.rotation.col(0) = closing_C;
+  g.rotation.col(1) = axis;
+  g.rotation.col(2) = approach;
+  g.position = p;
+  g.width_m = width;
+  return g;
+}
+
+/// Side grasp: approach +x, closing +y, axis +z (vertical).
+inline grasp::Grasp SideGrasp(const Eigen::Vector3d& p, double width) {
+  grasp::Grasp g;
+  g.rotation.col(0) = Eigen::Vector3d::UnitY();
+  g.rotation.col(1) = Eigen::Vector3d::UnitZ();
+  g.rotation.col(2) = Eigen::Vector3d::UnitX();
+  g.position = p;
+  g.width_m = width;
+  return g;
+}
+
+inline ShakeOptions TestOptions(int trials = 10, std::uint64_t seed = 1) {
+  ShakeOptions o;
+  o.num_trials = trials;
+  o.seed = seed;
+  return o;
+}
+
+}  // namespace graspd::sim::testing
