@@ -7,3 +7,12 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim_bench.cc AND TARGET sim)
   target_include_directories(sim_bench PRIVATE ${GRASPD_ROOT})
 endif()
 # ---- end sim_bench ----
+
+# ---- features_bench (owner: grasp/features, grasp/metrics) — ComputeFeatures / ComputeQualityMetrics ----
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/features_bench.cc AND TARGET grasp)
+  add_executable(features_bench features_bench.cc)
+  target_link_libraries(features_bench PRIVATE grasp benchmark::benchmark)
+  target_include_directories(features_bench PRIVATE ${GRASPD_ROOT})
+  target_compile_definitions(features_bench PRIVATE GRASPD_BENCH_DATA_DIR="${GRASPD_ROOT}/tests/data")
+endif()
+# ---- end features_bench ----

@@ -1,5 +1,6 @@
 #include "server/grasp_server.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
@@ -15,14 +16,24 @@
 namespace graspd::server {
 namespace {
 
-// Adds the reflection plugin to one ServerBuilder (rather than to every builder of the
-// process, which InitProtoReflectionServerBuilderPlugin would do).
+// Server reflection for one ServerBuilder, on or off. Loading libgrpc++_reflection registers the
+// plugin for every builder of the process (a static initializer), so this option makes sure
+// there is exactly one reflection plugin when enabled and none when disabled.
 class ReflectionOption final : public grpc::ServerBuilderOption {
  public:
+  explicit ReflectionOption(bool enabled) : enabled_(enabled) {}
   void UpdateArguments(grpc::ChannelArguments* /*args*/) override {}
   void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
-    plugins->push_back(std::make_unique<grpc::reflection::ProtoServerReflectionPlugin>());
+    auto plugin = std::make_unique<grpc::reflection::ProtoServerReflectionPlugin>();
+    const std::string name = plugin->name();
+    plugins->erase(std::remove_if(plugins->begin(), plugins->end(),
+                                  [&](const std::unique_ptr<grpc::ServerBuilderPlugin>& p) { return p->name() == name; }),
+                   plugins->end());
+    if (enabled_) plugins->push_back(std::move(plugin));
   }
+
+ private:
+  const bool enabled_;
 };
 
 // "HOST:PORT" with the port replaced by the bound one.
@@ -46,12 +57,15 @@ absl::StatusOr<std::unique_ptr<GraspServer>> GraspServer::Start(ServerOptions op
   grpc::EnableDefaultHealthCheckService(true);  // process-wide switch read by BuildAndStart
   grpc::ServerBuilder builder;
   builder.AddListeningPort(self->options_.listen, grpc::InsecureServerCredentials(), &self->port_);
+  // No SO_REUSEPORT: a second graspd on a busy port must fail, not silently share it.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(static_cast<int>(self->options_.max_receive_message_bytes));
   builder.RegisterService(self->service_.get());
-  if (self->options_.enable_reflection) builder.SetOption(std::make_unique<ReflectionOption>());
+  builder.SetOption(std::make_unique<ReflectionOption>(self->options_.enable_reflection));
   self->server_ = builder.BuildAndStart();
   if (self->server_ == nullptr || self->port_ == 0) {
     self->pool_->Stop();
+    self->shut_down_ = true;  // nothing to shut down in the destructor
     return absl::UnavailableError(absl::StrCat("cannot listen on '", self->options_.listen,
                                                "' (address in use or invalid?)"));
   }
@@ -74,7 +88,7 @@ absl::StatusOr<std::unique_ptr<GraspServer>> GraspServer::Start(ServerOptions op
 GraspServer::~GraspServer() { Shutdown(absl::ZeroDuration()); }
 
 void GraspServer::EnterDraining() {
-  if (tracker_->draining()) return;
+  if (server_ == nullptr || tracker_->draining()) return;
   tracker_->StartDraining();
   if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {
     health->SetServingStatus(false);  // every service, including ""

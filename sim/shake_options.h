@@ -95,6 +95,9 @@ struct PhysicsParams {
   /// (2/3) mu a f_n, the torque of a uniform circular patch of radius a (ODE spinning friction,
   /// rhoN with dContactApprox1_N). 0 = point contacts only.
   double soft_finger_patch_radius_m = 0.005;
+  /// Reuse a finger's contacts while it has moved less than this relative to the object since
+  /// its last narrowphase (depths updated by the motion); 0 = narrowphase every step.
+  double contact_reuse_tolerance_m = 1e-5;
   double finger_coupling_gain_per_s = 20.0;  ///< v_i += k (s_other - s_i): fingers close together
   absl::Status Validate() const;
 };

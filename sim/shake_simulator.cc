@@ -12,10 +12,12 @@
 #include "sim/internal/ode_runtime.h"
 #include "sim/palm_trajectory.h"
 
+#include <ctime>
+double g_prof_collide = 0, g_prof_step = 0, g_prof_contacts = 0, g_prof_steps = 0;
 namespace graspd::sim {
 namespace {
 
-using internal::CollideContext;
+using internal::ContactManager;
 using internal::GripperRig;
 using internal::OdeObjectGeometry;
 
@@ -136,12 +138,10 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
   dGeomID object_geom = geometry.CreateGeoms(space, body);
   auto rig = std::make_unique<GripperRig>(world, space, spec, trajectory.Pose(0.0), opening, physics.finger_mass_kg);
 
-  CollideContext ctx;
-  ctx.world = world;
-  ctx.group = contacts;
-  ctx.max_contacts = physics.max_contacts_per_pair;
-  ctx.surface = internal::MakeSurface(pert.friction, physics.contact_soft_erp, physics.contact_soft_cfm,
-                                      physics.soft_finger_patch_radius_m);
+  ContactManager contacts_mgr(world, contacts, rig->geoms(), object_geom, body, physics.max_contacts_per_pair,
+                              physics.contact_reuse_tolerance_m);
+  contacts_mgr.set_surface(internal::MakeSurface(pert.friction, physics.contact_soft_erp, physics.contact_soft_cfm,
+                                                 physics.soft_finger_patch_radius_m));
 
   // Integer step boundaries (t_k = k dt): no accumulated floating-point time.
   auto steps_until = [dt](double t) { return static_cast<long>(std::llround(t / dt)); };
@@ -185,16 +185,20 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
     if (k == k_lift) dBodySetGravityMode(body, 1);
 
     // --- collide and step ---
-    ctx.ResetTouches();
-    ctx.create_joints = !approaching;
-    dSpaceCollide(space, &ctx, &internal::NearCallback);
-    if (approaching && ctx.num_contacts > 0) {
+    timespec ts0, ts1, ts2; clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts0);
+    contacts_mgr.Collide(space, /*create_joints=*/!approaching);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts1);
+    if (approaching && contacts_mgr.num_contacts() > 0) {
       finish(TrialOutcome::kCollidedOnApproach, k);
       break;
     }
-    if (ctx.touched_left) last_left = k;
-    if (ctx.touched_right) last_right = k;
+    if (contacts_mgr.touched_left()) last_left = k;
+    if (contacts_mgr.touched_right()) last_right = k;
     internal::StepWorld(world, dt, &ode_seed);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts2);
+    g_prof_collide += (ts1.tv_sec - ts0.tv_sec) + 1e-9 * (ts1.tv_nsec - ts0.tv_nsec);
+    g_prof_step += (ts2.tv_sec - ts1.tv_sec) + 1e-9 * (ts2.tv_nsec - ts1.tv_nsec);
+     g_prof_steps += 1;
     dJointGroupEmpty(contacts);
 
     // --- evaluate the state at t_next ---
@@ -258,6 +262,7 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
   }
   result.success = result.outcome == TrialOutcome::kHeld;
 
+  g_prof_contacts += contacts_mgr.stats().narrowphase_runs;
   rig.reset();
   OdeObjectGeometry::DestroyGeoms(object_geom);
   dBodyDestroy(body);

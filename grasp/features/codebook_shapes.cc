@@ -5,6 +5,7 @@
 #include <random>
 
 namespace grasp {
+namespace shapes {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -134,4 +135,5 @@ void AddNoise(SurfaceSamples* s, double sigma, std::uint64_t seed) {
   }
 }
 
+}  // namespace shapes
 }  // namespace grasp

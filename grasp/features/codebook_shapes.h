@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 namespace grasp {
+namespace shapes {
 
 struct SurfaceSamples {
   std::vector<Eigen::Vector3f> points;
@@ -34,4 +35,5 @@ SurfaceSamples SamplePlane(double side, double spacing);
 /// Adds N(0, sigma^2) to every coordinate, seeded.
 void AddNoise(SurfaceSamples* s, double sigma, std::uint64_t seed);
 
+}  // namespace shapes
 }  // namespace grasp

@@ -1,5 +1,6 @@
 #include "grasp/features/colour.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -61,7 +62,8 @@ Eigen::Vector3d ColourUniformity(const Eigen::Matrix<double, kNumChartColours, 1
   for (int k = 0; k < kNumChartColours; ++k) {
     if (cnh[k] > 0.0) entropy -= cnh[k] * std::log(cnh[k]);
   }
-  entropy /= std::log(static_cast<double>(kNumChartColours));
+  // Clamp: for h = (1 - eps, ...) rounding leaves -h ln h a hair below 0.
+  entropy = std::clamp(entropy / std::log(static_cast<double>(kNumChartColours)), 0.0, 1.0);
   const double mean = cnh.mean();
   const double variance = (cnh.array() - mean).square().mean();
   return {entropy, mean, variance};

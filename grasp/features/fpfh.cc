@@ -10,12 +10,70 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 
+// atan2 to ~1e-5 rad: minimax polynomial for atan on [0, 1], then octant/quadrant fix-up.
+float FastAtan2(float y, float x) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float mx = std::max(ax, ay), mn = std::min(ax, ay);
+  if (mx == 0.0f) return 0.0f;
+  const float z = mn / mx, z2 = z * z;
+  float a = z * (0.99997726f +
+                 z2 * (-0.33262347f + z2 * (0.19354346f + z2 * (-0.11643287f + z2 * (0.05265332f + z2 * -0.01172120f)))));
+  if (ay > ax) a = 0.5f * kPi - a;
+  if (x < 0.0f) a = kPi - a;
+  return y < 0.0f ? -a : a;
+}
+
 int Bin(float value, float lo, float hi) {
   const int b = static_cast<int>(std::floor((value - lo) / (hi - lo) * kFpfhBinsPerFeature));
   return std::clamp(b, 0, kFpfhBinsPerFeature - 1);
 }
 
 }  // namespace
+
+bool PairFeatures(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
+                  const Eigen::Vector3f& n2, float* theta, float* alpha, float* phi) {
+  // Plain float arithmetic (no Eigen cross()): this runs ~10^5 times per request.
+  float dx = p2.x() - p1.x(), dy = p2.y() - p1.y(), dz = p2.z() - p1.z();
+  const float dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+  if (dist == 0.0f) return false;
+  const float inv = 1.0f / dist;
+  dx *= inv, dy *= inv, dz *= inv;
+  // Source = the point whose normal is closer to the line (larger |cos|).
+  const float c1 = n1.x() * dx + n1.y() * dy + n1.z() * dz;
+  const float c2 = n2.x() * dx + n2.y() * dy + n2.z() * dz;
+  const Eigen::Vector3f* u = &n1;
+  const Eigen::Vector3f* nt = &n2;
+  if (std::abs(c1) < std::abs(c2)) {
+    u = &n2;
+    nt = &n1;
+    dx = -dx, dy = -dy, dz = -dz;
+    *phi = -c2;  // u . d with u = n2, d = (p1 - p2) / |p1 - p2|
+  } else {
+    *phi = c1;
+  }
+  const float ux = u->x(), uy = u->y(), uz = u->z();
+  // v = (d x u) / |d x u|
+  float vx = dy * uz - dz * uy, vy = dz * ux - dx * uz, vz = dx * uy - dy * ux;
+  const float v_norm = std::sqrt(vx * vx + vy * vy + vz * vz);
+  if (v_norm == 0.0f) return false;
+  const float inv_v = 1.0f / v_norm;
+  vx *= inv_v, vy *= inv_v, vz *= inv_v;
+  // w = u x v
+  const float wx = uy * vz - uz * vy, wy = uz * vx - ux * vz, wz = ux * vy - uy * vx;
+  const float tx = nt->x(), ty = nt->y(), tz = nt->z();
+  *alpha = vx * tx + vy * ty + vz * tz;
+  *theta = FastAtan2(wx * tx + wy * ty + wz * tz, ux * tx + uy * ty + uz * tz);
+  return true;
+}
+
+bool PclPairFeatures(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
+                     const Eigen::Vector3f& n2, float* theta, float* alpha, float* phi) {
+  float d = 0.0f;
+  return pcl::computePairFeatures(Eigen::Vector4f(p1.x(), p1.y(), p1.z(), 0.0f),
+                                  Eigen::Vector4f(n1.x(), n1.y(), n1.z(), 0.0f),
+                                  Eigen::Vector4f(p2.x(), p2.y(), p2.z(), 0.0f),
+                                  Eigen::Vector4f(n2.x(), n2.y(), n2.z(), 0.0f), *theta, *alpha, *phi, d);
+}
 
 FpfhCache::FpfhCache(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
                      const KdTree& tree, const FpfhParams& params)
@@ -58,16 +116,12 @@ const float* FpfhCache::Spfh(std::uint32_t i) {
   spfh_data_.resize(offset + kFpfhSize, 0.0f);
   ++spfh_count_;
   if (count == 0) return spfh_data_.data() + offset;
-  const Eigen::Vector4f p(points_[i].x(), points_[i].y(), points_[i].z(), 0.0f);
-  const Eigen::Vector4f n(normals_[i].x(), normals_[i].y(), normals_[i].z(), 0.0f);
   const float increment = 1.0f / static_cast<float>(count);
   float h[kFpfhSize] = {};
   for (int k = 0; k < count; ++k) {
     const std::uint32_t j = idx[k];
-    const Eigen::Vector4f q(points_[j].x(), points_[j].y(), points_[j].z(), 0.0f);
-    const Eigen::Vector4f m(normals_[j].x(), normals_[j].y(), normals_[j].z(), 0.0f);
-    float theta = 0, alpha = 0, phi = 0, d = 0;
-    if (!pcl::computePairFeatures(p, n, q, m, theta, alpha, phi, d)) continue;
+    float theta = 0, alpha = 0, phi = 0;
+    if (!PairFeatures(points_[i], normals_[i], points_[j], normals_[j], &theta, &alpha, &phi)) continue;
     h[Bin(theta, -kPi, kPi)] += increment;
     h[kFpfhBinsPerFeature + Bin(alpha, -1.0f, 1.0f)] += increment;
     h[2 * kFpfhBinsPerFeature + Bin(phi, -1.0f, 1.0f)] += increment;

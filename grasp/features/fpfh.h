@@ -4,7 +4,7 @@
 //
 // For a point p with neighbours N(p) (the <= k nearest within radius r, from the shared kd-tree):
 //   SPFH(p)  = three 11-bin histograms of the pair features (theta, alpha, phi) of (p, q), q in
-//              N(p), from pcl::computePairFeatures; each 11-bin block sums to 1.
+//              N(p) (PairFeatures below); each 11-bin block sums to 1.
 //   FPFH(p)  = SPFH(p) + (1/|N(p)|) sum_q (1 / omega_q) SPFH(q),  omega_q = |p - q| / r
 //              (distance in units of the support radius, so weights are >= 1 and unit-free),
 //   then each 11-bin block is renormalised to sum 1 (PCL uses 100; the scale is ours).
@@ -21,6 +21,20 @@ namespace grasp {
 
 inline constexpr int kFpfhBinsPerFeature = 11;
 inline constexpr int kFpfhSize = 33;
+
+/// Pair features of Rusu et al. (2009), in PCL's order and conventions (equal to
+/// pcl::computePairFeatures up to the ~1e-5 rad error of the atan2 approximation; tested):
+///   d = p2 - p1; the source s is p1 unless n2 makes the smaller angle with the line
+///   (|n2.d| > |n1.d|), then p2 (and d -> -d, the normals swap);
+///   u = n_s, v = (d x u) / |d x u|, w = u x v;
+///   alpha = v . n_t,  phi = u . d / |d|,  theta = atan2(w . n_t, u . n_t).
+/// False for coincident points or d parallel to the source normal.
+bool PairFeatures(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
+                  const Eigen::Vector3f& n2, float* theta, float* alpha, float* phi);
+
+/// pcl::computePairFeatures (f1, f2, f3), for tests of PairFeatures.
+bool PclPairFeatures(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
+                     const Eigen::Vector3f& n2, float* theta, float* alpha, float* phi);
 
 struct FpfhParams {
   float radius_m = 0.015f;

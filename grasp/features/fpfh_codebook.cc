@@ -57,20 +57,20 @@ std::vector<std::uint32_t> Choose(std::size_t n, std::size_t count, std::mt19937
 FpfhCodebook BuildDefaultCodebook() {
   constexpr double kSpacing = 0.003, kNoise = 0.0003;
   const FpfhParams params;  // radius 15 mm, 12 neighbours: the FeatureOptions defaults
-  std::vector<SurfaceSamples> shapes = {
-      SampleSphere(0.04, kSpacing),
-      SampleCylinder(0.03, 0.12, kSpacing, /*closed=*/true),
-      SampleBox({0.06, 0.04, 0.10}, kSpacing),
-      SampleCup(0.04, 0.10, 0.004, kSpacing),
-      SampleTorus(0.03, 0.008, kSpacing),
-      SamplePlane(0.10, kSpacing),
+  std::vector<shapes::SurfaceSamples> samples = {
+      shapes::SampleSphere(0.04, kSpacing),
+      shapes::SampleCylinder(0.03, 0.12, kSpacing, /*closed=*/true),
+      shapes::SampleBox({0.06, 0.04, 0.10}, kSpacing),
+      shapes::SampleCup(0.04, 0.10, 0.004, kSpacing),
+      shapes::SampleTorus(0.03, 0.008, kSpacing),
+      shapes::SamplePlane(0.10, kSpacing),
   };
   std::vector<float> rows;
-  for (std::size_t k = 0; k < shapes.size(); ++k) {
-    AddNoise(&shapes[k], kNoise, /*seed=*/100 + k);
-    KdTree tree(&shapes[k].points);
-    FpfhCache cache(shapes[k].points, shapes[k].normals, tree, params);
-    std::vector<std::uint32_t> all(shapes[k].points.size());
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    shapes::AddNoise(&samples[k], kNoise, /*seed=*/100 + k);
+    KdTree tree(&samples[k].points);
+    FpfhCache cache(samples[k].points, samples[k].normals, tree, params);
+    std::vector<std::uint32_t> all(samples[k].points.size());
     std::iota(all.begin(), all.end(), 0u);
     AppendDescriptors(&cache, all, &rows);
   }

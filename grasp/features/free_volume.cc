@@ -1,6 +1,8 @@
 #include "grasp/features/free_volume.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <utility>
 
 #include "grasp/metrics/convex_hull.h"
 
@@ -9,8 +11,26 @@ namespace grasp {
 ObjectHull ObjectHull::Build(const ObjectCells& cells) {
   ObjectHull hull;
   if (cells.size() < 4) return hull;
-  Eigen::MatrixXd pts(3, static_cast<Eigen::Index>(cells.size()));
-  for (std::size_t i = 0; i < cells.size(); ++i) pts.col(static_cast<Eigen::Index>(i)) = cells.centroids[i];
+  // Hull input: the mean of the cell centroids in each 2 x 2 x 2 block of cells (qhull's cost is
+  // about linear in its input; this quarters it for surfaces and moves the hull inward by at
+  // most one cell).
+  std::vector<std::pair<std::int64_t, int>> keyed(cells.size());
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const Eigen::Vector3i b = cells.coords[i] / 2;
+    keyed[i] = {(static_cast<std::int64_t>(b.z()) * 64 + b.y()) * 64 + b.x(), static_cast<int>(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<Eigen::Vector3d> blocks;
+  for (std::size_t a = 0; a < keyed.size();) {
+    std::size_t e = a;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (; e < keyed.size() && keyed[e].first == keyed[a].first; ++e) sum += cells.centroids[keyed[e].second];
+    blocks.push_back(sum / static_cast<double>(e - a));
+    a = e;
+  }
+  if (blocks.size() < 4) return hull;
+  Eigen::MatrixXd pts(3, static_cast<Eigen::Index>(blocks.size()));
+  for (std::size_t i = 0; i < blocks.size(); ++i) pts.col(static_cast<Eigen::Index>(i)) = blocks[i];
   const ConvexHull h = ComputeConvexHull(pts, /*with_facets=*/true);
   if (!h.ok || !(h.volume > 0.0)) return hull;
   hull.normals_ = h.normals;

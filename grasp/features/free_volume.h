@@ -17,7 +17,8 @@ namespace grasp {
 
 class ObjectHull {
  public:
-  /// qhull of the cell centroids; invalid (volume 0) for flat or tiny objects.
+  /// qhull of the cell centroids (averaged over 2 x 2 x 2 cell blocks); invalid (volume 0) for
+  /// flat or tiny objects.
   static ObjectHull Build(const ObjectCells& cells);
 
   bool valid() const { return volume_ > 0.0; }

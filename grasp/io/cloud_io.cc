@@ -6,17 +6,15 @@
 #include <cstring>
 #include <exception>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include <sys/stat.h>
 #include <vector>
 
 #include <pcl/PCLPointCloud2.h>
-#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
@@ -207,47 +205,135 @@ absl::Status WriteXyz(const std::string& path, const PointCloud& cloud) {
   return absl::OkStatus();
 }
 
-/// PointCloud -> PCLPointCloud2 through the matching PCL point type.
+/// PLY has no standard viewpoint, and PCL 1.13's PLYReader does not return the camera element
+/// its own writer emits, so PLY files are written here (binary little endian) with the viewpoint
+/// in a header comment "comment graspd_viewpoint x y z", which ReadCloudFile reads back.
+constexpr char kPlyViewpointComment[] = "comment graspd_viewpoint";
+
+absl::Status WritePly(const std::string& path, const PointCloud& cloud) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return absl::InternalError(absl::StrCat("cannot open '", path, "' for writing"));
+  const bool rgb = cloud.has_rgb(), normals = cloud.has_normals();
+  out << "ply\nformat binary_little_endian 1.0\ncomment written by graspd\n";
+  {
+    std::ostringstream vp;
+    vp.precision(9);
+    vp << kPlyViewpointComment << ' ' << cloud.viewpoint.x() << ' ' << cloud.viewpoint.y() << ' '
+       << cloud.viewpoint.z() << '\n';
+    out << vp.str();
+  }
+  out << "element vertex " << cloud.size() << "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (rgb) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  if (normals) out << "property float nx\nproperty float ny\nproperty float nz\n";
+  out << "end_header\n";
+  static_assert(sizeof(float) == 4, "PLY float is 4 bytes");
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    // x86/ARM little endian: the in-memory float bytes are the file's bytes.
+    out.write(reinterpret_cast<const char*>(cloud.points[i].data()), 12);
+    if (rgb) out.write(reinterpret_cast<const char*>(cloud.rgb[i].data()), 3);
+    if (normals) out.write(reinterpret_cast<const char*>(cloud.normals[i].data()), 12);
+  }
+  out.flush();
+  if (!out) return absl::InternalError(absl::StrCat("write error on '", path, "'"));
+  return absl::OkStatus();
+}
+
+/// The viewpoint from a graspd PLY header comment, if present.
+std::optional<Eigen::Vector3f> PlyViewpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (int n = 0; n < 200 && std::getline(in, line); ++n) {
+    if (line.rfind("end_header", 0) == 0) break;
+    if (line.rfind(kPlyViewpointComment, 0) != 0) continue;
+    std::vector<std::string> tok = absl::StrSplit(line.substr(sizeof(kPlyViewpointComment) - 1), ' ', absl::SkipEmpty());
+    Eigen::Vector3f v;
+    if (tok.size() == 3 && absl::SimpleAtof(tok[0], &v.x()) && absl::SimpleAtof(tok[1], &v.y()) &&
+        absl::SimpleAtof(tok[2], &v.z()) && v.allFinite()) {
+      return v;
+    }
+  }
+  return std::nullopt;
+}
+
+/// PointCloud -> PCLPointCloud2 with a packed layout: x y z [rgb] [normal_x normal_y normal_z],
+/// all 4-byte. (Not via pcl::toPCLPointCloud2 of PointXYZRGBNormal: its fields are not in offset
+/// order, and PCL 1.13's PCD writer then emits a negative padding COUNT that its own reader
+/// cannot parse.) rgb is PCL's packed 0x00RRGGBB stored in a FLOAT32 field.
 pcl::PCLPointCloud2 ToBlob(const PointCloud& cloud) {
   pcl::PCLPointCloud2 blob;
-  const bool rgb = cloud.has_rgb(), normals = cloud.has_normals();
-  auto fill = [&](auto& typed) {
-    typed.resize(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      auto& q = typed[i];
-      q.x = cloud.points[i].x();
-      q.y = cloud.points[i].y();
-      q.z = cloud.points[i].z();
-      if constexpr (pcl::traits::has_color_v<std::decay_t<decltype(q)>>) {
-        q.r = cloud.rgb[i][0];
-        q.g = cloud.rgb[i][1];
-        q.b = cloud.rgb[i][2];
-      }
-      if constexpr (pcl::traits::has_normal_v<std::decay_t<decltype(q)>>) {
-        q.normal_x = cloud.normals[i].x();
-        q.normal_y = cloud.normals[i].y();
-        q.normal_z = cloud.normals[i].z();
-      }
+  std::vector<std::string> names{"x", "y", "z"};
+  if (cloud.has_rgb()) names.push_back("rgb");
+  if (cloud.has_normals()) names.insert(names.end(), {"normal_x", "normal_y", "normal_z"});
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    pcl::PCLPointField f;
+    f.name = names[i];
+    f.offset = static_cast<std::uint32_t>(4 * i);
+    f.datatype = pcl::PCLPointField::FLOAT32;
+    f.count = 1;
+    blob.fields.push_back(f);
+  }
+  blob.height = 1;
+  blob.width = static_cast<std::uint32_t>(cloud.size());
+  blob.point_step = static_cast<std::uint32_t>(4 * names.size());
+  blob.row_step = blob.point_step * blob.width;
+  blob.is_dense = false;
+  blob.is_bigendian = false;
+  blob.data.resize(static_cast<std::size_t>(blob.row_step));
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    std::uint8_t* p = blob.data.data() + i * blob.point_step;
+    std::memcpy(p, cloud.points[i].data(), 12);
+    std::size_t off = 12;
+    if (cloud.has_rgb()) {
+      const std::uint32_t packed = (std::uint32_t{cloud.rgb[i][0]} << 16) | (std::uint32_t{cloud.rgb[i][1]} << 8) |
+                                   std::uint32_t{cloud.rgb[i][2]};
+      std::memcpy(p + off, &packed, 4);
+      off += 4;
     }
-    typed.width = static_cast<std::uint32_t>(cloud.size());
-    typed.height = 1;
-    typed.is_dense = false;
-    pcl::toPCLPointCloud2(typed, blob);
-  };
-  if (rgb && normals) {
-    pcl::PointCloud<pcl::PointXYZRGBNormal> c;
-    fill(c);
-  } else if (rgb) {
-    pcl::PointCloud<pcl::PointXYZRGB> c;
-    fill(c);
-  } else if (normals) {
-    pcl::PointCloud<pcl::PointNormal> c;
-    fill(c);
-  } else {
-    pcl::PointCloud<pcl::PointXYZ> c;
-    fill(c);
+    if (cloud.has_normals()) std::memcpy(p + off, cloud.normals[i].data(), 12);
   }
   return blob;
+}
+
+/// PCL 1.13 mishandles some malformed PCD headers (it loops forever on a negative COUNT and
+/// dereferences missing fields), so the header lines are checked here first: FIELDS, SIZE,
+/// TYPE and COUNT must agree in length, with sizes in {1,2,4,8}, types in {I,U,F} and counts >= 1.
+absl::Status CheckPcdHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat("cannot open cloud file '", path, "'"));
+  std::string line;
+  std::vector<std::string> fields, sizes, types, counts;
+  bool data = false;
+  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    std::vector<std::string> tok = absl::StrSplit(line, absl::ByAnyChar(" \t\r"), absl::SkipEmpty());
+    if (tok.empty() || tok[0][0] == '#') continue;
+    const std::string key = tok[0];
+    tok.erase(tok.begin());
+    if (key == "FIELDS") fields = tok;
+    else if (key == "SIZE") sizes = tok;
+    else if (key == "TYPE") types = tok;
+    else if (key == "COUNT") counts = tok;
+    else if (key == "DATA") { data = true; break; }
+  }
+  auto bad = [&](const std::string& why) {
+    return absl::InvalidArgumentError(absl::StrCat("cloud file '", path, "' has an invalid PCD header: ", why));
+  };
+  if (!data) return bad("no DATA line");
+  if (fields.empty() || sizes.size() != fields.size() || types.size() != fields.size() ||
+      (!counts.empty() && counts.size() != fields.size())) {
+    return bad(absl::StrCat(fields.size(), " FIELDS, ", sizes.size(), " SIZE, ", types.size(), " TYPE, ",
+                            counts.size(), " COUNT entries"));
+  }
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (sizes[i] != "1" && sizes[i] != "2" && sizes[i] != "4" && sizes[i] != "8") {
+      return bad(absl::StrCat("SIZE of '", fields[i], "' is ", sizes[i]));
+    }
+    if (types[i] != "I" && types[i] != "U" && types[i] != "F") return bad(absl::StrCat("TYPE of '", fields[i], "' is ", types[i]));
+    int count = 1;
+    if (!counts.empty() && (!absl::SimpleAtoi(counts[i], &count) || count < 1)) {
+      return bad(absl::StrCat("COUNT of '", fields[i], "' is ", counts[i]));
+    }
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -266,8 +352,7 @@ absl::StatusOr<PointCloud> ReadCloudFile(const std::string& path) {
     int rc;
     if (format == Format::kPcd) {
       pcl::PCDReader reader;
-      // PCL 1.13 dereferences missing fields when a header has none (garbage input segfaults
-      // inside PCDReader::read), so the header is checked first.
+      if (auto st = CheckPcdHeader(path); !st.ok()) return st;
       int data_type = 0;
       unsigned int data_idx = 0;
       rc = reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx);
@@ -283,7 +368,11 @@ absl::StatusOr<PointCloud> ReadCloudFile(const std::string& path) {
     if (rc < 0) {
       return absl::InvalidArgumentError(absl::StrCat("cloud file '", path, "' could not be parsed (PCL error ", rc, ")"));
     }
-    return FromBlob(path, blob, origin);
+    auto cloud = FromBlob(path, blob, origin);
+    if (cloud.ok() && format == Format::kPly) {
+      if (auto v = PlyViewpoint(path)) cloud->viewpoint = *v;
+    }
+    return cloud;
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat("cloud file '", path, "' could not be parsed: ", e.what()));
   }
@@ -297,18 +386,14 @@ absl::Status WriteCloudFile(const std::string& path, const PointCloud& cloud) {
                                                    " normals and ", cloud.rgb.size(), " colours"));
   }
   if (format == Format::kXyz) return WriteXyz(path, cloud);
+  if (format == Format::kPly) return WritePly(path, cloud);
   try {
     const pcl::PCLPointCloud2 blob = ToBlob(cloud);
     const Eigen::Vector4f origin(cloud.viewpoint.x(), cloud.viewpoint.y(), cloud.viewpoint.z(), 0.0f);
     const Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
     int rc;
-    if (format == Format::kPcd) {
-      pcl::PCDWriter writer;
-      rc = writer.writeBinary(path, blob, origin, orientation);
-    } else {
-      pcl::PLYWriter writer;
-      rc = writer.writeBinary(path, blob, origin, orientation, /*use_camera=*/true);
-    }
+    pcl::PCDWriter writer;
+    rc = writer.writeBinary(path, blob, origin, orientation);
     if (rc < 0) return absl::InternalError(absl::StrCat("writing cloud file '", path, "' failed (PCL error ", rc, ")"));
     return absl::OkStatus();
   } catch (const std::exception& e) {

@@ -6,7 +6,8 @@
 //         (packed 0x00RRGGBB, any 4-byte type), optional normal_x normal_y normal_z; the
 //         VIEWPOINT translation becomes PointCloud::viewpoint.
 //   .ply  PLY (ascii or binary) vertices with x y z, optional red green blue and nx ny nz; the
-//         PCL camera element (if any) gives the viewpoint.
+//         viewpoint comes from a "comment graspd_viewpoint x y z" header line (written by
+//         WriteCloudFile; PCL 1.13 does not return a PLY camera element), else 0.
 //   .xyz  whitespace-separated text, one point a line: "x y z" or "x y z r g b" (r g b in
 //         0..255); blank lines and lines starting with '#' are skipped; every point line must
 //         have the same number of values.
@@ -25,7 +26,7 @@ namespace grasp {
 /// extension, malformed content, missing x/y/z), each naming the path and the problem.
 absl::StatusOr<PointCloud> ReadCloudFile(const std::string& path);
 
-/// Writes a .pcd (binary), .ply (binary, with the viewpoint as camera element) or .xyz file,
+/// Writes a .pcd (binary), .ply (binary; viewpoint in a "comment graspd_viewpoint x y z" line) or .xyz file,
 /// with rgb and normals when the cloud has them. Errors: INVALID_ARGUMENT (unknown extension,
 /// inconsistent sizes), INTERNAL (the write failed).
 absl::Status WriteCloudFile(const std::string& path, const PointCloud& cloud);

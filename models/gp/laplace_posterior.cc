@@ -100,18 +100,18 @@ absl::StatusOr<LaplacePosterior> FindLaplaceMode(const Eigen::MatrixXd& K, const
     Eigen::VectorXd a_new = b - sw.cwiseProduct(c);
     Eigen::VectorXd f_new = K * a_new;
     double psi_new = Psi(a_new, f_new, y);
-    // Step halving: a_new <- (a + a_new) / 2 while Psi does not increase.
-    for (int h = 0; h < options.max_halvings && !(psi_new >= psi); ++h) {
+    // Step halving: a_new <- (a + a_new) / 2 while Psi decreases. Near the mode the change of
+    // Psi is below its rounding (|Psi| * 1e-16), so a step within that slack is accepted.
+    const double slack = 1e-12 * (1.0 + std::abs(psi));
+    for (int h = 0; h < options.max_halvings && !(psi_new >= psi - slack); ++h) {
       a_new = 0.5 * (a + a_new);
       f_new = 0.5 * (f + f_new);  // = K a_new, linear in a
       psi_new = Psi(a_new, f_new, y);
     }
-    if (!(psi_new >= psi)) break;  // no ascent possible at machine precision: keep (a, f)
-    const bool stalled = psi_new == psi && (a_new - a).cwiseAbs().maxCoeff() == 0.0;
+    if (!(psi_new >= psi - slack)) break;  // no ascent direction left: keep (a, f) and its L
     a = a_new;
     f = f_new;
     psi = psi_new;
-    if (stalled) break;
   }
   post.f = f;
   post.a = a;

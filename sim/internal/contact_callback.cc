@@ -6,6 +6,33 @@
 #include "sim/internal/ode_object.h"
 
 namespace graspd::sim::internal {
+namespace {
+
+Eigen::Isometry3d GeomPose(dGeomID g) {
+  const dReal* p = dGeomGetPosition(g);
+  const dReal* R = dGeomGetRotation(g);  // row-major 3x4
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) X.linear()(i, j) = R[4 * i + j];
+    X.translation()[i] = p[i];
+  }
+  return X;
+}
+
+double BoundingRadius(dGeomID g) {
+  if (dGeomGetClass(g) == dBoxClass) {
+    dVector3 L;
+    dGeomBoxGetLengths(g, L);
+    return 0.5 * Eigen::Vector3d(L[0], L[1], L[2]).norm();
+  }
+  dReal aabb[6];
+  dGeomGetAABB(g, aabb);
+  return 0.5 * Eigen::Vector3d(aabb[1] - aabb[0], aabb[3] - aabb[2], aabb[5] - aabb[4]).norm();
+}
+
+bool IsObject(dGeomID g) { return reinterpret_cast<std::intptr_t>(dGeomGetData(g)) == kRoleObject; }
+
+}  // namespace
 
 dSurfaceParameters MakeSurface(double mu, double soft_erp, double soft_cfm, double patch_radius_m) {
   dSurfaceParameters s{};
@@ -25,31 +52,117 @@ dSurfaceParameters MakeSurface(double mu, double soft_erp, double soft_cfm, doub
   return s;
 }
 
-void NearCallback(void* data, dGeomID o1, dGeomID o2) {
-  if (dGeomIsSpace(o1) || dGeomIsSpace(o2)) {
-    dSpaceCollide2(o1, o2, data, &NearCallback);  // descend into the voxel-sphere space
-    return;
+ContactManager::ContactManager(dWorldID world, dJointGroupID group, std::array<dGeomID, 3> gripper_geoms,
+                               dGeomID object_top, dBodyID object_body, int max_contacts_per_pair,
+                               double reuse_tolerance_m)
+    : world_(world),
+      group_(group),
+      gripper_geoms_(gripper_geoms),
+      object_top_(object_top),
+      object_body_(object_body),
+      max_contacts_(std::clamp(max_contacts_per_pair, 1, 64)),
+      tolerance_(reuse_tolerance_m) {
+  for (int i = 0; i < 3; ++i) caches_[i].radius = BoundingRadius(gripper_geoms_[i]);
+}
+
+void ContactManager::Collide(dSpaceID space, bool create_joints) {
+  X_CB_ = BodyPose(object_body_);
+  create_joints_ = create_joints;
+  touched_.fill(false);
+  num_contacts_ = 0;
+  for (auto& c : caches_) c.seen = false;
+  dSpaceCollide(space, this, &ContactManager::TopCallback);
+  // No AABB overlap this step: nothing touches; the next overlap runs a fresh narrowphase.
+  for (auto& c : caches_) {
+    if (!c.seen) c.valid = false;
   }
-  auto* ctx = static_cast<CollideContext*>(data);
-  const auto r1 = reinterpret_cast<std::intptr_t>(dGeomGetData(o1));
-  const auto r2 = reinterpret_cast<std::intptr_t>(dGeomGetData(o2));
-  if ((r1 == kRoleObject) == (r2 == kRoleObject)) return;  // only gripper-object pairs
-  const int max_contacts = std::min<int>(ctx->max_contacts, static_cast<int>(ctx->buffer.size()));
-  const int n = dCollide(o1, o2, max_contacts, &ctx->buffer[0].geom, sizeof(dContact));
-  if (n <= 0) return;
-  switch (r1 == kRoleObject ? r2 : r1) {
-    case kRoleLeftFinger: ctx->touched_left = true; break;
-    case kRoleRightFinger: ctx->touched_right = true; break;
-    case kRolePalm: ctx->touched_palm = true; break;
-    default: break;
+}
+
+void ContactManager::TopCallback(void* data, dGeomID o1, dGeomID o2) {
+  auto* self = static_cast<ContactManager*>(data);
+  // Top level: gripper geoms and the object's top geom (a geom or the voxel-sphere space).
+  const bool o1_gripper = o1 == self->gripper_geoms_[0] || o1 == self->gripper_geoms_[1] || o1 == self->gripper_geoms_[2];
+  const bool o2_gripper = o2 == self->gripper_geoms_[0] || o2 == self->gripper_geoms_[1] || o2 == self->gripper_geoms_[2];
+  if (o1_gripper == o2_gripper) return;
+  if (o1_gripper && o2 == self->object_top_) self->HandlePair(o1, o2);
+  if (o2_gripper && o1 == self->object_top_) self->HandlePair(o2, o1);
+}
+
+void ContactManager::HandlePair(dGeomID gripper_geom, dGeomID object_geom) {
+  const int slot = static_cast<int>(std::find(gripper_geoms_.begin(), gripper_geoms_.end(), gripper_geom) -
+                                    gripper_geoms_.begin());
+  Cache& cache = caches_[slot];
+  cache.seen = true;
+  const Eigen::Isometry3d T_BG_now = X_CB_.inverse() * GeomPose(gripper_geom);
+  if (cache.valid && tolerance_ > 0.0) {
+    // Motion bound of any point of G relative to B since the cache: |dt| + theta r_G.
+    const Eigen::Isometry3d delta = T_BG_now * cache.T_BG.inverse();
+    const double theta = Eigen::AngleAxisd(delta.linear()).angle();
+    const double moved = (T_BG_now.translation() - cache.T_BG.translation()).norm() + theta * cache.radius;
+    if (moved < tolerance_) {
+      ++stats_.reuses;
+      Emit(slot, X_CB_, T_BG_now, create_joints_);
+      return;
+    }
   }
-  ctx->num_contacts += n;
-  if (!ctx->create_joints) return;
-  dBodyID b1 = dGeomGetBody(o1), b2 = dGeomGetBody(o2);
+  ++stats_.narrowphase_runs;
+  cache.contacts.clear();
+  collecting_slot_ = slot;
+  if (dGeomIsSpace(object_geom)) {
+    dSpaceCollide2(gripper_geom, object_geom, this, &ContactManager::NarrowCallback);
+  } else {
+    NarrowCallback(this, gripper_geom, object_geom);
+  }
+  collecting_slot_ = -1;
+  cache.T_BG = T_BG_now;
+  cache.valid = true;
+  Emit(slot, X_CB_, T_BG_now, create_joints_);
+}
+
+void ContactManager::NarrowCallback(void* data, dGeomID o1, dGeomID o2) {
+  auto* self = static_cast<ContactManager*>(data);
+  if (IsObject(o1) == IsObject(o2)) return;
+  const int n = dCollide(o1, o2, self->max_contacts_, self->buffer_.data(), sizeof(dContactGeom));
+  Cache& cache = self->caches_[self->collecting_slot_];
+  const Eigen::Isometry3d X_BC = self->X_CB_.inverse();
   for (int i = 0; i < n; ++i) {
-    ctx->buffer[i].surface = ctx->surface;
-    dJointID j = dJointCreateContact(ctx->world, ctx->group, &ctx->buffer[i]);
-    dJointAttach(j, b1, b2);
+    const dContactGeom& g = self->buffer_[i];
+    CachedContact c;
+    c.geom = g;
+    c.p_B = X_BC * Eigen::Vector3d(g.pos[0], g.pos[1], g.pos[2]);
+    c.n_B = X_BC.linear() * Eigen::Vector3d(g.normal[0], g.normal[1], g.normal[2]);
+    c.depth = g.depth;
+    c.gripper_is_g1 = !IsObject(g.g1);
+    cache.contacts.push_back(c);
+  }
+}
+
+void ContactManager::Emit(int slot, const Eigen::Isometry3d& X_CB, const Eigen::Isometry3d& T_BG_now,
+                          bool create_joints) {
+  const Cache& cache = caches_[slot];
+  const std::intptr_t role = reinterpret_cast<std::intptr_t>(dGeomGetData(gripper_geoms_[slot]));
+  // Finger points move by delta = T_now T_cache^-1 (in B) since the narrowphase.
+  const Eigen::Isometry3d delta = T_BG_now * cache.T_BG.inverse();
+  for (const CachedContact& c : cache.contacts) {
+    const Eigen::Vector3d d_B = delta * c.p_B - c.p_B;
+    // ODE's normal points into body 1: moving body 1 by d along n reduces the depth by d.n.
+    const double depth = c.depth + (c.gripper_is_g1 ? -1.0 : 1.0) * d_B.dot(c.n_B);
+    if (depth < 0.0) continue;  // separated since
+    if (role >= 0 && role < static_cast<std::intptr_t>(touched_.size())) touched_[role] = true;
+    ++num_contacts_;
+    if (!create_joints) continue;
+    dContact contact{};
+    contact.geom = c.geom;
+    const Eigen::Vector3d p_C = X_CB * c.p_B;
+    const Eigen::Vector3d n_C = X_CB.linear() * c.n_B;
+    for (int k = 0; k < 3; ++k) {
+      contact.geom.pos[k] = p_C[k];
+      contact.geom.normal[k] = n_C[k];
+    }
+    contact.geom.depth = depth;
+    contact.surface = surface_;
+    dJointID j = dJointCreateContact(world_, group_, &contact);
+    dJointAttach(j, dGeomGetBody(c.geom.g1), dGeomGetBody(c.geom.g2));
   }
 }
 

@@ -1,38 +1,97 @@
 #pragma once
-// Broadphase/narrowphase callback of the shake test. Internal to sim/ (includes ODE).
-// Records which gripper part touched the object and, when enabled, creates contact joints:
-// surface.mode = dContactApprox1 | SoftERP | SoftCFM (mu is a coefficient, not a force, with
+// Gripper-object contacts of the shake test, with contact reuse. Internal to sim/ (includes ODE).
+//
+// Contact surface: dContactApprox1 | SoftERP | SoftCFM (mu is a coefficient, not a force, with
 // Approx1 — ode-shake-test.md), plus spinning friction (soft finger) when rhoN > 0.
+//
+// Contact reuse: while the object is held, a finger hardly moves relative to it, yet the
+// narrowphase (box vs trimesh/convex/spheres) dominates the step cost. For every gripper geom G
+// the manager caches the contacts of its last narrowphase in the object's body frame B together
+// with the relative pose T_BG. A later step reuses them while every point of G has moved less than
+// `reuse_tolerance_m` relative to B since then:
+//   |t_now - t_cache| + theta(R_now R_cache^T) r_G < tolerance,   r_G = bounding radius of G,
+// updating each cached contact's depth by the finger's displacement d_B at the contact point:
+//   d_B = T_now T_cache^-1 p_B - p_B,   depth = depth_cache -/+ d_B . n_B
+// (minus when the finger is body 1: ODE's normal points into body 1). Contacts that would start
+// within the tolerance are missed for at most that much penetration. tolerance = 0 disables reuse.
 
 #include <array>
+#include <vector>
 
+#include <Eigen/Geometry>
 #include <ode/ode.h>
 
+#include "sim/internal/ode_object.h"
+
 namespace graspd::sim::internal {
-
-struct CollideContext {
-  dWorldID world = nullptr;
-  dJointGroupID group = nullptr;
-  bool create_joints = false;
-  dSurfaceParameters surface{};
-  int max_contacts = 8;
-  bool touched_left = false;
-  bool touched_right = false;
-  bool touched_palm = false;
-  int num_contacts = 0;
-  std::array<dContact, 64> buffer{};
-
-  void ResetTouches() {
-    touched_left = touched_right = touched_palm = false;
-    num_contacts = 0;
-  }
-};
 
 /// Surface parameters for friction coefficient `mu`; soft-finger spinning friction
 /// rhoN = (2/3) mu a for a uniform circular patch of radius a (0 disables it).
 dSurfaceParameters MakeSurface(double mu, double soft_erp, double soft_cfm, double patch_radius_m);
 
-/// dNearCallback: pass a CollideContext* as data to dSpaceCollide.
-void NearCallback(void* data, dGeomID o1, dGeomID o2);
+struct ContactStats {
+  long narrowphase_runs = 0;  ///< gripper-geom vs object narrowphases computed
+  long reuses = 0;            ///< gripper-geom vs object contact sets reused
+};
+
+class ContactManager {
+ public:
+  /// `gripper_geoms`: palm, left finger, right finger (roles from dGeomGetData).
+  /// `object_top`: the object's geom or nested space; `object_body` its body.
+  ContactManager(dWorldID world, dJointGroupID group, std::array<dGeomID, 3> gripper_geoms, dGeomID object_top,
+                 dBodyID object_body, int max_contacts_per_pair, double reuse_tolerance_m);
+
+  void set_surface(const dSurfaceParameters& s) { surface_ = s; }
+
+  /// Broadphase over `space`, then narrowphase or reuse per gripper geom. Creates contact
+  /// joints in the group when `create_joints`. Afterwards touched_*() tell who touched.
+  void Collide(dSpaceID space, bool create_joints);
+
+  bool touched_left() const { return touched_[kRoleLeftFinger]; }
+  bool touched_right() const { return touched_[kRoleRightFinger]; }
+  bool touched_palm() const { return touched_[kRolePalm]; }
+  int num_contacts() const { return num_contacts_; }
+  const ContactStats& stats() const { return stats_; }
+
+ private:
+  struct CachedContact {
+    dContactGeom geom;      // as computed (g1, g2, sides)
+    Eigen::Vector3d p_B;    // contact point in the object body frame
+    Eigen::Vector3d n_B;    // normal in B
+    double depth = 0.0;
+    bool gripper_is_g1 = false;
+  };
+  struct Cache {
+    bool valid = false;
+    bool seen = false;      // broadphase reported this gripper geom this step
+    Eigen::Isometry3d T_BG = Eigen::Isometry3d::Identity();
+    std::vector<CachedContact> contacts;
+    double radius = 0.0;    // bounding radius of the gripper geom about its own origin
+  };
+
+  static void TopCallback(void* data, dGeomID o1, dGeomID o2);
+  static void NarrowCallback(void* data, dGeomID o1, dGeomID o2);
+  void HandlePair(dGeomID gripper_geom, dGeomID object_geom);
+  void Emit(int slot, const Eigen::Isometry3d& X_CB, const Eigen::Isometry3d& T_BG_now, bool create_joints);
+
+  dWorldID world_;
+  dJointGroupID group_;
+  std::array<dGeomID, 3> gripper_geoms_;
+  dGeomID object_top_;
+  dBodyID object_body_;
+  int max_contacts_;
+  double tolerance_;
+  dSurfaceParameters surface_{};
+
+  std::array<Cache, 3> caches_;
+  std::array<bool, 5> touched_{};
+  int num_contacts_ = 0;
+  bool create_joints_ = false;
+  Eigen::Isometry3d X_CB_ = Eigen::Isometry3d::Identity();
+  ContactStats stats_;
+  // Narrowphase scratch.
+  int collecting_slot_ = -1;
+  std::array<dContactGeom, 64> buffer_{};
+};
 
 }  // namespace graspd::sim::internal

@@ -12,6 +12,8 @@
 //   v_left  = v + k (s_right - s_left),   v_right = v + k (s_left - s_right)
 // so the first finger to touch waits for the other instead of shoving the object aside.
 
+#include <array>
+
 #include <Eigen/Geometry>
 #include <ode/ode.h>
 
@@ -36,6 +38,8 @@ class GripperRig {
   void Close(double speed, double force_n, double coupling_gain);
 
   Eigen::Isometry3d PalmPose() const;
+  /// Palm, left finger, right finger geoms.
+  std::array<dGeomID, 3> geoms() const { return {palm_geom_, left_geom_, right_geom_}; }
   double LeftPosition() const { return dJointGetSliderPosition(left_slider_); }
   double RightPosition() const { return dJointGetSliderPosition(right_slider_); }
   /// Current distance between the pads.

@@ -135,15 +135,20 @@ class Child {
   pid_t pid() const { return pid_; }
   const std::string& output() const { return output_; }
 
-  /// Reads output until it contains `needle` (true) or `timeout` passes / the pipe closes.
-  bool WaitForOutput(const std::string& needle, std::chrono::milliseconds timeout) {
+  /// Reads output until `done(output)` holds (true) or `timeout` passes / the pipe closes.
+  template <typename Predicate>
+  bool WaitUntil(Predicate done, std::chrono::milliseconds timeout) {
     const auto end = std::chrono::steady_clock::now() + timeout;
-    while (output_.find(needle) == std::string::npos) {
+    while (!done(output_)) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
       if (left.count() <= 0) return false;
-      if (!ReadSome(static_cast<int>(left.count()))) return output_.find(needle) != std::string::npos;
+      if (!ReadSome(static_cast<int>(left.count()))) return done(output_);
     }
     return true;
+  }
+  /// Reads output until it contains `needle`.
+  bool WaitForOutput(const std::string& needle, std::chrono::milliseconds timeout) {
+    return WaitUntil([&](const std::string& out) { return out.find(needle) != std::string::npos; }, timeout);
   }
 
   /// Waits for the exit; returns the exit code, 128 + signal if killed, -1 on timeout.

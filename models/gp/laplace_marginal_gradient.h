@@ -1,0 +1,27 @@
+#pragma once
+// Gradient of the Laplace-approximate log marginal likelihood log q(y | X, theta) with respect
+// to the log hyperparameters of the ARD squared-exponential kernel (GPML Alg. 5.1, Eq. 5.22-5.23):
+//   R  = W^1/2 L^T \ (L \ W^1/2)                 (= W^1/2 B^-1 W^1/2)
+//   C  = L \ (W^1/2 K)
+//   s2 = 1/2 diag(diag(K) - diag(C^T C)) grad^3 log p(y | f-hat)   (= d log q / d f-hat,
+//        Eq. 5.23 with dW/df = -grad^3 log p; see the .cc for the sign)
+//   for every theta_j, with C_j = dK/d theta_j:
+//     s1 = 1/2 a^T C_j a - 1/2 tr(R C_j)        (explicit term)
+//     b  = C_j grad log p(y | f-hat)
+//     s3 = b - K R b
+//     d log q / d theta_j = s1 + s2^T s3         (+ implicit term through f-hat)
+// Cost: two n^3 triangular solves plus O(n^2) per hyperparameter.
+
+#include <Eigen/Core>
+
+#include "models/gp/ard_se_kernel.h"
+#include "models/gp/laplace_posterior.h"
+
+namespace graspd::models {
+
+/// @param X training inputs (n x D), @param K = kernel.Gram(X), @param post its Laplace mode.
+/// @return d log q / d theta, theta = kernel.LogParameters().
+Eigen::VectorXd LaplaceLogMarginalGradient(const ArdSeKernel& kernel, const Eigen::MatrixXd& X,
+                                           const Eigen::MatrixXd& K, const LaplacePosterior& post);
+
+}  // namespace graspd::models

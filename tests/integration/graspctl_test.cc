@@ -1,0 +1,172 @@
+// graspctl as a child process against an in-process server: health, tasks --json, score
+// --json (parsed back with JsonStringToMessage), the table, evaluate, and error exit codes.
+
+#include <cstdio>
+#include <fstream>
+
+#include <google/protobuf/util/json_util.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/integration/test_server.h"
+
+namespace graspd::testing {
+namespace {
+
+using ::testing::HasSubstr;
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs graspctl with `args` (no shell quoting needed: the arguments are plain paths/words).
+CommandResult Graspctl(const std::string& target, const std::string& args) {
+  const std::string err_path = ::testing::TempDir() + "/graspctl-stderr.txt";
+  const std::string command = BinPath("graspctl") + " --target " + target + " " + args + " 2>" + err_path;
+  CommandResult run;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return run;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) run.out.append(buf, n);
+  const int status = pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.err = ReadFile(err_path);
+  return run;
+}
+
+class GraspctlTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { server_ = new TestServer(TestServer::Start()); }
+  static void TearDownTestSuite() { delete server_; }
+  static std::string Target() { return server_->server->address(); }
+  static TestServer* server_;
+};
+TestServer* GraspctlTest::server_ = nullptr;
+
+TEST_F(GraspctlTest, HealthIsServing) {
+  const CommandResult run = Graspctl(Target(), "health");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, "SERVING\n");
+  const CommandResult service = Graspctl(Target(), "health --service grasp.v1.GraspPlanner");
+  EXPECT_EQ(service.exit_code, 0) << service.err;
+}
+
+TEST_F(GraspctlTest, TasksJsonParsesBack) {
+  const CommandResult run = Graspctl(Target(), "tasks --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  grasp::v1::ListTasksResponse response;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(run.out, &response).ok()) << run.out;
+  EXPECT_EQ(response.tasks_size(), 0);
+  const CommandResult table = Graspctl(Target(), "tasks");
+  EXPECT_EQ(table.exit_code, 0);
+  EXPECT_THAT(table.out, HasSubstr("no task models loaded"));
+  const CommandResult names = Graspctl(Target(), "tasks --names");
+  EXPECT_EQ(names.exit_code, 0);
+  EXPECT_EQ(names.out, "");
+}
+
+TEST_F(GraspctlTest, ScoreJsonParsesBackAndFeedsEvaluate) {
+  const CommandResult run = Graspctl(Target(), "score --cloud " + DataPath("krylon.pcd") + " --top 5 --candidates 200 --seed 3 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  grasp::v1::ScoreGraspsResponse response;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(run.out, &response).ok()) << run.out;
+  ASSERT_GT(response.grasps_size(), 0);
+  EXPECT_LE(response.grasps_size(), 5);
+  EXPECT_EQ(response.frame_id(), "cloud");
+  EXPECT_EQ(response.seed(), 3u);
+  EXPECT_EQ(response.gripper().name(), "parallel_jaw_85");
+  EXPECT_EQ(response.absent_scores_size(), 4);
+  // Absent scores stay absent in JSON (not printed as 0).
+  EXPECT_THAT(run.out, HasSubstr("geometricScore"));
+  EXPECT_THAT(run.out, ::testing::Not(HasSubstr("pSuccess\"")));
+
+  // Same call through the stub gives the same grasps (the CLI adds nothing of its own).
+  const std::string grasps_path = ::testing::TempDir() + "/graspctl-grasps.json";
+  {
+    std::ofstream out(grasps_path);
+    out << run.out;
+  }
+  const CommandResult eval = Graspctl(Target(), "evaluate --cloud " + DataPath("krylon.pcd") + " --grasps " + grasps_path + " --json");
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  grasp::v1::EvaluateGraspsResponse evaluated;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(eval.out, &evaluated).ok()) << eval.out;
+  ASSERT_EQ(evaluated.results_size(), response.grasps_size());
+  for (int i = 0; i < evaluated.results_size(); ++i) {
+    EXPECT_EQ(evaluated.results(i).grasp().id(), response.grasps(i).id());
+    EXPECT_EQ(evaluated.results(i).collision(), grasp::v1::COLLISION_FREE);
+  }
+  const CommandResult eval_table = Graspctl(Target(), "evaluate --cloud " + DataPath("krylon.pcd") + " --grasps " + grasps_path);
+  EXPECT_EQ(eval_table.exit_code, 0) << eval_table.err;
+  EXPECT_THAT(eval_table.out, HasSubstr("COLLISION_FREE"));
+  std::remove(grasps_path.c_str());
+}
+
+TEST_F(GraspctlTest, ScoreTableShowsGraspsAndAbsentScores) {
+  const CommandResult run = Graspctl(Target(), "score --cloud " + DataPath("krylon.pcd") + " --top 3 --voxel 0.004 --seed 1");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("gripper: parallel_jaw_85"));
+  EXPECT_THAT(run.out, HasSubstr("absent scores: knn_vote, kde_log_likelihood, p_success, p_success_variance"));
+  EXPECT_THAT(run.out, HasSubstr("voxel 0.0040 m"));
+  EXPECT_THAT(run.out, HasSubstr("rank"));
+}
+
+TEST_F(GraspctlTest, ErrorsExitNonZeroWithTheStatus) {
+  const CommandResult task = Graspctl(Target(), "score --task pouring --cloud " + DataPath("krylon.pcd"));
+  EXPECT_EQ(task.exit_code, 1);
+  EXPECT_THAT(task.err, HasSubstr("NOT_FOUND"));
+  EXPECT_THAT(task.err, HasSubstr("task 'pouring' is not loaded"));
+
+  const CommandResult caps = Graspctl(Target(), "score --candidates 999999 --cloud " + DataPath("krylon.pcd"));
+  EXPECT_EQ(caps.exit_code, 1);
+  EXPECT_THAT(caps.err, HasSubstr("RESOURCE_EXHAUSTED"));
+
+  const std::string bad = ::testing::TempDir() + "/graspctl-bad.xyz";
+  {
+    std::ofstream out(bad);
+    out << "not a point\n";
+  }
+  const CommandResult file = Graspctl(Target(), "score --cloud " + bad);
+  EXPECT_EQ(file.exit_code, 2);
+  EXPECT_THAT(file.err, HasSubstr(bad));
+  std::remove(bad.c_str());
+
+  const CommandResult usage = Graspctl(Target(), "score");
+  EXPECT_NE(usage.exit_code, 0);
+}
+
+TEST(GraspctlNoServerTest, UnreachableServerIsUnavailable) {
+  // A port from a server that has just stopped: nothing listens there.
+  std::string address;
+  {
+    TestServer t = TestServer::Start();
+    ASSERT_NE(t.server, nullptr);
+    address = t.server->address();
+  }
+  const CommandResult run = Graspctl(address, "--timeout-ms 2000 health");
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_TRUE(run.err.find("UNAVAILABLE") != std::string::npos ||
+              run.err.find("DEADLINE_EXCEEDED") != std::string::npos)
+      << run.err;
+}
+
+TEST(GraspctlDrainingTest, HealthNotServingExitsThree) {
+  TestServer t = TestServer::Start();
+  ASSERT_NE(t.server, nullptr);
+  t.server->EnterDraining();
+  const CommandResult run = Graspctl(t.server->address(), "health");
+  EXPECT_EQ(run.exit_code, 3);
+  EXPECT_EQ(run.out, "NOT_SERVING\n");
+}
+
+}  // namespace
+}  // namespace graspd::testing
