@@ -16,3 +16,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/features_bench.cc AND TARGET grasp)
   target_compile_definitions(features_bench PRIVATE GRASPD_BENCH_DATA_DIR="${GRASPD_ROOT}/tests/data")
 endif()
 # ---- end features_bench ----
+
+# ---- models_bench (owner: models/) — GP fit, LMNN fit, batched k-NN + KDE + GP prediction ----
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/models_bench.cc AND TARGET models)
+  add_executable(models_bench models_bench.cc)
+  target_link_libraries(models_bench PRIVATE models benchmark::benchmark)
+  target_include_directories(models_bench PRIVATE ${GRASPD_ROOT})
+endif()
+# ---- end models_bench ----

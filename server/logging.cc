@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include <grpc/support/log.h>
 #include <spdlog/pattern_formatter.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
@@ -43,6 +44,14 @@ class JsonMessageFlag final : public spdlog::custom_flag_formatter {
   std::unique_ptr<custom_flag_formatter> clone() const override { return std::make_unique<JsonMessageFlag>(); }
 };
 
+// gRPC's own log lines (gpr_log) go through the same logger, so JSON logs stay JSON.
+void ForwardGrpcLog(gpr_log_func_args* args) {
+  const spdlog::level::level_enum level = args->severity == GPR_LOG_SEVERITY_ERROR  ? spdlog::level::err
+                                          : args->severity == GPR_LOG_SEVERITY_INFO ? spdlog::level::info
+                                                                                    : spdlog::level::debug;
+  spdlog::log(level, "grpc {}:{}: {}", args->file, args->line, args->message);
+}
+
 }  // namespace
 
 std::string JsonEscape(const std::string& text) {
@@ -70,6 +79,7 @@ absl::Status ConfigureLogging(const std::string& format, const std::string& leve
   logger->set_level(lvl);
   logger->flush_on(spdlog::level::trace);  // one line at a time: logs are read live (tests, k8s)
   spdlog::set_default_logger(std::move(logger));
+  gpr_set_log_function(&ForwardGrpcLog);
   return absl::OkStatus();
 }
 

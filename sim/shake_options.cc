@@ -101,6 +101,9 @@ absl::Status PhysicsParams::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("physics.solver_iterations must be in [1, 1000], got ", solver_iterations));
   }
+  if (!(sor_relaxation > 0.0 && sor_relaxation < 2.0)) {
+    return absl::InvalidArgumentError(absl::StrCat("physics.sor_relaxation must be in (0, 2), got ", sor_relaxation));
+  }
   GRASPD_RETURN_IF_ERROR(Positive("physics.erp", erp));
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.cfm", cfm));
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.contact_surface_layer_m", contact_surface_layer_m));

@@ -83,6 +83,7 @@ struct Perturbation {
 struct PhysicsParams {
   double time_step_s = 0.001;
   int solver_iterations = 50;  ///< QuickStep; 20 is borderline
+  double sor_relaxation = 1.3;  ///< QuickStep over-relaxation W (ODE default 1.3)
   double erp = 0.2;
   double cfm = 1e-6;
   double contact_surface_layer_m = 5e-4;

@@ -95,6 +95,7 @@ struct ShakeSimulator::Impl {
     dWorldSetERP(world, ph.erp);
     dWorldSetCFM(world, ph.cfm);
     dWorldSetQuickStepNumIterations(world, ph.solver_iterations);
+    dWorldSetQuickStepW(world, ph.sor_relaxation);
     dWorldSetContactSurfaceLayer(world, ph.contact_surface_layer_m);
     dWorldSetContactMaxCorrectingVel(world, ph.contact_max_correcting_vel_mps);
     dWorldSetAutoDisableFlag(world, 0);

@@ -53,14 +53,20 @@ void KdTree::Knn(const Eigen::Vector3f& query, int k, std::vector<std::uint32_t>
 }
 
 void KdTree::Radius(const Eigen::Vector3f& query, float radius, std::vector<std::uint32_t>* indices,
-                    std::vector<float>* squared_distances) const {
+                    std::vector<float>* squared_distances, bool sorted) const {
   indices->clear();
   squared_distances->clear();
   if (!(radius > 0.0f) || impl_->adaptor.kdtree_get_point_count() == 0) return;
-  // The L2 metric works on squared distances, so the search radius is radius^2.
-  std::vector<std::pair<std::uint32_t, float>> matches;
-  matches.reserve(64);
-  impl_->index.radiusSearch(query.data(), radius * radius, matches, nanoflann::SearchParams(32, 0.0f, true));
+  // The L2 metric works on squared distances, so the search radius is radius^2. The match
+  // buffer is per thread so that repeated queries do not allocate.
+  thread_local std::vector<std::pair<std::uint32_t, float>> matches;
+  matches.clear();
+  impl_->index.radiusSearch(query.data(), radius * radius, matches, nanoflann::SearchParams(32, 0.0f, false));
+  if (sorted) {
+    std::sort(matches.begin(), matches.end(), [](const auto& a, const auto& b) {
+      return a.second < b.second || (a.second == b.second && a.first < b.first);
+    });
+  }
   indices->reserve(matches.size());
   squared_distances->reserve(matches.size());
   for (const auto& [i, d2] : matches) {

@@ -24,9 +24,10 @@ class KdTree {
   /// The k nearest points to `query` (fewer if the cloud is smaller), nearest first.
   void Knn(const Eigen::Vector3f& query, int k, std::vector<std::uint32_t>* indices,
            std::vector<float>* squared_distances) const;
-  /// All points within `radius` of `query`, nearest first.
+  /// All points within `radius` of `query`, nearest first; with `sorted` false, in an unspecified
+  /// but deterministic order (skips the sort).
   void Radius(const Eigen::Vector3f& query, float radius, std::vector<std::uint32_t>* indices,
-              std::vector<float>* squared_distances) const;
+              std::vector<float>* squared_distances, bool sorted = true) const;
 
  private:
   struct Impl;

@@ -8,14 +8,18 @@
 namespace grasp {
 
 void PointsInClosingRegion(const PreparedCloud& cloud, const Grasp& grasp, const GripperSpec& spec,
-                           std::vector<std::uint32_t>* indices, RegionScratch* scratch) {
+                           std::vector<std::uint32_t>* indices, RegionScratch* scratch, const ObjectCells* cells) {
   indices->clear();
+  if (cells != nullptr) {
+    PointsInBox(*cells, cloud.cloud.points, MakeGripperBoxes(grasp, spec).closing_region, indices);
+    return;
+  }
   const auto& points = cloud.cloud.points;
   // Box B = closing region: centre p_CG, rotation R_CG, half sizes h_B.
   const Eigen::Matrix3f R_GC = grasp.rotation.transpose().cast<float>();
   const Eigen::Vector3f p_CG = grasp.position.cast<float>();
-  const Eigen::Vector3f half(0.5f * static_cast<float>(grasp.width_m), 0.5f * static_cast<float>(spec.finger_width_m),
-                             0.5f * static_cast<float>(spec.finger_length_m));
+  // Same arithmetic as PointsInBox, so both paths agree to the last bit.
+  const Eigen::Vector3f half = (0.5 * Eigen::Vector3d(grasp.width_m, spec.finger_width_m, spec.finger_length_m)).cast<float>();
   auto inside = [&](const Eigen::Vector3f& p_C) {
     // p_G = R_GC (p_C - p_CG); inside iff |p_G| <= h_B component-wise.
     const Eigen::Vector3f p_G = R_GC * (p_C - p_CG);

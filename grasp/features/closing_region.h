@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "grasp/cloud/prepared_cloud.h"
+#include "grasp/features/object_cells.h"
 #include "grasp/types.h"
 
 namespace grasp {
@@ -18,9 +19,11 @@ struct RegionScratch {
 };
 
 /// Fills `indices` with the cloud points inside the closing region of `grasp` opened to
-/// grasp.width_m, ascending. Uses cloud.tree when present (a radius query of the box's
-/// half-diagonal, then the exact box test), else a linear scan.
+/// grasp.width_m, ascending. With `cells` (BuildObjectCells(cloud)) it visits only the cells
+/// the box overlaps (fastest, for batches); else a kd-tree radius query of the box's
+/// half-diagonal then the exact box test; else (no tree) a linear scan. Same result either way.
 void PointsInClosingRegion(const PreparedCloud& cloud, const Grasp& grasp, const GripperSpec& spec,
-                           std::vector<std::uint32_t>* indices, RegionScratch* scratch);
+                           std::vector<std::uint32_t>* indices, RegionScratch* scratch,
+                           const ObjectCells* cells = nullptr);
 
 }  // namespace grasp

@@ -25,15 +25,25 @@ std::vector<Eigen::Vector3f> RgbToLab(const std::vector<std::array<std::uint8_t,
   return lab;
 }
 
-const std::vector<ChartColour>& ColourChart() {
-  static const std::vector<ChartColour>* const kChart = [] {
-    auto* chart = new std::vector<ChartColour>{
+namespace {
+
+// Names and sRGB only; Lab is filled in by ColourChart().
+const std::vector<ChartColour>& ColourChartSrgb() {
+  static const std::vector<ChartColour>* const kSrgb = new std::vector<ChartColour>{
         {"black", {0, 0, 0}, {}},         {"dark_grey", {64, 64, 64}, {}},   {"grey", {128, 128, 128}, {}},
         {"light_grey", {192, 192, 192}, {}}, {"white", {255, 255, 255}, {}}, {"red", {200, 30, 30}, {}},
         {"orange", {240, 130, 20}, {}},   {"yellow", {240, 220, 40}, {}},    {"green", {40, 160, 60}, {}},
         {"cyan", {40, 180, 200}, {}},     {"blue", {30, 60, 200}, {}},       {"purple", {120, 50, 160}, {}},
         {"pink", {240, 140, 180}, {}},    {"brown", {120, 70, 30}, {}},      {"beige", {220, 200, 160}, {}},
-    };
+  };
+  return *kSrgb;
+}
+
+}  // namespace
+
+const std::vector<ChartColour>& ColourChart() {
+  static const std::vector<ChartColour>* const kChart = [] {
+    auto* chart = new std::vector<ChartColour>(ColourChartSrgb());
     std::vector<std::array<std::uint8_t, 3>> srgb;
     for (const auto& c : *chart) srgb.push_back(c.srgb);
     const std::vector<Eigen::Vector3f> lab = RgbToLab(srgb);
@@ -41,6 +51,15 @@ const std::vector<ChartColour>& ColourChart() {
     return chart;
   }();
   return *kChart;
+}
+
+const std::vector<std::string>& ColourChartNames() {
+  static const std::vector<std::string>* const kNames = [] {
+    auto* names = new std::vector<std::string>;
+    for (const auto& c : ColourChartSrgb()) names->push_back(c.name);
+    return names;
+  }();
+  return *kNames;
 }
 
 int QuantizeLab(const Eigen::Vector3f& lab) {

@@ -35,8 +35,13 @@ struct ChartColour {
   Eigen::Vector3f lab;
 };
 
-/// The 15 chart colours, in CNH bin order.
+/// The 15 chart colours, in CNH bin order. The first call runs OpenCV's Lab conversion, whose
+/// one-time table set-up costs ~100 ms: servers should warm it up (any ComputeFeatures call on
+/// a cloud with rgb, or this function) before taking traffic.
 const std::vector<ChartColour>& ColourChart();
+
+/// The chart colour names alone (no OpenCV set-up), in CNH bin order.
+const std::vector<std::string>& ColourChartNames();
 
 /// CIELab of 8-bit sRGB colours (OpenCV).
 std::vector<Eigen::Vector3f> RgbToLab(const std::vector<std::array<std::uint8_t, 3>>& rgb);

@@ -55,9 +55,7 @@ const Layout& GetLayout() {
     l->Add("gradient1_hist", Layout::Numbered("bin_", layout::kImageHistBins), true);
     l->Add("gradient2_hist", Layout::Numbered("bin_", layout::kImageHistBins), true);
     l->Add("gradient3_hist", Layout::Numbered("bin_", layout::kImageHistBins), true);
-    std::vector<std::string> colours;
-    for (const auto& c : ColourChart()) colours.push_back(c.name);
-    l->Add("colour_cnh", colours, true);
+    l->Add("colour_cnh", ColourChartNames(), true);
     l->Add("colour_uniformity", {"entropy", "mean", "variance"}, false);
     return l;
   }();
@@ -131,7 +129,7 @@ absl::StatusOr<Eigen::MatrixXd> ComputeFeatures(const PreparedCloud& prepared, c
   // ---- Closing regions, then the colour of every point in any of them (one OpenCV call).
   std::vector<std::vector<std::uint32_t>> regions(static_cast<std::size_t>(num_grasps));
   RegionScratch scratch;
-  for (int g = 0; g < num_grasps; ++g) PointsInClosingRegion(prepared, grasps[g], spec, &regions[g], &scratch);
+  for (int g = 0; g < num_grasps; ++g) PointsInClosingRegion(prepared, grasps[g], spec, &regions[g], &scratch, &cells);
   std::vector<std::int8_t> colour_index;
   if (cloud.has_rgb()) {
     colour_index.assign(cloud.size(), -1);
@@ -154,6 +152,7 @@ absl::StatusOr<Eigen::MatrixXd> ComputeFeatures(const PreparedCloud& prepared, c
   std::unique_ptr<FpfhCache> fpfh;
   if (cloud.has_normals()) fpfh = std::make_unique<FpfhCache>(cloud.points, cloud.normals, *prepared.tree, fpfh_params);
 
+  const WordIndex words(options.codebook.words);
   std::vector<std::uint32_t> fpfh_points;
   for (int g = 0; g < num_grasps; ++g) {
     const Grasp& grasp = grasps[g];
@@ -186,7 +185,7 @@ absl::StatusOr<Eigen::MatrixXd> ComputeFeatures(const PreparedCloud& prepared, c
       Subsample(region, options.fpfh_max_points_per_grasp, &fpfh_points);
       const double inc = 1.0 / static_cast<double>(fpfh_points.size());
       for (std::uint32_t i : fpfh_points) {
-        row(layout::kFpfhBow + NearestWord(options.codebook.words, fpfh->Fpfh(i))) += inc;
+        row(layout::kFpfhBow + words.Nearest(fpfh->Fpfh(i))) += inc;
       }
     }
 

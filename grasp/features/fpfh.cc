@@ -23,10 +23,14 @@ float FastAtan2(float y, float x) {
   return y < 0.0f ? -a : a;
 }
 
-int Bin(float value, float lo, float hi) {
-  const int b = static_cast<int>(std::floor((value - lo) / (hi - lo) * kFpfhBinsPerFeature));
+// floor((value - lo) / (hi - lo) * 11), clamped to [0, 10]; truncation = floor for the
+// non-negative arguments that matter (negative ones clamp to 0 either way).
+int Bin(float value, float lo, float scale) {
+  const int b = static_cast<int>((value - lo) * scale);
   return std::clamp(b, 0, kFpfhBinsPerFeature - 1);
 }
+constexpr float kThetaScale = kFpfhBinsPerFeature / (2.0f * 3.14159265358979f);
+constexpr float kCosScale = kFpfhBinsPerFeature / 2.0f;
 
 }  // namespace
 
@@ -122,9 +126,9 @@ const float* FpfhCache::Spfh(std::uint32_t i) {
     const std::uint32_t j = idx[k];
     float theta = 0, alpha = 0, phi = 0;
     if (!PairFeatures(points_[i], normals_[i], points_[j], normals_[j], &theta, &alpha, &phi)) continue;
-    h[Bin(theta, -kPi, kPi)] += increment;
-    h[kFpfhBinsPerFeature + Bin(alpha, -1.0f, 1.0f)] += increment;
-    h[2 * kFpfhBinsPerFeature + Bin(phi, -1.0f, 1.0f)] += increment;
+    h[Bin(theta, -kPi, kThetaScale)] += increment;
+    h[kFpfhBinsPerFeature + Bin(alpha, -1.0f, kCosScale)] += increment;
+    h[2 * kFpfhBinsPerFeature + Bin(phi, -1.0f, kCosScale)] += increment;
   }
   std::copy(h, h + kFpfhSize, spfh_data_.begin() + static_cast<std::ptrdiff_t>(offset));
   return spfh_data_.data() + offset;

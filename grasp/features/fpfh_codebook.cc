@@ -167,6 +167,31 @@ int NearestWord(const Eigen::MatrixXd& words, const float* descriptor) {
   return best;
 }
 
+WordIndex::WordIndex(const Eigen::MatrixXd& words)
+    : num_words_(static_cast<int>(words.rows())), dim_(static_cast<int>(words.cols())) {
+  data_.resize(static_cast<std::size_t>(num_words_) * dim_);
+  for (int w = 0; w < num_words_; ++w)
+    for (int b = 0; b < dim_; ++b) data_[static_cast<std::size_t>(w) * dim_ + b] = static_cast<float>(words(w, b));
+}
+
+int WordIndex::Nearest(const float* descriptor) const {
+  int best = 0;
+  float best_d2 = std::numeric_limits<float>::max();
+  for (int w = 0; w < num_words_; ++w) {
+    const float* word = data_.data() + static_cast<std::size_t>(w) * dim_;
+    float d2 = 0.0f;
+    for (int b = 0; b < dim_; ++b) {
+      const float diff = word[b] - descriptor[b];
+      d2 += diff * diff;
+    }
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = w;
+    }
+  }
+  return best;
+}
+
 FpfhCodebook FpfhCodebook::Default() {
   static const FpfhCodebook* const kDefault = new FpfhCodebook(BuildDefaultCodebook());
   return *kDefault;

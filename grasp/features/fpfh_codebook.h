@@ -12,6 +12,7 @@
 // with a codebook learnt on real clouds (BuildFpfhCodebook).
 
 #include <cstdint>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -24,5 +25,17 @@ Eigen::MatrixXd KMeans(const Eigen::MatrixXd& data, int k, std::uint64_t seed, i
 
 /// Index of the nearest row of `words` (squared Euclidean distance; ties -> lowest index).
 int NearestWord(const Eigen::MatrixXd& words, const float* descriptor);
+
+/// A codebook laid out for fast repeated NearestWord queries (row-major floats).
+class WordIndex {
+ public:
+  explicit WordIndex(const Eigen::MatrixXd& words);
+  /// Same answer as NearestWord(words, descriptor) up to float rounding of the distances.
+  int Nearest(const float* descriptor) const;
+
+ private:
+  int num_words_ = 0, dim_ = 0;
+  std::vector<float> data_;
+};
 
 }  // namespace grasp

@@ -1,6 +1,7 @@
 #include "grasp/features/free_volume.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <utility>
 
@@ -31,7 +32,7 @@ ObjectHull ObjectHull::Build(const ObjectCells& cells) {
   if (blocks.size() < 4) return hull;
   Eigen::MatrixXd pts(3, static_cast<Eigen::Index>(blocks.size()));
   for (std::size_t i = 0; i < blocks.size(); ++i) pts.col(static_cast<Eigen::Index>(i)) = blocks[i];
-  const ConvexHull h = ComputeConvexHull(pts, /*with_facets=*/true);
+  const ConvexHull h = ComputeConvexHull(pts, /*with_facets=*/true, /*triangulate=*/false);
   if (!h.ok || !(h.volume > 0.0)) return hull;
   hull.normals_ = h.normals;
   hull.offsets_ = h.offsets;
@@ -47,12 +48,38 @@ bool ObjectHull::Contains(const Eigen::Vector3d& p, double margin) const {
   return true;
 }
 
+bool ObjectHull::SeparatedByAFacet(const std::array<Eigen::Vector3d, 8>& corners) const {
+  for (Eigen::Index k = 0; k < offsets_.size(); ++k) {
+    bool all_out = true;
+    for (const auto& c : corners) {
+      if (normals_.col(k).dot(c) + offsets_[k] <= 0.0) {
+        all_out = false;
+        break;
+      }
+    }
+    if (all_out) return true;
+  }
+  return false;
+}
+
 double RelativeFreeVolume(const ObjectHull& hull, const Grasp& grasp, const GripperSpec& spec) {
   if (!hull.valid()) return 0.0;
   constexpr int kNx = 6, kNy = 3, kNz = 5;
   const Eigen::Vector3d size(grasp.width_m, spec.finger_width_m, spec.finger_length_m);
   const double box_volume = size.prod();
   if (!(box_volume > 0.0)) return 0.0;
+  // Convexity shortcuts: all 8 corners inside -> every lattice point inside; all corners on the
+  // outer side of one facet plane -> none inside.
+  const Eigen::Vector3d h = 0.5 * size;
+  int corners_inside = 0;
+  std::array<Eigen::Vector3d, 8> corners;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d p_G((c & 1) ? h.x() : -h.x(), (c & 2) ? h.y() : -h.y(), (c & 4) ? h.z() : -h.z());
+    corners[c] = grasp.position + grasp.rotation * p_G;
+    if (hull.Contains(corners[c])) ++corners_inside;
+  }
+  if (corners_inside == 8) return std::clamp(box_volume / hull.volume(), 0.0, 1.0);
+  if (corners_inside == 0 && hull.SeparatedByAFacet(corners)) return 0.0;
   int inside = 0;
   for (int i = 0; i < kNx; ++i)
     for (int j = 0; j < kNy; ++j)

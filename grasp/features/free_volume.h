@@ -6,6 +6,7 @@
 // 6 x 3 x 5 lattice of the box (closing x axis x approach):
 //   relative_free_volume = (inside lattice points / 90) * V_box / V_hull, clamped to [0, 1].
 
+#include <array>
 #include <vector>
 
 #include <Eigen/Core>
@@ -25,6 +26,9 @@ class ObjectHull {
   double volume() const { return volume_; }
   /// p inside (or within `margin` of) the hull.
   bool Contains(const Eigen::Vector3d& p, double margin = 0.0) const;
+  /// True if one facet plane has every corner strictly on its outer side (then the box they
+  /// span misses the hull).
+  bool SeparatedByAFacet(const std::array<Eigen::Vector3d, 8>& corners) const;
 
  private:
   Eigen::Matrix<double, 3, Eigen::Dynamic> normals_;

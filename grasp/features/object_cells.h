@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "grasp/cloud/prepared_cloud.h"
+#include "grasp/types.h"
 
 namespace grasp {
 
@@ -22,6 +23,9 @@ struct ObjectCells {
   std::vector<Eigen::Vector3d> centroids;  ///< per occupied cell: mean of its points in C [m]
   std::vector<Eigen::Vector3d> normals;    ///< per occupied cell: unit mean normal (sign-aligned), or zero
   std::vector<int> counts;                 ///< per occupied cell: number of points
+  /// The points of cell k are point_index[point_start[k] .. point_start[k + 1]), ascending.
+  std::vector<std::uint32_t> point_index;
+  std::vector<std::uint32_t> point_start;
 
   std::size_t size() const { return centroids.size(); }
   /// Cell id at grid coordinates (x, y, z), or -1 if empty or outside the grid.
@@ -30,6 +34,12 @@ struct ObjectCells {
     return grid[(static_cast<std::size_t>(z) * dims.y() + y) * dims.x() + x];
   }
 };
+
+/// Indices of the points of `cells` inside `box` (closed), ascending: visits only the occupied
+/// cells overlapping the box's bounding box (cheaper than a kd-tree radius query of the box's
+/// half-diagonal, which returns several times more points, sorted).
+void PointsInBox(const ObjectCells& cells, const std::vector<Eigen::Vector3f>& points, const OrientedBox& box,
+                 std::vector<std::uint32_t>* indices);
 
 /// Bins `cloud` into cells of edge max(2 voxel, largest bounding-box side / 60, 1 mm), so the
 /// grid has at most 61 cells per axis. Cell normals: the mean of the point normals after flipping

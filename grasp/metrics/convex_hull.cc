@@ -18,7 +18,7 @@ FILE* NullFile() {
 
 }  // namespace
 
-ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets) {
+ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets, bool triangulate) {
   ConvexHull hull;
   const int dim = static_cast<int>(points.rows());
   const int n = static_cast<int>(points.cols());
@@ -33,8 +33,10 @@ ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets) {
   qhT* qh = &qh_storage;
   FILE* err = NullFile();
   qh_zero(qh, err);
-  char options[] = "qhull Qt";
-  const int exitcode = qh_new_qhull(qh, dim, n, coords.data(), False, options, nullptr, err);
+  char triangulated[] = "qhull Qt";
+  char merged[] = "qhull";
+  const int exitcode =
+      qh_new_qhull(qh, dim, n, coords.data(), False, triangulate ? triangulated : merged, nullptr, err);
   if (exitcode == 0) {
     qh_getarea(qh, qh->facet_list);
     hull.volume = qh->totvol;

@@ -19,8 +19,10 @@ struct ConvexHull {
   std::string error;
 };
 
-/// Hull of the columns of `points` (dim x n, dim in {2..8}) with qhull options "Qt"
-/// (triangulated output). `with_facets` = false skips copying the hyperplanes.
-ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets = true);
+/// Hull of the columns of `points` (dim x n, dim in {2..8}). `triangulate` = true runs qhull with
+/// "Qt" (simplicial facets; the wrench-space convention of the notes), false with qhull's default
+/// facet merging (fewer, larger facets: cheaper point-in-hull tests). `with_facets` = false skips
+/// copying the hyperplanes.
+ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets = true, bool triangulate = true);
 
 }  // namespace grasp

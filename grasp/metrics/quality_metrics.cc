@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "grasp/features/closing_region.h"
+#include "grasp/features/object_cells.h"
 #include "grasp/gripper.h"
 #include "grasp/metrics/grasp_energy.h"
 #include "grasp/metrics/jaw_contacts.h"
@@ -146,6 +147,7 @@ absl::StatusOr<Eigen::MatrixXd> ComputeQualityMetrics(const PreparedCloud& prepa
   const double total_voxels = static_cast<double>(cloud.size());
   const double w_max = spec.max_width_m, w_min = spec.min_width_m, l_f = spec.finger_length_m;
 
+  const ObjectCells cells = BuildObjectCells(prepared);  // for the closing-region queries
   std::vector<std::uint32_t> region;
   RegionScratch scratch;
   EnergyScratch energy_scratch;
@@ -154,7 +156,7 @@ absl::StatusOr<Eigen::MatrixXd> ComputeQualityMetrics(const PreparedCloud& prepa
     const Grasp& grasp = grasps[g];
     auto row = M.row(static_cast<Eigen::Index>(g));
     const Eigen::Vector3d a = grasp.approach(), b = grasp.closing(), p = grasp.position;
-    PointsInClosingRegion(prepared, grasp, spec, &region, &scratch);
+    PointsInClosingRegion(prepared, grasp, spec, &region, &scratch, &cells);
     const JawContacts jc = JawContactsInRegion(prepared, grasp, spec, region, tolerance);
     const Eigen::Vector3d c_l = jc.left_points.empty() ? Eigen::Vector3d(p + jc.left_pad_m * b) : Mean(jc.left_points);
     const Eigen::Vector3d c_r = jc.right_points.empty() ? Eigen::Vector3d(p + jc.right_pad_m * b) : Mean(jc.right_points);

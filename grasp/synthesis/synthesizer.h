@@ -2,6 +2,16 @@
 // Candidate synthesis of paper 002 §2.3: slice the cloud with a plane through a sampled point,
 // approach orthogonal to the plane, width = minimum point spread of the two in-plane directions,
 // random height (depth along the approach). Deterministic for a given seed.
+//
+// Construction (details and rationale in synthesizer.cc):
+//   - sample point p with normal n; random tangent t (angle uniform in [0, pi));
+//   - slicing plane through p spanned by n and t, plane normal m = n x t (so the plane cuts
+//     across the object's body: for a cylinder or sphere it contains a diameter);
+//   - slab = points within slice_thickness/2 of the plane and within max_width (+ finger width)
+//     of p; closing = the in-plane direction of minimum width of the slab (rotating calipers on
+//     its 2-D convex hull), axis = the orthogonal in-plane direction, approach = +-m;
+//   - width = slab extent along closing + width_margin; position = centre of the slab's extent
+//     along closing and axis, shifted along the approach by the random height.
 
 #include <cstdint>
 #include <vector>
@@ -14,12 +24,24 @@ namespace grasp {
 struct SynthesisOptions {
   int num_candidates = 500;          ///< planes sampled (one candidate per plane at most)
   std::uint64_t seed = 0;
-  double slice_thickness_m = 0.0;    ///< <= 0: 1.5 x voxel size
+  double slice_thickness_m = 0.0;    ///< <= 0: 1.5 x voxel size (4.5 mm if the cloud was not downsampled)
   double width_margin_m = 0.01;      ///< added to the measured spread before closing
 };
 
-/// Candidates in C. Their `id`s are 0..n-1 in generation order.
+/// What synthesis dropped (each sampled plane yields one candidate or one drop).
+struct SynthesisStats {
+  std::size_t sampled = 0;
+  std::size_t too_wide = 0;     ///< width + margin > spec.max_width_m
+  std::size_t degenerate = 0;   ///< fewer than 3 points in the slab
+};
+
+/// Candidates in C. A candidate's `id` is the index of its sampled plane (0..num_candidates-1),
+/// so it does not depend on which other planes were dropped; ids are increasing in the output.
+/// Candidate i depends only on (seed, i) and the cloud, not on num_candidates.
 std::vector<Grasp> SynthesizeGrasps(const PreparedCloud& cloud, const GripperSpec& spec,
-                                    const SynthesisOptions& options);
+                                    const SynthesisOptions& options, SynthesisStats* stats = nullptr);
+
+/// The slice thickness SynthesizeGrasps uses for `cloud` (resolves the <= 0 default).
+double EffectiveSliceThickness(const PreparedCloud& cloud, const SynthesisOptions& options);
 
 }  // namespace grasp

@@ -70,7 +70,9 @@ absl::StatusOr<LaplacePosterior> FindLaplaceMode(const Eigen::MatrixXd& K, const
 
   LaplacePosterior post;
   Eigen::VectorXd pi(n), grad(n), w(n), sw(n);
-  Eigen::LLT<Eigen::MatrixXd> llt;
+  // B is factorized in place (LLT<Ref>): after the loop its lower triangle is L at the final f.
+  // One n x n buffer for the whole iteration (n x n allocations dominate small fits otherwise).
+  Eigen::MatrixXd B(n, n);
   for (int it = 0;; ++it) {
     // Quantities at the current f: pi = sigma(f), grad = t - pi, W = pi (1 - pi).
     for (int i = 0; i < n; ++i) pi[i] = Sigmoid(f[i]);
@@ -78,9 +80,9 @@ absl::StatusOr<LaplacePosterior> FindLaplaceMode(const Eigen::MatrixXd& K, const
     w = pi.array() * (1.0 - pi.array());
     sw = w.cwiseSqrt();
     // B = I + W^1/2 K W^1/2, L = chol(B)
-    Eigen::MatrixXd B = sw.asDiagonal() * K * sw.asDiagonal();
+    B.noalias() = sw.asDiagonal() * K * sw.asDiagonal();
     B.diagonal().array() += 1.0;
-    llt.compute(B);
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(B);
     if (llt.info() != Eigen::Success) {
       return absl::InternalError(absl::StrCat("FindLaplaceMode: B = I + W^1/2 K W^1/2 is not positive "
                                               "definite at Newton iteration ", it));
@@ -95,8 +97,8 @@ absl::StatusOr<LaplacePosterior> FindLaplaceMode(const Eigen::MatrixXd& K, const
     //   b = W f + grad ; c = L \ (W^1/2 K b) ; a_new = b - W^1/2 L^T \ c ; f_new = K a_new
     const Eigen::VectorXd b = w.cwiseProduct(f) + grad;
     Eigen::VectorXd c = sw.cwiseProduct(K * b);
-    llt.matrixL().solveInPlace(c);
-    llt.matrixU().solveInPlace(c);
+    B.triangularView<Eigen::Lower>().solveInPlace(c);
+    B.triangularView<Eigen::Lower>().transpose().solveInPlace(c);
     Eigen::VectorXd a_new = b - sw.cwiseProduct(c);
     Eigen::VectorXd f_new = K * a_new;
     double psi_new = Psi(a_new, f_new, y);
@@ -117,7 +119,8 @@ absl::StatusOr<LaplacePosterior> FindLaplaceMode(const Eigen::MatrixXd& K, const
   post.a = a;
   post.grad_log_lik = grad;
   post.sqrt_w = sw;
-  post.L = llt.matrixL();
+  B.triangularView<Eigen::StrictlyUpper>().setZero();
+  post.L = std::move(B);
   post.log_lik = LogLikelihood(y, f);
   // log q(y | X, theta) = -a^T f / 2 + log p(y | f) - sum_i log L_ii
   post.log_marginal = psi - post.L.diagonal().array().log().sum();

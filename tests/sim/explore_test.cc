@@ -49,6 +49,10 @@ TEST(Explore, BarSweep) {
   o.physics.solver_iterations = Env("ITERS", 50);
   o.physics.max_contacts_per_pair = Env("MAXC", 8);
   o.physics.contact_reuse_tolerance_m = Env("TOL", 1e-5);
+  o.physics.finger_mass_kg = Env("FMASS", 0.05);
+  o.physics.contact_soft_cfm = Env("SCFM", 1e-5);
+  o.physics.sor_relaxation = Env("W", 1.3);
+  o.physics.cfm = Env("CFM", 1e-6);
   auto bar = SimObject::Box({0.30, 0.03, 0.03}); bar.density_kg_m3 = Env("DENS", 1000);
   auto cyl = SimObject::Cylinder(0.015, 0.30); cyl.rotation_CO = Eigen::AngleAxisd(M_PI/2, Eigen::Vector3d::UnitY()).toRotationMatrix(); cyl.density_kg_m3 = Env("DENS", 1000);
   auto mesh = SimObject::Mesh(MakeCylinderMesh(0.015, 0.30, 64, 12)); mesh.rotation_CO = cyl.rotation_CO; mesh.density_kg_m3 = cyl.density_kg_m3;

@@ -1,0 +1,209 @@
+// Grasp synthesis, paper 002 (task-constrained-grasping-lmnn-kde) §2.3:
+//   "we slice the object with a plane constructed by points in the point cloud, and select an
+//    approach vector that is orthogonal to the plane. The width of gripper is computed by taking
+//    the minimum point spread of the two orthogonal directions to the plane. The height of the
+//    gripper is set to a random value."
+//
+// Choices the paper leaves open, and ours:
+//   * The plane. Through a sampled point p with unit normal n, spanned by n and a random unit
+//     tangent t = cos(theta) t1 + sin(theta) t2, theta ~ U[0, pi). Its normal is m = n x t. A plane
+//     that contains the surface normal cuts across the body (for a cylinder any such plane holds a
+//     diameter, for a sphere it is a great circle), so the in-plane spread measures the object's
+//     cross-section. The tangent plane (m = n) would measure only a surface chord. Varying theta
+//     varies the planes: theta along a cylinder's axis gives side grasps closing across the
+//     diameter, theta around it gives grasps along the axis (e.g. top-down on an upright can).
+//   * The slab. Points q with |m.(q - p)| <= s/2 (s = slice thickness) and |q - p| <= R, with
+//     R = hypot(max_width, finger_width) + margin: the gripper cannot span more than that.
+//   * The two orthogonal in-plane directions. With 2-D coordinates a = n.(q - p), b = t.(q - p),
+//     closing is the direction of minimum width of the slab (the minimum over hull edges of the
+//     farthest hull vertex from the edge line: the minimum width of a convex polygon is attained
+//     with one side flush with an edge), axis is the orthogonal in-plane direction. The paper's
+//     "minimum of the two spreads" is then the spread along closing, by construction <= the spread
+//     along axis. Unlike PCA axes, this stays exact for clipped or asymmetric slabs.
+//   * width = (c_max - c_min) + width_margin, where [c_min, c_max] is the slab extent along
+//     closing; candidates with width > max_width are dropped (counted as too wide).
+//   * The approach is +-m. The sign puts the palm on the side away from the object's bulk:
+//     approach.(centroid_O - centre) >= 0. When that is ambiguous (|.| < voxel, e.g. the plane
+//     holds the centroid) the palm comes from the sensor's side, where space is seen to be free:
+//     approach.(centre - viewpoint) >= 0. So the approach points from the palm toward the object.
+//   * The height h ~ U[s, L - s] (L = finger length) is how far the fingertips reach past the slab
+//     plane: position = centre + approach (h - L/2), so the slab lies inside the closing region at
+//     G-depth z = L/2 - h. centre = p + c_mid closing + v_mid axis, the mid-points of the slab's
+//     extents along closing and axis.
+//   * R_CG = [closing, axis, approach] with axis = approach x closing (right-handed).
+//   * Determinism: candidate i draws from std::mt19937_64 seeded with SplitMix64(seed, i), so it
+//     depends on (seed, i) only, and the loop can run in any order.
+
+#include "grasp/synthesis/synthesizer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace grasp {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::uint64_t SplitMix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t CandidateSeed(std::uint64_t seed, std::uint64_t i) { return SplitMix64(seed ^ SplitMix64(i)); }
+
+/// A unit tangent basis (t1, t2) of unit n, fixed per n: t1 = normalize(n x e), e the coordinate
+/// axis least aligned with n; t2 = n x t1.
+void TangentBasis(const Eigen::Vector3d& n, Eigen::Vector3d* t1, Eigen::Vector3d* t2) {
+  Eigen::Index k;
+  n.cwiseAbs().minCoeff(&k);
+  *t1 = n.cross(Eigen::Vector3d::Unit(k)).normalized();
+  *t2 = n.cross(*t1);
+}
+
+double Cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+/// Andrew's monotone chain; returns the hull counter-clockwise without repeating the first vertex.
+std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> pts) {
+  std::sort(pts.begin(), pts.end(),
+            [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (pts.size() < 3) return pts;
+  std::vector<Eigen::Vector2d> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && Cross2(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && Cross2(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+/// Unit 2-D direction of minimum width of a point set (via its hull).
+Eigen::Vector2d MinWidthDirection(const std::vector<Eigen::Vector2d>& pts) {
+  const std::vector<Eigen::Vector2d> hull = ConvexHull(pts);
+  if (hull.size() < 2) return Eigen::Vector2d::UnitX();
+  if (hull.size() == 2) {
+    const Eigen::Vector2d e = hull[1] - hull[0];
+    return e.norm() > 0 ? Eigen::Vector2d(-e.y(), e.x()).normalized() : Eigen::Vector2d::UnitX();
+  }
+  double best = std::numeric_limits<double>::max();
+  Eigen::Vector2d best_dir = Eigen::Vector2d::UnitX();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - hull[i];
+    const double len = e.norm();
+    if (len <= 0) continue;
+    const Eigen::Vector2d normal(-e.y() / len, e.x() / len);
+    // width across this edge = max_j normal.(h_j - h_i) (all >= 0 for a CCW hull's inward side)
+    double w = 0;
+    for (const auto& h : hull) w = std::max(w, std::abs(normal.dot(h - hull[i])));
+    if (w < best) {
+      best = w;
+      best_dir = normal;
+    }
+  }
+  return best_dir;
+}
+
+}  // namespace
+
+double EffectiveSliceThickness(const PreparedCloud& cloud, const SynthesisOptions& options) {
+  if (options.slice_thickness_m > 0) return options.slice_thickness_m;
+  return cloud.voxel_size_m > 0 ? 1.5 * cloud.voxel_size_m : 0.0045;
+}
+
+std::vector<Grasp> SynthesizeGrasps(const PreparedCloud& cloud, const GripperSpec& spec,
+                                    const SynthesisOptions& options, SynthesisStats* stats) {
+  SynthesisStats local;
+  SynthesisStats& st = stats ? *stats : local;
+  st = SynthesisStats{};
+  std::vector<Grasp> out;
+  const std::vector<Eigen::Vector3f>& points = cloud.cloud.points;
+  if (points.empty() || !cloud.tree || !cloud.cloud.has_normals() || options.num_candidates <= 0) return out;
+
+  const double s = EffectiveSliceThickness(cloud, options);
+  const double half_s = 0.5 * s;
+  const double L = spec.finger_length_m;
+  const double radius = std::hypot(spec.max_width_m, spec.finger_width_m) + options.width_margin_m;
+  const double voxel = cloud.voxel_size_m > 0 ? cloud.voxel_size_m : 0.003;
+  const Eigen::Vector3d centroid = cloud.frame.centroid;
+  const Eigen::Vector3d viewpoint = cloud.cloud.viewpoint.cast<double>();
+  // Depth range of the slab below the fingertips; degenerate fingers fall back to L/2.
+  const double h_lo = std::min(s, 0.5 * L), h_hi = std::max(L - s, 0.5 * L);
+
+  std::vector<std::uint32_t> idx;
+  std::vector<float> d2;
+  std::vector<Eigen::Vector2d> slab;
+  out.reserve(static_cast<std::size_t>(options.num_candidates));
+  for (int i = 0; i < options.num_candidates; ++i) {
+    ++st.sampled;
+    std::mt19937_64 rng(CandidateSeed(options.seed, static_cast<std::uint64_t>(i)));
+    const std::size_t sample = std::uniform_int_distribution<std::size_t>(0, points.size() - 1)(rng);
+    const double theta = std::uniform_real_distribution<double>(0.0, kPi)(rng);
+    const double height = std::uniform_real_distribution<double>(h_lo, h_hi)(rng);
+
+    const Eigen::Vector3d p = points[sample].cast<double>();
+    const Eigen::Vector3d n = cloud.cloud.normals[sample].cast<double>().normalized();
+    Eigen::Vector3d t1, t2;
+    TangentBasis(n, &t1, &t2);
+    const Eigen::Vector3d t = std::cos(theta) * t1 + std::sin(theta) * t2;
+    const Eigen::Vector3d m = n.cross(t);  // slicing-plane normal, unit since n is orthogonal to t
+
+    // Slab in plane coordinates (a, b) = (n.(q - p), t.(q - p)).
+    cloud.tree->Radius(points[sample], static_cast<float>(radius), &idx, &d2, /*sorted=*/false);
+    slab.clear();
+    for (std::uint32_t j : idx) {
+      const Eigen::Vector3d d = points[j].cast<double>() - p;
+      if (std::abs(m.dot(d)) <= half_s) slab.emplace_back(n.dot(d), t.dot(d));
+    }
+    if (slab.size() < 3) {
+      ++st.degenerate;
+      continue;
+    }
+
+    // closing_2 = direction of minimum width; axis_2 its in-plane perpendicular.
+    const Eigen::Vector2d c2 = MinWidthDirection(slab);
+    const Eigen::Vector2d v2(-c2.y(), c2.x());
+    double c_min = std::numeric_limits<double>::max(), c_max = -c_min, v_min = c_min, v_max = -c_min;
+    for (const auto& q : slab) {
+      const double c = c2.dot(q), v = v2.dot(q);
+      c_min = std::min(c_min, c);
+      c_max = std::max(c_max, c);
+      v_min = std::min(v_min, v);
+      v_max = std::max(v_max, v);
+    }
+    const double width = std::max(c_max - c_min + options.width_margin_m, spec.min_width_m);
+    if (width > spec.max_width_m) {
+      ++st.too_wide;
+      continue;
+    }
+
+    const Eigen::Vector3d closing = (c2.x() * n + c2.y() * t).normalized();
+    const Eigen::Vector3d centre =
+        p + 0.5 * (c_min + c_max) * closing + 0.5 * (v_min + v_max) * (v2.x() * n + v2.y() * t);
+    Eigen::Vector3d approach = m;
+    const double bulk = approach.dot(centroid - centre);
+    if (std::abs(bulk) >= voxel ? bulk < 0 : approach.dot(centre - viewpoint) < 0) approach = -approach;
+    const Eigen::Vector3d axis = approach.cross(closing).normalized();
+
+    Grasp g;
+    g.id = static_cast<std::uint32_t>(i);
+    g.width_m = width;
+    g.rotation.col(0) = closing;
+    g.rotation.col(1) = axis;
+    g.rotation.col(2) = closing.cross(axis);  // == approach, re-orthogonalized
+    g.position = centre + g.rotation.col(2) * (height - 0.5 * L);
+    out.push_back(g);
+  }
+  return out;
+}
+
+}  // namespace grasp
