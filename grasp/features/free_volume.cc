@@ -32,7 +32,7 @@ ObjectHull ObjectHull::Build(const ObjectCells& cells) {
   if (blocks.size() < 4) return hull;
   Eigen::MatrixXd pts(3, static_cast<Eigen::Index>(blocks.size()));
   for (std::size_t i = 0; i < blocks.size(); ++i) pts.col(static_cast<Eigen::Index>(i)) = blocks[i];
-  const ConvexHull h = ComputeConvexHull(pts, /*with_facets=*/true, /*triangulate=*/false);
+  const ConvexHull h = ComputeConvexHull(pts, /*with_facets=*/true, /*qhull_options=*/"");
   if (!h.ok || !(h.volume > 0.0)) return hull;
   hull.normals_ = h.normals;
   hull.offsets_ = h.offsets;

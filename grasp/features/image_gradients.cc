@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -45,41 +46,54 @@ bool ComputePointImageValues(const PointCloud& cloud, double voxel_size_m, Point
   }
   for (auto& g : out->gradient) g.assign(n, 0.0f);
 
-  // Virtual camera at the viewpoint v looking at the centroid: forward f, image axes u, w.
+  // Virtual camera looking from the viewpoint v at the centroid c: forward f, image axes u, w.
+  // Orthographic (the object is small against its distance from the sensor, so this differs
+  // from the perspective view by a few per cent). A viewpoint inside the object's bounding box
+  // (a merged or synthetic cloud) says nothing about a view: then look along the minor
+  // principal axis of the points.
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (const auto& p : cloud.points) centroid += p.cast<double>();
   centroid /= static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : cloud.points) {
+    const Eigen::Vector3d d = p.cast<double>() - centroid;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);  // ascending: col(0) = minor axis
+  const Eigen::Matrix3d R_CO = eig.eigenvectors();
   const Eigen::Vector3d v = cloud.viewpoint.cast<double>();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& p : cloud.points) {
+    const Eigen::Vector3d q = R_CO.transpose() * (p.cast<double>() - centroid);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const Eigen::Vector3d v_O = R_CO.transpose() * (v - centroid);
+  const bool viewpoint_inside = (v_O.array() >= lo.array()).all() && (v_O.array() <= hi.array()).all();
   Eigen::Vector3d f = centroid - v;
-  const double depth_c = f.norm();
-  f = depth_c > 1e-6 ? Eigen::Vector3d(f / depth_c) : Eigen::Vector3d::UnitZ();
+  f = (viewpoint_inside || f.norm() < 1e-9) ? Eigen::Vector3d(R_CO.col(0)) : Eigen::Vector3d(f.normalized());
   const Eigen::Vector3d helper = std::abs(f.y()) < 0.9 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitX();
   const Eigen::Vector3d u = helper.cross(f).normalized();
   const Eigen::Vector3d w = f.cross(u);
 
-  // Normalized image coordinates (x, y) = (rel.u, rel.w) / (rel.f).
+  // Image coordinates (x, y) = (rel.u, rel.w), depth = rel.f, rel = p - c.
   std::vector<Eigen::Vector2d> xy(n);
   std::vector<double> depth(n);
   double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300, mean_intensity = 0.0;
-  std::size_t visible = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d rel = cloud.points[i].cast<double>() - v;
+    const Eigen::Vector3d rel = cloud.points[i].cast<double>() - centroid;
     depth[i] = rel.dot(f);
-    if (depth[i] <= 1e-6) continue;
-    xy[i] = {rel.dot(u) / depth[i], rel.dot(w) / depth[i]};
+    xy[i] = {rel.dot(u), rel.dot(w)};
     xmin = std::min(xmin, xy[i].x());
     xmax = std::max(xmax, xy[i].x());
     ymin = std::min(ymin, xy[i].y());
     ymax = std::max(ymax, xy[i].y());
     mean_intensity += out->intensity[i];
-    ++visible;
   }
-  if (visible == 0) return true;  // nothing in front of the camera: gradients stay 0
-  mean_intensity /= static_cast<double>(visible);
+  mean_intensity /= static_cast<double>(n);
 
-  // Pixel pitch (angle) = 1.5 voxel at the centroid's depth, enlarged to fit kMaxImageSide.
-  const double pitch_m = 1.5 * std::max(voxel_size_m, 1e-3);
-  double pitch = pitch_m / std::max(depth_c, 1e-3);
+  // Pixel pitch = 1.5 voxel, enlarged so the image is at most kMaxImageSide a side.
+  double pitch = 1.5 * std::max(voxel_size_m, 1e-3);
   const double span = std::max(xmax - xmin, ymax - ymin);
   pitch = std::max(pitch, span / (kMaxImageSide - 2 * kBorder - 1));
   const int width = static_cast<int>((xmax - xmin) / pitch) + 1 + 2 * kBorder;
@@ -90,7 +104,6 @@ bool ComputePointImageValues(const PointCloud& cloud, double voxel_size_m, Point
   cv::Mat zbuf(height, width, CV_64F, cv::Scalar(std::numeric_limits<double>::max()));
   std::vector<cv::Point> pixel(n, cv::Point(-1, -1));
   for (std::size_t i = 0; i < n; ++i) {
-    if (depth[i] <= 1e-6) continue;
     const int px = std::clamp(static_cast<int>((xy[i].x() - xmin) / pitch) + kBorder, 0, width - 1);
     const int py = std::clamp(static_cast<int>((xy[i].y() - ymin) / pitch) + kBorder, 0, height - 1);
     pixel[i] = {px, py};

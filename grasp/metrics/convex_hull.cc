@@ -1,6 +1,7 @@
 #include "grasp/metrics/convex_hull.h"
 
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -18,7 +19,7 @@ FILE* NullFile() {
 
 }  // namespace
 
-ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets, bool triangulate) {
+ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets, const char* qhull_options) {
   ConvexHull hull;
   const int dim = static_cast<int>(points.rows());
   const int n = static_cast<int>(points.cols());
@@ -33,10 +34,8 @@ ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets, bo
   qhT* qh = &qh_storage;
   FILE* err = NullFile();
   qh_zero(qh, err);
-  char triangulated[] = "qhull Qt";
-  char merged[] = "qhull";
-  const int exitcode =
-      qh_new_qhull(qh, dim, n, coords.data(), False, triangulate ? triangulated : merged, nullptr, err);
+  std::string command = absl::StrCat("qhull ", qhull_options ? qhull_options : "");
+  const int exitcode = qh_new_qhull(qh, dim, n, coords.data(), False, command.data(), nullptr, err);
   if (exitcode == 0) {
     qh_getarea(qh, qh->facet_list);
     hull.volume = qh->totvol;

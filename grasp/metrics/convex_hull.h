@@ -19,10 +19,11 @@ struct ConvexHull {
   std::string error;
 };
 
-/// Hull of the columns of `points` (dim x n, dim in {2..8}). `triangulate` = true runs qhull with
-/// "Qt" (simplicial facets; the wrench-space convention of the notes), false with qhull's default
-/// facet merging (fewer, larger facets: cheaper point-in-hull tests). `with_facets` = false skips
-/// copying the hyperplanes.
-ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets = true, bool triangulate = true);
+/// Hull of the columns of `points` (dim x n, dim in {2..8}) with the given qhull options, e.g.
+/// "Qt" (simplicial facets; the notes' wrench-space setting), "Qt Q0" (no pre-merging of
+/// coplanar facets: ~3x faster in 6-D, may fail on nearly degenerate input, so retry with "Qt"),
+/// "" (qhull's defaults: merged facets, the fewest hyperplanes for point-in-hull tests).
+/// `with_facets` = false skips copying the hyperplanes.
+ConvexHull ComputeConvexHull(const Eigen::MatrixXd& points, bool with_facets = true, const char* qhull_options = "Qt");
 
 }  // namespace grasp

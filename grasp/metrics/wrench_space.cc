@@ -59,7 +59,9 @@ WrenchSpaceQuality EvaluateWrenchHull(const Eigen::Matrix<double, 6, Eigen::Dyna
   if (!(sv_max > 0.0)) return q;
   q.rank = static_cast<int>((sv.array() > 1e-9 * sv_max).count());
   if (q.rank < 6) return q;
-  const ConvexHull hull = ComputeConvexHull(wrenches, /*with_facets=*/true);
+  // Fast path without pre-merging ("Q0"); qhull's robust default if that hits a precision error.
+  ConvexHull hull = ComputeConvexHull(wrenches, /*with_facets=*/true, "Qt Q0");
+  if (!hull.ok) hull = ComputeConvexHull(wrenches, /*with_facets=*/true, "Qt");
   if (!hull.ok) return q;
   q.hull_ok = true;
   q.volume = hull.volume;

@@ -68,46 +68,70 @@ double Cross2(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::V
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
-/// Andrew's monotone chain; returns the hull counter-clockwise without repeating the first vertex.
-std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> pts) {
-  std::sort(pts.begin(), pts.end(),
-            [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  if (pts.size() < 3) return pts;
-  std::vector<Eigen::Vector2d> hull(2 * pts.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && Cross2(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
-    hull[k++] = pts[i];
-  }
-  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && Cross2(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
-    hull[k++] = pts[i];
-  }
-  hull.resize(k - 1);
-  return hull;
+/// Packs plane coordinates (|a|, |b| < 1 m) at 1 um resolution into one sortable 64-bit key,
+/// (a + 1 m) in the high and (b + 1 m) in the low 32 bits: sorting keys sorts points by (a, b)
+/// lexicographically, several times faster than comparing double pairs.
+constexpr double kKeyScale = 1e6;
+std::uint64_t PlaneKey(double a, double b) {
+  const auto qa = static_cast<std::uint64_t>(std::llround((a + 1.0) * kKeyScale));
+  const auto qb = static_cast<std::uint64_t>(std::llround((b + 1.0) * kKeyScale));
+  return (qa << 32) | qb;
+}
+Eigen::Vector2d FromPlaneKey(std::uint64_t k) {
+  return {static_cast<double>(k >> 32) / kKeyScale - 1.0, static_cast<double>(k & 0xffffffffull) / kKeyScale - 1.0};
 }
 
-/// Unit 2-D direction of minimum width of a point set (via its hull).
-Eigen::Vector2d MinWidthDirection(const std::vector<Eigen::Vector2d>& pts) {
-  const std::vector<Eigen::Vector2d> hull = ConvexHull(pts);
-  if (hull.size() < 2) return Eigen::Vector2d::UnitX();
-  if (hull.size() == 2) {
+/// Andrew's monotone chain over points given as sorted PlaneKeys; returns the hull
+/// counter-clockwise without repeating the first vertex (all points if fewer than 3).
+void ConvexHull(const std::vector<std::uint64_t>& sorted_keys, std::vector<Eigen::Vector2d>* hull) {
+  hull->clear();
+  const std::size_t n = sorted_keys.size();
+  if (n < 3) {
+    for (auto k : sorted_keys) hull->push_back(FromPlaneKey(k));
+    return;
+  }
+  std::vector<Eigen::Vector2d>& H = *hull;
+  H.resize(2 * n);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = FromPlaneKey(sorted_keys[i]);
+    while (k >= 2 && Cross2(H[k - 2], H[k - 1], p) <= 0) --k;
+    H[k++] = p;
+  }
+  for (std::size_t i = n - 1, t = k + 1; i-- > 0;) {
+    const Eigen::Vector2d p = FromPlaneKey(sorted_keys[i]);
+    while (k >= t && Cross2(H[k - 2], H[k - 1], p) <= 0) --k;
+    H[k++] = p;
+  }
+  H.resize(k - 1);
+}
+
+/// Unit 2-D direction of minimum width of a convex polygon (counter-clockwise `hull`): rotating
+/// calipers. For each edge (h_i, h_i+1) with inward unit normal u_i, the width across it is
+///   w_i = max_j u_i.(h_j - h_i),
+/// and the antipodal vertex j only moves forward as i does, so all w_i cost O(hull size).
+Eigen::Vector2d MinWidthDirection(const std::vector<Eigen::Vector2d>& hull) {
+  const std::size_t h = hull.size();
+  if (h < 2) return Eigen::Vector2d::UnitX();
+  if (h == 2) {
     const Eigen::Vector2d e = hull[1] - hull[0];
     return e.norm() > 0 ? Eigen::Vector2d(-e.y(), e.x()).normalized() : Eigen::Vector2d::UnitX();
   }
+  // For a counter-clockwise hull the inward normal of edge e = (ex, ey) is (-ey, ex).
   double best = std::numeric_limits<double>::max();
   Eigen::Vector2d best_dir = Eigen::Vector2d::UnitX();
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - hull[i];
+  std::size_t j = 1;
+  for (std::size_t i = 0; i < h; ++i) {
+    const Eigen::Vector2d& a = hull[i];
+    const Eigen::Vector2d e = hull[(i + 1) % h] - a;
     const double len = e.norm();
     if (len <= 0) continue;
-    const Eigen::Vector2d normal(-e.y() / len, e.x() / len);
-    // width across this edge = max_j normal.(h_j - h_i) (all >= 0 for a CCW hull's inward side)
-    double w = 0;
-    for (const auto& h : hull) w = std::max(w, std::abs(normal.dot(h - hull[i])));
+    const Eigen::Vector2d u(-e.y() / len, e.x() / len);
+    while (u.dot(hull[(j + 1) % h] - a) > u.dot(hull[j] - a)) j = (j + 1) % h;
+    const double w = u.dot(hull[j] - a);
     if (w < best) {
       best = w;
-      best_dir = normal;
+      best_dir = u;
     }
   }
   return best_dir;
@@ -140,8 +164,8 @@ std::vector<Grasp> SynthesizeGrasps(const PreparedCloud& cloud, const GripperSpe
   const double h_lo = std::min(s, 0.5 * L), h_hi = std::max(L - s, 0.5 * L);
 
   std::vector<std::uint32_t> idx;
-  std::vector<float> d2;
-  std::vector<Eigen::Vector2d> slab;
+  std::vector<std::uint64_t> keys;
+  std::vector<Eigen::Vector2d> hull;
   out.reserve(static_cast<std::size_t>(options.num_candidates));
   for (int i = 0; i < options.num_candidates; ++i) {
     ++st.sampled;
@@ -157,23 +181,26 @@ std::vector<Grasp> SynthesizeGrasps(const PreparedCloud& cloud, const GripperSpe
     const Eigen::Vector3d t = std::cos(theta) * t1 + std::sin(theta) * t2;
     const Eigen::Vector3d m = n.cross(t);  // slicing-plane normal, unit since n is orthogonal to t
 
-    // Slab in plane coordinates (a, b) = (n.(q - p), t.(q - p)).
-    cloud.tree->Radius(points[sample], static_cast<float>(radius), &idx, &d2, /*sorted=*/false);
-    slab.clear();
-    for (std::uint32_t j : idx) {
-      const Eigen::Vector3d d = points[j].cast<double>() - p;
-      if (std::abs(m.dot(d)) <= half_s) slab.emplace_back(n.dot(d), t.dot(d));
-    }
-    if (slab.size() < 3) {
+    // Slab in plane coordinates (a, b) = (n.(q - p), t.(q - p)), as sortable keys.
+    cloud.tree->Slab(points[sample], static_cast<float>(radius), m.cast<float>(), static_cast<float>(half_s), &idx);
+    if (idx.size() < 3) {
       ++st.degenerate;
       continue;
     }
+    keys.clear();
+    for (std::uint32_t j : idx) {
+      const Eigen::Vector3d d = points[j].cast<double>() - p;
+      keys.push_back(PlaneKey(n.dot(d), t.dot(d)));
+    }
+    std::sort(keys.begin(), keys.end());
+    ConvexHull(keys, &hull);
 
-    // closing_2 = direction of minimum width; axis_2 its in-plane perpendicular.
-    const Eigen::Vector2d c2 = MinWidthDirection(slab);
+    // closing_2 = direction of minimum width; axis_2 its in-plane perpendicular. A set's extents
+    // along any direction are those of its hull.
+    const Eigen::Vector2d c2 = MinWidthDirection(hull);
     const Eigen::Vector2d v2(-c2.y(), c2.x());
     double c_min = std::numeric_limits<double>::max(), c_max = -c_min, v_min = c_min, v_max = -c_min;
-    for (const auto& q : slab) {
+    for (const auto& q : hull) {
       const double c = c2.dot(q), v = v2.dot(q);
       c_min = std::min(c_min, c);
       c_max = std::max(c_max, c);

@@ -1,5 +1,6 @@
 #include "models/gp/ard_se_kernel.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -40,13 +41,32 @@ Eigen::VectorXd ArdSeKernel::LogParameters() const {
 }
 
 Eigen::MatrixXd ArdSeKernel::Gram(const Eigen::MatrixXd& X) const {
-  // S = X diag(1/l); K = sigma_f^2 exp(-1/2 |s_i - s_j|^2)
+  Eigen::MatrixXd K;
+  GramInto(X, &K);
+  return K;
+}
+
+void ArdSeKernel::GramInto(const Eigen::MatrixXd& X, Eigen::MatrixXd* K_out) const {
+  // S = X diag(1/l); D2_ij = |s_i|^2 + |s_j|^2 - 2 s_i . s_j ; K = sigma_f^2 exp(-1/2 D2)
+  const int n = static_cast<int>(X.rows());
   const Eigen::MatrixXd S = X * length_scales_.cwiseInverse().asDiagonal();
-  Eigen::MatrixXd D2 = PairwiseSquaredDistances<double>(S, S);
-  // The GEMM need not be bitwise symmetric: symmetrize, and the diagonal is exactly 0.
-  D2 = (0.5 * (D2 + D2.transpose())).eval();
-  D2.diagonal().setZero();
-  return signal_variance() * (-0.5 * D2.array()).exp().matrix();
+  const Eigen::VectorXd s2 = S.rowwise().squaredNorm();
+  Eigen::MatrixXd& K = *K_out;
+  K.resize(n, n);
+  K.noalias() = S * S.transpose();
+  // In place: K <- -1/2 max(0, s2_i + s2_j - 2 K_ij), then exp. Only the lower triangle is
+  // computed; the upper is its mirror, so K is exactly symmetric with diagonal sigma_f^2.
+  const double var = signal_variance();
+  for (int j = 0; j < n; ++j) {
+    K(j, j) = var;
+    for (int i = j + 1; i < n; ++i) {
+      K(i, j) = -0.5 * std::max(0.0, s2[i] + s2[j] - 2.0 * K(i, j));
+    }
+    K.col(j).tail(n - j - 1) = var * K.col(j).tail(n - j - 1).array().exp();
+  }
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < j; ++i) K(i, j) = K(j, i);
+  }
 }
 
 Eigen::MatrixXd ArdSeKernel::Cross(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) const {

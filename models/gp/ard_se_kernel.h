@@ -32,6 +32,8 @@ class ArdSeKernel {
 
   /// K(X, X), exactly symmetric with diagonal sigma_f^2. Rows of X are points.
   Eigen::MatrixXd Gram(const Eigen::MatrixXd& X) const;
+  /// Same as Gram, into *K (its storage is reused when the size matches).
+  void GramInto(const Eigen::MatrixXd& X, Eigen::MatrixXd* K) const;
   /// K(A, B) (A.rows() x B.rows()).
   Eigen::MatrixXd Cross(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) const;
   /// dK/d theta_p for parameter p (0..D-1: log l_p, D: log sigma_f), given K = Gram(X).

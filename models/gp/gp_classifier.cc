@@ -17,10 +17,12 @@
 namespace graspd::models {
 
 absl::Status GpClassifierOptions::Validate() const {
-  if (restarts < 1 || max_lbfgs_iterations < 1 || hyperopt_max_points < 0) {
+  if (restarts < 1 || max_lbfgs_iterations < 1 || hyperopt_max_points < 0 || screen_starts < 0 ||
+      !(lbfgs_relative_tolerance >= 0.0)) {
     return absl::InvalidArgumentError(absl::StrCat(
         "GpClassifierOptions: need restarts >= 1, max_lbfgs_iterations >= 1, hyperopt_max_points "
-        ">= 0; got ", restarts, ", ", max_lbfgs_iterations, ", ", hyperopt_max_points));
+        ">= 0, screen_starts >= 0, lbfgs_relative_tolerance >= 0; got ", restarts, ", ",
+        max_lbfgs_iterations, ", ", hyperopt_max_points, ", ", screen_starts, ", ", lbfgs_relative_tolerance));
   }
   if (!(min_length_scale_factor > 0.0) || !(max_length_scale_factor > min_length_scale_factor) ||
       !(min_signal_sd > 0.0) || !(max_signal_sd > min_signal_sd)) {
@@ -46,13 +48,17 @@ class NegLogMarginal {
     grad.setZero(theta.size());
     absl::StatusOr<ArdSeKernel> kernel = ArdSeKernel::FromLogParameters(theta);
     if (!kernel.ok()) return std::numeric_limits<double>::infinity();
-    const Eigen::MatrixXd K = kernel->Gram(X_);
-    absl::StatusOr<LaplacePosterior> post =
-        FindLaplaceMode(K, y_, laplace_, warm_a_.size() == y_.size() ? &warm_a_ : nullptr);
-    if (!post.ok() || !std::isfinite(post->log_marginal)) return std::numeric_limits<double>::infinity();
-    warm_a_ = post->a;
-    grad = -LaplaceLogMarginalGradient(*kernel, X_, K, *post);
-    const double value = -post->log_marginal;
+    // K_, post_ and scratch_ keep their n x n storage across evaluations; the previous
+    // evaluation's a warm-starts Newton's iteration.
+    kernel->GramInto(X_, &K_);
+    const bool warm = post_.a.size() == y_.size();
+    if (!FindLaplaceModeInPlace(K_, y_, laplace_, warm ? &post_.a : nullptr, &post_).ok() ||
+        !std::isfinite(post_.log_marginal)) {
+      post_.a.resize(0);
+      return std::numeric_limits<double>::infinity();
+    }
+    grad = -LaplaceLogMarginalGradient(*kernel, X_, K_, post_, &scratch_);
+    const double value = -post_.log_marginal;
     if (value < best_value_ && grad.allFinite()) {
       best_value_ = value;
       best_theta_ = theta;
@@ -68,7 +74,9 @@ class NegLogMarginal {
   const Eigen::MatrixXd& X_;
   const Eigen::VectorXd& y_;
   LaplaceOptions laplace_;
-  Eigen::VectorXd warm_a_;
+  Eigen::MatrixXd K_;
+  LaplacePosterior post_;
+  LaplaceGradientScratch scratch_;
   double best_value_ = std::numeric_limits<double>::infinity();
   Eigen::VectorXd best_theta_;
   int evaluations_ = 0;
@@ -159,21 +167,37 @@ absl::StatusOr<GpClassifier> GpClassifier::Fit(const Eigen::MatrixXd& X, const E
     param.epsilon = 1e-5 * static_cast<double>(ys.size());  // -log q is a sum over points
     param.epsilon_rel = 0.0;
     param.past = 1;
-    param.delta = 1e-8;
+    param.delta = options.lbfgs_relative_tolerance;
     param.max_linesearch = 30;
 
+    // Candidate starts: 0 = theta0; then screen_starts seeded random perturbations.
     std::uniform_real_distribution<double> u01(0.0, 1.0);
+    std::vector<Eigen::VectorXd> candidates = {theta0.cwiseMax(lb).cwiseMin(ub)};
+    for (int c = 0; c < options.screen_starts; ++c) {
+      Eigen::VectorXd start(D + 1);
+      for (int d = 0; d < D; ++d) start[d] = theta0[d] + (3.0 * u01(rng) - 1.5);
+      start[D] = std::log(0.5) + u01(rng) * (std::log(10.0) - std::log(0.5));
+      candidates.push_back(start.cwiseMax(lb).cwiseMin(ub));
+    }
+    // Screen the random candidates by log q (one Laplace mode each, no gradient).
+    std::vector<std::pair<double, int>> screened;  // (-log q, candidate index)
+    for (int c = 1; c < static_cast<int>(candidates.size()); ++c) {
+      absl::StatusOr<ArdSeKernel> k = ArdSeKernel::FromLogParameters(candidates[c]);
+      if (!k.ok()) continue;
+      absl::StatusOr<LaplacePosterior> post = FindLaplaceMode(k->Gram(Xs), ys, options.laplace);
+      if (post.ok() && std::isfinite(post->log_marginal)) screened.push_back({-post->log_marginal, c});
+    }
+    std::stable_sort(screened.begin(), screened.end());
+    std::vector<int> runs = {0};
+    for (int r = 0; r + 1 < options.restarts && r < static_cast<int>(screened.size()); ++r) {
+      runs.push_back(screened[r].second);
+    }
+
     double best_value = std::numeric_limits<double>::infinity();
-    Eigen::VectorXd best_theta = theta0;
-    for (int r = 0; r < options.restarts; ++r) {
-      Eigen::VectorXd start = theta0;
-      if (r > 0) {
-        for (int d = 0; d < D; ++d) start[d] = theta0[d] + (3.0 * u01(rng) - 1.5);
-        start[D] = std::log(0.5) + u01(rng) * (std::log(10.0) - std::log(0.5));
-      }
-      start = start.cwiseMax(lb).cwiseMin(ub);
+    Eigen::VectorXd best_theta = candidates[0];
+    for (int c : runs) {
       NegLogMarginal objective(Xs, ys, options.laplace);
-      Eigen::VectorXd x = start;
+      Eigen::VectorXd x = candidates[c];
       double fx = 0.0;
       try {
         LBFGSpp::LBFGSBSolver<double> solver(param);

@@ -9,8 +9,11 @@
 //   l_d     in [min_length_scale_factor, max_length_scale_factor] * sd_d(X)
 //   sigma_f in [min_signal_sd, max_signal_sd]
 // (the bounds keep separable data, whose likelihood grows without bound in sigma_f, finite).
-// Start 0 is l_d = sd_d(X), sigma_f = 2; further starts perturb log l_d by U(-1.5, 1.5) and draw
-// log sigma_f ~ U(log 0.5, log 10), all from one std::mt19937_64(seed).
+// Starts: candidate 0 is l_d = sd_d(X), sigma_f = 2 (or the given initial kernel); then
+// `screen_starts` random candidates perturb log l_d by U(-1.5, 1.5) and draw
+// log sigma_f ~ U(log 0.5, log 10), all from one std::mt19937_64(seed). Candidate 0 always
+// runs; the other `restarts - 1` L-BFGS-B runs start from the screened candidates with the
+// highest log q (one Laplace mode each, no gradient). The best end point wins.
 // Deviation for speed (documented): the search runs on a seeded random subset of at most
 // `hyperopt_max_points` training points (0 = all); the final Laplace posterior always uses
 // every point at the chosen hyperparameters. Each objective evaluation warm-starts Newton's
@@ -38,6 +41,8 @@ struct GpClassifierOptions {
   bool optimize_hyperparameters = true;
   int restarts = 3;
   int max_lbfgs_iterations = 60;
+  double lbfgs_relative_tolerance = 1e-6;  ///< stop when -log q changes by less (relative)
+  int screen_starts = 8;           ///< random candidates screened by log q (no gradient)
   int hyperopt_max_points = 300;   ///< subset size for the search (0 = all points)
   double min_length_scale_factor = 0.05;
   double max_length_scale_factor = 50.0;

@@ -7,14 +7,20 @@
 namespace graspd::models {
 
 Eigen::VectorXd LaplaceLogMarginalGradient(const ArdSeKernel& kernel, const Eigen::MatrixXd& X,
-                                           const Eigen::MatrixXd& K, const LaplacePosterior& post) {
+                                           const Eigen::MatrixXd& K, const LaplacePosterior& post,
+                                           LaplaceGradientScratch* scratch) {
   const int n = static_cast<int>(K.rows());
+  LaplaceGradientScratch local;
+  LaplaceGradientScratch& ws = scratch != nullptr ? *scratch : local;
   const Eigen::VectorXd& sw = post.sqrt_w;
   // Linv = L^-1 (lower triangular); B^-1 = Linv^T Linv.
-  Eigen::MatrixXd Linv = Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd& Linv = ws.Linv;
+  Linv.setIdentity(n, n);
   post.L.triangularView<Eigen::Lower>().solveInPlace(Linv);
   // R = W^1/2 B^-1 W^1/2 (= W^1/2 L^T \ (L \ W^1/2)), as a triangular x dense product.
-  Eigen::MatrixXd R = Linv.transpose().triangularView<Eigen::Upper>() * Linv;
+  Eigen::MatrixXd& R = ws.R;
+  R.resize(n, n);
+  R.noalias() = Linv.transpose().triangularView<Eigen::Upper>() * Linv;
   R = sw.asDiagonal() * R * sw.asDiagonal();
   // s2 = d log q / d f-hat. Only -1/2 log|B| depends on f-hat at the mode, through W:
   //   d(-1/2 log|B|)/d f_i = -1/2 Sigma_ii dW_ii/df_i,  dW_ii/df_i = -grad^3 log p_i,

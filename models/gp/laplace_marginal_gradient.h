@@ -18,9 +18,16 @@
 
 namespace graspd::models {
 
+/// Reusable n x n buffers for repeated gradient evaluations (optional).
+struct LaplaceGradientScratch {
+  Eigen::MatrixXd Linv;
+  Eigen::MatrixXd R;
+};
+
 /// @param X training inputs (n x D), @param K = kernel.Gram(X), @param post its Laplace mode.
 /// @return d log q / d theta, theta = kernel.LogParameters().
 Eigen::VectorXd LaplaceLogMarginalGradient(const ArdSeKernel& kernel, const Eigen::MatrixXd& X,
-                                           const Eigen::MatrixXd& K, const LaplacePosterior& post);
+                                           const Eigen::MatrixXd& K, const LaplacePosterior& post,
+                                           LaplaceGradientScratch* scratch = nullptr);
 
 }  // namespace graspd::models

@@ -41,6 +41,14 @@ double Psi(const Eigen::VectorXd& a, const Eigen::VectorXd& f, const Eigen::Vect
 absl::StatusOr<LaplacePosterior> FindLaplaceMode(const Eigen::MatrixXd& K, const Eigen::VectorXd& y,
                                                  const LaplaceOptions& options,
                                                  const Eigen::VectorXd* warm_start_a) {
+  LaplacePosterior post;
+  if (absl::Status s = FindLaplaceModeInPlace(K, y, options, warm_start_a, &post); !s.ok()) return s;
+  return post;
+}
+
+absl::Status FindLaplaceModeInPlace(const Eigen::MatrixXd& K, const Eigen::VectorXd& y,
+                                    const LaplaceOptions& options, const Eigen::VectorXd* warm_start_a,
+                                    LaplacePosterior* out) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   const int n = static_cast<int>(y.size());
   if (n < 1 || K.rows() != n || K.cols() != n) {
@@ -68,11 +76,14 @@ absl::StatusOr<LaplacePosterior> FindLaplaceMode(const Eigen::MatrixXd& K, const
     }
   }
 
-  LaplacePosterior post;
+  LaplacePosterior& post = *out;
+  post.converged = false;
   Eigen::VectorXd pi(n), grad(n), w(n), sw(n);
   // B is factorized in place (LLT<Ref>): after the loop its lower triangle is L at the final f.
-  // One n x n buffer for the whole iteration (n x n allocations dominate small fits otherwise).
-  Eigen::MatrixXd B(n, n);
+  // One n x n buffer (the storage of out->L, reused across calls) for the whole iteration:
+  // n x n allocations and their page faults otherwise dominate small fits.
+  Eigen::MatrixXd B = std::move(post.L);
+  B.resize(n, n);
   for (int it = 0;; ++it) {
     // Quantities at the current f: pi = sigma(f), grad = t - pi, W = pi (1 - pi).
     for (int i = 0; i < n; ++i) pi[i] = Sigmoid(f[i]);
@@ -124,7 +135,7 @@ absl::StatusOr<LaplacePosterior> FindLaplaceMode(const Eigen::MatrixXd& K, const
   post.log_lik = LogLikelihood(y, f);
   // log q(y | X, theta) = -a^T f / 2 + log p(y | f) - sum_i log L_ii
   post.log_marginal = psi - post.L.diagonal().array().log().sum();
-  return post;
+  return absl::OkStatus();
 }
 
 }  // namespace graspd::models

@@ -57,6 +57,12 @@ absl::StatusOr<LaplacePosterior> FindLaplaceMode(const Eigen::MatrixXd& K, const
                                                  const LaplaceOptions& options = {},
                                                  const Eigen::VectorXd* warm_start_a = nullptr);
 
+/// Same as FindLaplaceMode, writing into *out and reusing its buffers (out->L's storage holds
+/// B during the iteration). `warm_start_a` may point to out->a.
+absl::Status FindLaplaceModeInPlace(const Eigen::MatrixXd& K, const Eigen::VectorXd& y,
+                                    const LaplaceOptions& options, const Eigen::VectorXd* warm_start_a,
+                                    LaplacePosterior* out);
+
 /// log sigma(z), stable for large |z|.
 double LogSigmoid(double z);
 

@@ -1,5 +1,6 @@
 #include "models/gp/logistic_gaussian_integral.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -8,7 +9,7 @@
 namespace graspd::models {
 namespace {
 
-constexpr int kHermiteNodes = 48;
+constexpr int kHermiteNodes = 32;
 constexpr double kGridStep = 0.5;
 constexpr int kGridHalf = 80;  // f in [-40, 40]
 constexpr double kPi = 3.14159265358979323846264338327950288;
@@ -56,26 +57,29 @@ double Sigmoid(double f) {
 double LogisticGaussianIntegral(double mean, double variance) {
   const double V = variance > 0.0 ? variance : 0.0;
   const double sd = std::sqrt(V);
+  const Tables& t = GetTables();
+  if (sd <= 1.0) {
+    // Narrow Gaussian: E[sigma(f)] = sum_i (w_i / sqrt(pi)) sigma(mu + sqrt(2) sd x_i) directly
+    // (the integrand's nearest poles are pi / (sqrt(2) sd) >= 2.2 away from the real axis).
+    double p = 0.0;
+    for (int i = 0; i < kHermiteNodes; ++i) p += t.w[i] * Sigmoid(mean + std::sqrt(2.0) * sd * t.x[i]);
+    return p < 0.0 ? 0.0 : (p > 1.0 ? 1.0 : p);
+  }
   const double kappa = Kappa();
   // Closed-form probit part: Phi(kappa mu / sqrt(1 + kappa^2 V))
   const double probit = Phi(kappa * mean / std::sqrt(1.0 + kappa * kappa * V));
-  const Tables& t = GetTables();
+  // Remainder E[r(f)] = h sum_i r(f_i) N(f_i; mu, V), over the grid nodes within 9 sd of mu
+  // (the Gaussian weight beyond is < e^-40).
+  const double inv_2v = 0.5 / V;
+  const double norm = kGridStep / std::sqrt(2.0 * kPi * V);
+  const int lo = std::max(-kGridHalf, static_cast<int>(std::floor((mean - 9.0 * sd) / kGridStep)));
+  const int hi = std::min(kGridHalf, static_cast<int>(std::ceil((mean + 9.0 * sd) / kGridStep)));
   double remainder = 0.0;
-  if (sd <= 2.0) {
-    // E[r(f)] = sum_i (w_i / sqrt(pi)) r(mu + sqrt(2) sd x_i)
-    for (int i = 0; i < kHermiteNodes; ++i) {
-      remainder += t.w[i] * Remainder(mean + std::sqrt(2.0) * sd * t.x[i]);
-    }
-  } else {
-    // E[r(f)] = h sum_i r(f_i) N(f_i; mu, V)
-    const double inv_2v = 0.5 / V;
-    const double norm = kGridStep / std::sqrt(2.0 * kPi * V);
-    for (int i = -kGridHalf; i <= kGridHalf; ++i) {
-      const double d = i * kGridStep - mean;
-      remainder += t.r_grid[i + kGridHalf] * std::exp(-d * d * inv_2v);
-    }
-    remainder *= norm;
+  for (int i = lo; i <= hi; ++i) {
+    const double d = i * kGridStep - mean;
+    remainder += t.r_grid[i + kGridHalf] * std::exp(-d * d * inv_2v);
   }
+  remainder *= norm;
   const double p = probit + remainder;
   return p < 0.0 ? 0.0 : (p > 1.0 ? 1.0 : p);
 }

@@ -56,7 +56,7 @@ NeighbourTable MetricNeighbourIndex::Search(const Eigen::MatrixXd& Q, int k) con
   table.squared_distance.resize(m, kk);
   if (m == 0 || kk == 0) return table;
   const Eigen::MatrixXd Zq = Embed(Q);
-  constexpr int kBlock = 512;  // query rows per GEMM: bounds the distance block to 512 x n
+  constexpr int kBlock = 256;  // query rows per GEMM: bounds the distance block to n x 256
   Eigen::MatrixXf D2t;  // n x block: column r = squared distances of query r (contiguous)
   std::vector<Neighbour> exact(kk);
   for (int b0 = 0; b0 < m; b0 += kBlock) {

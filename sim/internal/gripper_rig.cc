@@ -46,6 +46,7 @@ GripperRig::GripperRig(dWorldID world, dSpaceID space, const grasp::GripperSpec&
   auto make_finger = [&](double side, GeomRole role, dBodyID* body, dGeomID* geom) {
     *body = dBodyCreate(world);
     dBodySetMass(*body, &m);
+    dBodySetGravityMode(*body, 0);  // the gripper's mechanism carries the finger's weight
     Eigen::Isometry3d X_CF = X_CG;
     X_CF.translation() += side * (0.5 * opening_m + 0.5 * t) * closing_C;
     SetBodyPose(*body, X_CF);

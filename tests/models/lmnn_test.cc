@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -88,6 +89,37 @@ TEST(LmnnTest, LossHistoryStartsAtTheEuclideanLossComputedByHand) {
   // is 4 * 0.5 = 2; the hinges of (1,0,2) and (2,3,1) have slope -3 * 0.5 each for m < 1/3,
   // so E decreases up to m = 1/3 and increases after: m* = 1/3.
   EXPECT_NEAR(fit->diagonal[0], 1.0 / 3.0, 1e-3);
+}
+
+TEST(LmnnTest, MultiClassLabelsAndMultiPass) {
+  // Three classes separated along dimensions 1 and 4 of 10; the others are noise.
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int n = 240;
+  Eigen::MatrixXd X(n, 10);
+  Eigen::VectorXi y(n);
+  for (int i = 0; i < n; ++i) {
+    y[i] = 10 * (i % 3);  // labels 0, 10, 20
+    for (int d = 0; d < 10; ++d) X(i, d) = normal(rng);
+    X(i, 1) += (i % 3 == 1) ? 2.0 : 0.0;
+    X(i, 4) += (i % 3 == 2) ? 2.0 : 0.0;
+  }
+  auto one = FitLmnnDiagonal(X, y);
+  LmnnOptions options;
+  options.passes = 3;
+  auto three = FitLmnnDiagonal(X, y, options);
+  ASSERT_TRUE(one.ok() && three.ok());
+  for (const LmnnResult* r : {&*one, &*three}) {
+    std::vector<int> order(10);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return r->diagonal[a] > r->diagonal[b]; });
+    std::vector<int> top2 = {order[0], order[1]};
+    std::sort(top2.begin(), top2.end());
+    EXPECT_EQ(top2, (std::vector<int>{1, 4})) << r->diagonal.transpose();
+  }
+  // Re-choosing targets in the learned metric lowers the final loss of the last pass's
+  // objective relative to its own start (each pass starts where the previous ended).
+  EXPECT_GT(three->refreshes, one->refreshes);
 }
 
 TEST(LmnnTest, RejectsSingleClassAndBadOptions) {
