@@ -1,9 +1,9 @@
 // ComputeFeatures and ComputeQualityMetrics on krylon.pcd (tests/data), the way the request path
 // calls them: one PreparedCloud per request (built once, outside the timed loop), one batch of
-// grasps per call. Grasps: deterministic probes, not the synthesizer's output (so this benchmark
-// depends only on grasp/cloud, features and metrics): for N cloud points spread over the index
-// range, approach = -normal, closing = normalize(major axis x approach), centre 15 mm inside
-// the surface, width 80 mm.
+// grasps per call. Two grasp sources (second argument):
+//   0 = probes: for N cloud points spread over the index range, approach = -normal,
+//       closing = normalize(major axis x approach), centre 15 mm inside the surface, width 80 mm;
+//   1 = the first N of 500 SynthesizeGrasps candidates (seed 0), as the request path sees them.
 //
 //   build-<you>/bin/features_bench --benchmark_format=json
 //   --benchmark_filter=BM_Features/50 etc.
@@ -17,6 +17,7 @@
 #include "grasp/features/feature_extractor.h"
 #include "grasp/io/cloud_io.h"
 #include "grasp/metrics/quality_metrics.h"
+#include "grasp/synthesis/synthesizer.h"
 
 namespace {
 
@@ -62,9 +63,18 @@ std::vector<Grasp> Probes(const grasp::PreparedCloud& cloud, int n) {
   return grasps;
 }
 
+std::vector<Grasp> Grasps(const grasp::PreparedCloud& cloud, int n, int source) {
+  if (source == 0) return Probes(cloud, n);
+  grasp::SynthesisOptions options;
+  options.num_candidates = 500;
+  std::vector<Grasp> all = grasp::SynthesizeGrasps(cloud, grasp::GripperSpec{}, options);
+  if (static_cast<int>(all.size()) > n) all.resize(static_cast<std::size_t>(n));
+  return all;
+}
+
 void BM_Features(benchmark::State& state) {
   const auto& cloud = Krylon();
-  const auto grasps = Probes(cloud, static_cast<int>(state.range(0)));
+  const auto grasps = Grasps(cloud, static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   const grasp::FeatureOptions options;  // the default codebook is built before timing starts
   for (auto _ : state) {
     auto F = grasp::ComputeFeatures(cloud, grasps, grasp::GripperSpec{}, options);
@@ -73,11 +83,13 @@ void BM_Features(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(cloud.cloud.size());
   state.counters["grasps"] = static_cast<double>(grasps.size());
 }
-BENCHMARK(BM_Features)->Arg(10)->Arg(50)->Arg(200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Features)
+    ->Args({10, 0})->Args({50, 0})->Args({200, 0})->Args({10, 1})->Args({50, 1})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_Metrics(benchmark::State& state) {
   const auto& cloud = Krylon();
-  const auto grasps = Probes(cloud, static_cast<int>(state.range(0)));
+  const auto grasps = Grasps(cloud, static_cast<int>(state.range(0)), static_cast<int>(state.range(2)));
   grasp::MetricOptions options;
   options.compute_hull_metrics = state.range(1) != 0;
   for (auto _ : state) {
@@ -86,18 +98,21 @@ void BM_Metrics(benchmark::State& state) {
   }
   state.counters["grasps"] = static_cast<double>(grasps.size());
 }
-BENCHMARK(BM_Metrics)->Args({10, 1})->Args({50, 1})->Args({50, 0})->Args({200, 0})->Unit(benchmark::kMillisecond);
+// Args: grasps, hull metrics on/off, grasp source.
+BENCHMARK(BM_Metrics)
+    ->Args({10, 1, 0})->Args({50, 1, 0})->Args({50, 0, 0})->Args({200, 0, 0})->Args({10, 1, 1})->Args({50, 1, 1})
+    ->Args({50, 0, 1})
+    ->Unit(benchmark::kMillisecond);
 
-void BM_DefaultCodebook(benchmark::State& state) {
-  // The first-use cost of FpfhCodebook::Default() (once per process): rebuild it each time via
-  // the same public entry point is not possible (it is cached), so time one FeatureOptions
-  // construction instead, which copies the cached codebook.
+void BM_FeatureOptionsCopy(benchmark::State& state) {
+  // A FeatureOptions copies the cached default codebook (built once per process, ~0.1 s, before
+  // the first measurement here).
   for (auto _ : state) {
     grasp::FeatureOptions options;
     benchmark::DoNotOptimize(options);
   }
 }
-BENCHMARK(BM_DefaultCodebook)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FeatureOptionsCopy)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

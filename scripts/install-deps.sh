@@ -9,7 +9,7 @@ PKGS=(
   libeigen3-dev libpcl-dev libfcl-dev libccd-dev libopencv-dev
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev libode-dev
   libabsl-dev libcli11-dev nlohmann-json3-dev libnanoflann-dev libqhull-dev
-  liblbfgspp-dev libopenmpi-dev
+  liblbfgspp-dev libopenmpi-dev python3-grpcio python3-protobuf
 )
 
 missing=()

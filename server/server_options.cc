@@ -4,14 +4,19 @@
 #include <set>
 #include <thread>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "grasp/gripper.h"
 
 namespace graspd::server {
 
 absl::Status ServerOptions::Validate() const {
-  if (listen.empty() || listen.rfind(':') == std::string::npos) {
-    return absl::InvalidArgumentError(absl::StrCat("listen must be HOST:PORT, got '", listen, "'"));
+  const std::size_t colon = listen.rfind(':');
+  int port = -1;
+  if (colon == std::string::npos || colon == 0 || !absl::SimpleAtoi(listen.substr(colon + 1), &port) || port < 0 ||
+      port > 65535) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("listen must be HOST:PORT with PORT in [0, 65535], got '", listen, "'"));
   }
   if (worker_threads < 0 || worker_threads > 1024) {
     return absl::InvalidArgumentError(absl::StrCat("worker_threads must be in [0, 1024], got ", worker_threads));

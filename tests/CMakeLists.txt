@@ -40,3 +40,10 @@ endif()
 if(TARGET graspd_server)
   graspd_test_binary(server_tests DIRS server integration LIBS graspd_server graspd_client_lib ${TEST_UTIL})
 endif()
+
+# The README's Python client against a real graspd process (needs Debian's python3-grpcio).
+if(TARGET graspd AND EXISTS /usr/bin/python3)
+  add_test(NAME python_client
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/python_client_test.sh $<TARGET_FILE:graspd> ${GRASPD_ROOT})
+  set_tests_properties(python_client PROPERTIES TIMEOUT 120)
+endif()

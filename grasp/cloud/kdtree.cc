@@ -37,7 +37,7 @@ struct FlatNode {
 
 struct KdTree::Impl {
   explicit Impl(const std::vector<Eigen::Vector3f>* points)
-      : adaptor{points}, index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(/*leaf_max_size=*/12)) {
+      : adaptor{points}, index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(/*leaf_max_size=*/32)) {
     // nanoflann 1.4 builds the index in the constructor; flatten it once.
     ordered.reserve(points->size());
     order.reserve(points->size());

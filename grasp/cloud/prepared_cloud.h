@@ -23,6 +23,7 @@ struct PreprocessOptions {
   /// estimating them; only when the input has normals. Points with a non-finite normal are dropped.
   bool use_input_normals = false;
   std::uint64_t seed = 0;                 ///< seeds RANSAC
+  int num_threads = 1;                    ///< > 1 splits normal estimation over threads (same output)
 };
 
 /// Object frame O from PCA of the prepared points.

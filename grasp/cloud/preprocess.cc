@@ -29,6 +29,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "grasp/cloud/prepared_cloud.h"
+#include "grasp/parallel_for.h"
 
 namespace grasp {
 namespace {
@@ -38,6 +39,9 @@ std::string Vec(const Eigen::Vector3d& v) { return absl::StrCat("(", v.x(), ", "
 absl::Status ValidateOptions(const PreprocessOptions& o) {
   if (!std::isfinite(o.voxel_size_m)) {
     return absl::InvalidArgumentError(absl::StrCat("preprocess.voxel_size_m must be finite, got ", o.voxel_size_m));
+  }
+  if (o.num_threads < 0 || o.num_threads > 64) {
+    return absl::InvalidArgumentError(absl::StrCat("preprocess.num_threads must be in [0, 64], got ", o.num_threads));
   }
   if (o.normal_neighbours < 3 || o.normal_neighbours > 1000) {
     return absl::InvalidArgumentError(
@@ -204,35 +208,37 @@ absl::Status VoxelDownsample(double leaf, Points* pts) {
 /// flipped so that n_i . (viewpoint - p_i) >= 0. With fewer than 3 neighbours the normal is the
 /// unit direction to the viewpoint.
 void EstimateNormals(const KdTree& tree, const std::vector<Eigen::Vector3f>& points, int k,
-                     const Eigen::Vector3f& viewpoint, std::vector<Eigen::Vector3f>* normals) {
+                     const Eigen::Vector3f& viewpoint, int num_threads, std::vector<Eigen::Vector3f>* normals) {
   normals->resize(points.size());
-  std::vector<std::uint32_t> idx;
-  std::vector<float> d2;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3f& p = points[i];
-    Eigen::Vector3f to_view = viewpoint - p;
-    tree.Knn(p, k, &idx, &d2);
-    Eigen::Vector3f n;
-    if (idx.size() >= 3) {
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (std::uint32_t j : idx) mean += points[j].cast<double>();
-      mean /= static_cast<double>(idx.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (std::uint32_t j : idx) {
-        const Eigen::Vector3d d = points[j].cast<double>() - mean;
-        cov.noalias() += d * d.transpose();
+  ParallelFor(points.size(), num_threads, [&](std::size_t begin, std::size_t end, int /*worker*/) {
+    std::vector<std::uint32_t> idx;
+    std::vector<float> d2;
+    for (std::size_t i = begin; i < end; ++i) {
+      const Eigen::Vector3f& p = points[i];
+      const Eigen::Vector3f to_view = viewpoint - p;
+      tree.Knn(p, k, &idx, &d2);
+      Eigen::Vector3f n;
+      if (idx.size() >= 3) {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (std::uint32_t j : idx) mean += points[j].cast<double>();
+        mean /= static_cast<double>(idx.size());
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        for (std::uint32_t j : idx) {
+          const Eigen::Vector3d d = points[j].cast<double>() - mean;
+          cov.noalias() += d * d.transpose();
+        }
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+        eig.computeDirect(cov);  // eigenvalues ascending
+        n = eig.eigenvectors().col(0).cast<float>().normalized();
+        if (!n.allFinite()) n = to_view.normalized();
+      } else {
+        n = to_view.normalized();
       }
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-      eig.computeDirect(cov);  // eigenvalues ascending
-      n = eig.eigenvectors().col(0).cast<float>().normalized();
-      if (!n.allFinite()) n = to_view.normalized();
-    } else {
-      n = to_view.normalized();
+      if (!n.allFinite()) n = Eigen::Vector3f::UnitZ();
+      if (n.dot(to_view) < 0.0f) n = -n;
+      (*normals)[i] = n;
     }
-    if (!n.allFinite()) n = Eigen::Vector3f::UnitZ();
-    if (n.dot(to_view) < 0.0f) n = -n;
-    (*normals)[i] = n;
-  }
+  }, /*min_per_thread=*/256);
 }
 
 /// Step 7: C = 1/N sum (p - c)(p - c)^T; axes = eigenvectors by descending eigenvalue. Signs:
@@ -367,7 +373,8 @@ absl::StatusOr<std::unique_ptr<PreparedCloud>> Preprocess(const PointCloud& inpu
   if (use_normals) {
     cloud.normals = std::move(pts.n);
   } else {
-    EstimateNormals(*out->tree, cloud.points, options.normal_neighbours, cloud.viewpoint, &cloud.normals);
+    EstimateNormals(*out->tree, cloud.points, options.normal_neighbours, cloud.viewpoint, options.num_threads,
+                    &cloud.normals);
   }
 
   // Step 7.

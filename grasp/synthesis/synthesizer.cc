@@ -41,6 +41,8 @@
 #include <limits>
 #include <random>
 
+#include "grasp/parallel_for.h"
+
 namespace grasp {
 namespace {
 
@@ -144,91 +146,151 @@ double EffectiveSliceThickness(const PreparedCloud& cloud, const SynthesisOption
   return cloud.voxel_size_m > 0 ? 1.5 * cloud.voxel_size_m : 0.0045;
 }
 
+namespace {
+
+/// Per-request constants of the construction.
+struct Context {
+  const PreparedCloud* cloud;
+  const GripperSpec* spec;
+  const SynthesisOptions* options;
+  double half_s, radius, voxel, h_lo, h_hi;
+  Eigen::Vector3d centroid, viewpoint;
+};
+
+Context MakeContext(const PreparedCloud& cloud, const GripperSpec& spec, const SynthesisOptions& options) {
+  Context ctx;
+  ctx.cloud = &cloud;
+  ctx.spec = &spec;
+  ctx.options = &options;
+  const double s = EffectiveSliceThickness(cloud, options);
+  const double L = spec.finger_length_m;
+  ctx.half_s = 0.5 * s;
+  ctx.radius = std::hypot(spec.max_width_m, spec.finger_width_m) + options.width_margin_m;
+  ctx.voxel = cloud.voxel_size_m > 0 ? cloud.voxel_size_m : 0.003;
+  // Depth range of the slab below the fingertips; fingers shorter than 2 s use L/2.
+  ctx.h_lo = std::min(s, 0.5 * L);
+  ctx.h_hi = std::max(L - s, 0.5 * L);
+  ctx.centroid = cloud.frame.centroid;
+  ctx.viewpoint = cloud.cloud.viewpoint.cast<double>();
+  return ctx;
+}
+
+/// Per-thread scratch buffers.
+struct Scratch {
+  std::vector<std::uint32_t> idx;
+  std::vector<std::uint64_t> keys;
+  std::vector<Eigen::Vector2d> hull;
+};
+
+using Outcome = SliceInfo::Outcome;
+
+/// Candidate i of the construction described at the top of this file.
+Outcome SynthesizeOne(const Context& ctx, std::uint64_t i, Scratch* sc, Grasp* g, SliceInfo* info) {
+  const std::vector<Eigen::Vector3f>& points = ctx.cloud->cloud.points;
+  const GripperSpec& spec = *ctx.spec;
+  std::mt19937_64 rng(CandidateSeed(ctx.options->seed, i));
+  const std::size_t sample = std::uniform_int_distribution<std::size_t>(0, points.size() - 1)(rng);
+  const double theta = std::uniform_real_distribution<double>(0.0, kPi)(rng);
+  const double height = std::uniform_real_distribution<double>(ctx.h_lo, ctx.h_hi)(rng);
+
+  const Eigen::Vector3d p = points[sample].cast<double>();
+  const Eigen::Vector3d n = ctx.cloud->cloud.normals[sample].cast<double>().normalized();
+  Eigen::Vector3d t1, t2;
+  TangentBasis(n, &t1, &t2);
+  const Eigen::Vector3d t = std::cos(theta) * t1 + std::sin(theta) * t2;
+  const Eigen::Vector3d m = n.cross(t);  // slicing-plane normal, unit since n is orthogonal to t
+
+  // Slab in plane coordinates (a, b) = (n.(q - p), t.(q - p)), as sortable keys.
+  ctx.cloud->tree->Slab(points[sample], static_cast<float>(ctx.radius), m.cast<float>(), static_cast<float>(ctx.half_s),
+                        &sc->idx);
+  if (info) {
+    info->sample = static_cast<std::uint32_t>(sample);
+    info->plane_normal = m;
+    info->slab_points = sc->idx.size();
+    info->height_m = height;
+  }
+  if (sc->idx.size() < 3) return Outcome::kDegenerate;
+  sc->keys.clear();
+  for (std::uint32_t j : sc->idx) {
+    const Eigen::Vector3d d = points[j].cast<double>() - p;
+    sc->keys.push_back(PlaneKey(n.dot(d), t.dot(d)));
+  }
+  std::sort(sc->keys.begin(), sc->keys.end());
+  ConvexHull(sc->keys, &sc->hull);
+
+  // closing_2 = direction of minimum width; axis_2 its in-plane perpendicular. A set's extents
+  // along any direction are those of its hull.
+  const Eigen::Vector2d c2 = MinWidthDirection(sc->hull);
+  const Eigen::Vector2d v2(-c2.y(), c2.x());
+  double c_min = std::numeric_limits<double>::max(), c_max = -c_min, v_min = c_min, v_max = -c_min;
+  for (const auto& q : sc->hull) {
+    const double c = c2.dot(q), v = v2.dot(q);
+    c_min = std::min(c_min, c);
+    c_max = std::max(c_max, c);
+    v_min = std::min(v_min, v);
+    v_max = std::max(v_max, v);
+  }
+  if (info) info->spread_m = c_max - c_min;
+  const double width = std::max(c_max - c_min + ctx.options->width_margin_m, spec.min_width_m);
+  if (width > spec.max_width_m) return Outcome::kTooWide;
+
+  const Eigen::Vector3d closing = (c2.x() * n + c2.y() * t).normalized();
+  const Eigen::Vector3d centre =
+      p + 0.5 * (c_min + c_max) * closing + 0.5 * (v_min + v_max) * (v2.x() * n + v2.y() * t);
+  Eigen::Vector3d approach = m;
+  const double bulk = approach.dot(ctx.centroid - centre);
+  if (std::abs(bulk) >= ctx.voxel ? bulk < 0 : approach.dot(centre - ctx.viewpoint) < 0) approach = -approach;
+  const Eigen::Vector3d axis = approach.cross(closing).normalized();
+
+  g->id = static_cast<std::uint32_t>(i);
+  g->width_m = width;
+  g->rotation.col(0) = closing;
+  g->rotation.col(1) = axis;
+  g->rotation.col(2) = closing.cross(axis);  // == approach, re-orthogonalized
+  g->position = centre + g->rotation.col(2) * (height - 0.5 * spec.finger_length_m);
+  return Outcome::kGrasp;
+}
+
+bool Usable(const PreparedCloud& cloud) { return !cloud.cloud.empty() && cloud.tree && cloud.cloud.has_normals(); }
+
+}  // namespace
+
+std::optional<Grasp> SynthesizeCandidate(const PreparedCloud& cloud, const GripperSpec& spec,
+                                         const SynthesisOptions& options, std::uint32_t i, SliceInfo* info) {
+  if (!Usable(cloud)) return std::nullopt;
+  const Context ctx = MakeContext(cloud, spec, options);
+  thread_local Scratch scratch;
+  Grasp g;
+  const Outcome o = SynthesizeOne(ctx, i, &scratch, &g, info);
+  if (info) info->outcome = o;
+  if (o != Outcome::kGrasp) return std::nullopt;
+  return g;
+}
+
 std::vector<Grasp> SynthesizeGrasps(const PreparedCloud& cloud, const GripperSpec& spec,
                                     const SynthesisOptions& options, SynthesisStats* stats) {
   SynthesisStats local;
   SynthesisStats& st = stats ? *stats : local;
   st = SynthesisStats{};
   std::vector<Grasp> out;
-  const std::vector<Eigen::Vector3f>& points = cloud.cloud.points;
-  if (points.empty() || !cloud.tree || !cloud.cloud.has_normals() || options.num_candidates <= 0) return out;
+  if (!Usable(cloud) || options.num_candidates <= 0) return out;
 
-  const double s = EffectiveSliceThickness(cloud, options);
-  const double half_s = 0.5 * s;
-  const double L = spec.finger_length_m;
-  const double radius = std::hypot(spec.max_width_m, spec.finger_width_m) + options.width_margin_m;
-  const double voxel = cloud.voxel_size_m > 0 ? cloud.voxel_size_m : 0.003;
-  const Eigen::Vector3d centroid = cloud.frame.centroid;
-  const Eigen::Vector3d viewpoint = cloud.cloud.viewpoint.cast<double>();
-  // Depth range of the slab below the fingertips; degenerate fingers fall back to L/2.
-  const double h_lo = std::min(s, 0.5 * L), h_hi = std::max(L - s, 0.5 * L);
-
-  std::vector<std::uint32_t> idx;
-  std::vector<std::uint64_t> keys;
-  std::vector<Eigen::Vector2d> hull;
-  out.reserve(static_cast<std::size_t>(options.num_candidates));
-  for (int i = 0; i < options.num_candidates; ++i) {
+  const Context ctx = MakeContext(cloud, spec, options);
+  const std::size_t n = static_cast<std::size_t>(options.num_candidates);
+  std::vector<Grasp> slots(n);
+  std::vector<Outcome> outcomes(n);
+  ParallelFor(n, options.num_threads, [&](std::size_t begin, std::size_t end, int /*worker*/) {
+    Scratch scratch;
+    for (std::size_t i = begin; i < end; ++i) outcomes[i] = SynthesizeOne(ctx, i, &scratch, &slots[i], nullptr);
+  });
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
     ++st.sampled;
-    std::mt19937_64 rng(CandidateSeed(options.seed, static_cast<std::uint64_t>(i)));
-    const std::size_t sample = std::uniform_int_distribution<std::size_t>(0, points.size() - 1)(rng);
-    const double theta = std::uniform_real_distribution<double>(0.0, kPi)(rng);
-    const double height = std::uniform_real_distribution<double>(h_lo, h_hi)(rng);
-
-    const Eigen::Vector3d p = points[sample].cast<double>();
-    const Eigen::Vector3d n = cloud.cloud.normals[sample].cast<double>().normalized();
-    Eigen::Vector3d t1, t2;
-    TangentBasis(n, &t1, &t2);
-    const Eigen::Vector3d t = std::cos(theta) * t1 + std::sin(theta) * t2;
-    const Eigen::Vector3d m = n.cross(t);  // slicing-plane normal, unit since n is orthogonal to t
-
-    // Slab in plane coordinates (a, b) = (n.(q - p), t.(q - p)), as sortable keys.
-    cloud.tree->Slab(points[sample], static_cast<float>(radius), m.cast<float>(), static_cast<float>(half_s), &idx);
-    if (idx.size() < 3) {
-      ++st.degenerate;
-      continue;
+    switch (outcomes[i]) {
+      case Outcome::kGrasp: out.push_back(slots[i]); break;
+      case Outcome::kTooWide: ++st.too_wide; break;
+      case Outcome::kDegenerate: ++st.degenerate; break;
     }
-    keys.clear();
-    for (std::uint32_t j : idx) {
-      const Eigen::Vector3d d = points[j].cast<double>() - p;
-      keys.push_back(PlaneKey(n.dot(d), t.dot(d)));
-    }
-    std::sort(keys.begin(), keys.end());
-    ConvexHull(keys, &hull);
-
-    // closing_2 = direction of minimum width; axis_2 its in-plane perpendicular. A set's extents
-    // along any direction are those of its hull.
-    const Eigen::Vector2d c2 = MinWidthDirection(hull);
-    const Eigen::Vector2d v2(-c2.y(), c2.x());
-    double c_min = std::numeric_limits<double>::max(), c_max = -c_min, v_min = c_min, v_max = -c_min;
-    for (const auto& q : hull) {
-      const double c = c2.dot(q), v = v2.dot(q);
-      c_min = std::min(c_min, c);
-      c_max = std::max(c_max, c);
-      v_min = std::min(v_min, v);
-      v_max = std::max(v_max, v);
-    }
-    const double width = std::max(c_max - c_min + options.width_margin_m, spec.min_width_m);
-    if (width > spec.max_width_m) {
-      ++st.too_wide;
-      continue;
-    }
-
-    const Eigen::Vector3d closing = (c2.x() * n + c2.y() * t).normalized();
-    const Eigen::Vector3d centre =
-        p + 0.5 * (c_min + c_max) * closing + 0.5 * (v_min + v_max) * (v2.x() * n + v2.y() * t);
-    Eigen::Vector3d approach = m;
-    const double bulk = approach.dot(centroid - centre);
-    if (std::abs(bulk) >= voxel ? bulk < 0 : approach.dot(centre - viewpoint) < 0) approach = -approach;
-    const Eigen::Vector3d axis = approach.cross(closing).normalized();
-
-    Grasp g;
-    g.id = static_cast<std::uint32_t>(i);
-    g.width_m = width;
-    g.rotation.col(0) = closing;
-    g.rotation.col(1) = axis;
-    g.rotation.col(2) = closing.cross(axis);  // == approach, re-orthogonalized
-    g.position = centre + g.rotation.col(2) * (height - 0.5 * L);
-    out.push_back(g);
   }
   return out;
 }

@@ -14,6 +14,7 @@
 //     along closing and axis, shifted along the approach by the random height.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "grasp/cloud/prepared_cloud.h"
@@ -26,6 +27,7 @@ struct SynthesisOptions {
   std::uint64_t seed = 0;
   double slice_thickness_m = 0.0;    ///< <= 0: 1.5 x voxel size (4.5 mm if the cloud was not downsampled)
   double width_margin_m = 0.01;      ///< added to the measured spread before closing
+  int num_threads = 1;               ///< > 1 splits the candidates over that many threads (same output)
 };
 
 /// What synthesis dropped (each sampled plane yields one candidate or one drop).
@@ -43,5 +45,21 @@ std::vector<Grasp> SynthesizeGrasps(const PreparedCloud& cloud, const GripperSpe
 
 /// The slice thickness SynthesizeGrasps uses for `cloud` (resolves the <= 0 default).
 double EffectiveSliceThickness(const PreparedCloud& cloud, const SynthesisOptions& options);
+
+/// How one candidate was built (tests, debugging, visualisation).
+struct SliceInfo {
+  enum class Outcome { kGrasp, kTooWide, kDegenerate };
+  Outcome outcome = Outcome::kDegenerate;
+  std::uint32_t sample = 0;                              ///< sampled point (index into cloud.cloud.points)
+  Eigen::Vector3d plane_normal = Eigen::Vector3d::Zero();  ///< m = n x t; the plane passes through the sample
+  std::size_t slab_points = 0;
+  double height_m = 0.0;        ///< how far the fingertips reach past the slicing plane
+  double spread_m = 0.0;        ///< slab extent along closing (width before the margin)
+};
+
+/// Candidate `i` alone (what SynthesizeGrasps computes for index i); nullopt when dropped.
+/// @pre cloud has normals and a tree.
+std::optional<Grasp> SynthesizeCandidate(const PreparedCloud& cloud, const GripperSpec& spec,
+                                         const SynthesisOptions& options, std::uint32_t i, SliceInfo* info = nullptr);
 
 }  // namespace grasp

@@ -27,10 +27,10 @@ Eigen::VectorXd LaplaceLogMarginalGradient(const ArdSeKernel& kernel, const Eige
   //   Sigma = (K^-1 + W)^-1 = W^-1/2 (I - B^-1) W^-1/2      (Woodbury)
   //   grad^3 log p_i = -pi_i (1 - pi_i)(1 - 2 pi_i) = W_i (2 pi_i - 1)
   //   => s2_i = 1/2 (1 - [B^-1]_ii) (2 pi_i - 1),  [B^-1]_ii = |column i of Linv|^2.
-  // This equals Alg. 5.1's -1/2 diag(diag(K) - diag(C^T C)) grad^3 log p with the sign of
-  // dW/df written out (as in the GPML code's infLaplace), needs no C = L \ (W^1/2 K) (one
-  // n^3 solve less) and no division by a vanishing W_i. The tests check the whole gradient
-  // against finite differences.
+  // Alg. 5.1 forms the same vector from C = L \ (W^1/2 K) via diag(Sigma) = diag(K) -
+  // diag(C^T C); the Woodbury form saves that n^3 solve and never divides by a vanishing W_i.
+  // The sign follows the derivation above (the tests check the whole gradient against
+  // central finite differences).
   const Eigen::VectorXd binv_diag = Linv.colwise().squaredNorm().transpose();
   Eigen::VectorXd s2(n);
   for (int i = 0; i < n; ++i) {

@@ -45,6 +45,22 @@ namespace {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// Multiplicative band around the metric of the last refresh inside which the stored
+// candidate impostor set is complete (see LmnnProblem::Refresh).
+constexpr double kBandFactor = 2.0;
+
+// m' within [m_ref / kBandFactor, kBandFactor m_ref] elementwise (a zero stays zero).
+bool InBand(const Eigen::VectorXd& m, const Eigen::VectorXd& m_ref) {
+  for (int d = 0; d < m.size(); ++d) {
+    if (m_ref[d] > 0.0) {
+      if (m[d] < m_ref[d] / kBandFactor || m[d] > kBandFactor * m_ref[d]) return false;
+    } else if (m[d] != 0.0) {
+      return false;
+    }
+  }
+  return true;
+}
+
 // Impostor pairs (i, l), grouped by ascending i, with the re-weighting of a subsample.
 struct ImpostorSet {
   std::vector<int> i;
@@ -63,8 +79,9 @@ class LmnnProblem {
   }
 
   // E(m) over the target pairs and the impostor pairs in `imp`; g = sub-gradient.
+  // Not const: reuses n x n work buffers (the problem object is private to one fit).
   double Evaluate(const Eigen::VectorXd& m, const ImpostorSet& imp, Eigen::VectorXd* g,
-                  std::int64_t* active_triplets) const {
+                  std::int64_t* active_triplets) {
     // d_t(q) = delta_t(q) . m for every target pair q = (i, j)
     const Eigen::VectorXd d_t = delta_t_ * m;
     // pull: (1 - mu) sum_q d_t(q), gradient (1 - mu) sum_q delta_t(q)
@@ -80,12 +97,13 @@ class LmnnProblem {
       // impostor gradient sum_il W_il delta_il by a second GEMM:
       //   sum_il W_il (x_id - x_ld)^2 = sum_i r_i x_id^2 + sum_l c_l x_ld^2 - 2 sum_i x_id (W X)_id
       //   with r = W 1, c = W^T 1.
-      const Eigen::MatrixXd Z = X_ * m.cwiseSqrt().asDiagonal();
-      const Eigen::MatrixXd Dm = PairwiseSquaredDistances<double>(Z, Z);
-      Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n_, n_);
+      // (Dm is symmetric and column-major: read Dm(l, i) so the inner loop over l walks down
+      // a column; Wt = W^T is filled the same way.)
+      AllPairDistances(m);
+      Wt_.setZero(n_, n_);
       for (std::size_t p = 0; p < P; ++p) {
         const int i = imp.i[p], l = imp.l[p];
-        const double d_il = Dm(i, l);
+        const double d_il = Dm_(l, i);
         int count = 0;
         for (int q = target_begin_[i]; q < target_begin_[i + 1]; ++q) {
           const double hinge = 1.0 + d_t[q] - d_il;  // Eq. 3 slack xi_ijl
@@ -95,15 +113,15 @@ class LmnnProblem {
             ++count;
           }
         }
-        if (count > 0) W(i, l) += w * count;
+        if (count > 0) Wt_(l, i) += w * count;
         active += count;
       }
-      const Eigen::VectorXd r = W.rowwise().sum();
-      const Eigen::VectorXd c = W.colwise().sum().transpose();
-      const Eigen::MatrixXd WX = W * X_;
-      const Eigen::MatrixXd X2 = X_.array().square().matrix();
-      const Eigen::VectorXd push = X2.transpose() * (r + c) -
-                                   2.0 * (X_.array() * WX.array()).colwise().sum().transpose().matrix();
+      // r = W 1 = Wt^T 1, c = W^T 1 = Wt 1, W X = Wt^T X
+      const Eigen::VectorXd r = Wt_.colwise().sum().transpose();
+      const Eigen::VectorXd c = Wt_.rowwise().sum();
+      WX_.noalias() = Wt_.transpose() * X_;
+      const Eigen::VectorXd push = X2_.transpose() * (r + c) -
+                                   2.0 * (X_.array() * WX_.array()).colwise().sum().transpose().matrix();
       *g -= push;
     } else {
       Eigen::RowVectorXd sq(D_);
@@ -133,19 +151,22 @@ class LmnnProblem {
     return loss;
   }
 
-  // All pairs (i, l), y_l != y_i, with 1 + max_j D_M(i, j) - D_M(i, l) > 0 at m.
-  ImpostorSet Refresh(const Eigen::VectorXd& m, std::int64_t max_pairs, std::mt19937_64& rng) const {
+  // Candidate impostor pairs at m: all (i, l), y_l != y_i, with
+  //   D_M(i, l) < kBandFactor^2 (1 + max_{j in N(i)} D_M(i, j)).
+  // For any m' with m/kBandFactor <= m' <= kBandFactor m (elementwise; see InBand), a pair
+  // outside this set has D_M'(i, l) >= kBandFactor (1 + reach) >= 1 + D_M'(i, j) for every
+  // target j, so its hinge is inactive: evaluating only the candidates is exact in the band.
+  ImpostorSet Refresh(const Eigen::VectorXd& m, std::int64_t max_pairs, std::mt19937_64& rng) {
     const Eigen::VectorXd d_t = delta_t_ * m;
-    const Eigen::MatrixXd Z = X_ * m.cwiseSqrt().asDiagonal();
-    const Eigen::MatrixXd Dm = PairwiseSquaredDistances<double>(Z, Z);
+    AllPairDistances(m);
     ImpostorSet imp;
     for (int i = 0; i < n_; ++i) {
       if (target_begin_[i] == target_begin_[i + 1]) continue;
       double reach = 0.0;
       for (int q = target_begin_[i]; q < target_begin_[i + 1]; ++q) reach = std::max(reach, d_t[q]);
-      const double threshold = 1.0 + reach;
+      const double threshold = kBandFactor * kBandFactor * (1.0 + reach);
       for (int l = 0; l < n_; ++l) {
-        if (y_[l] != y_[i] && Dm(i, l) < threshold) {
+        if (y_[l] != y_[i] && Dm_(l, i) < threshold) {  // Dm symmetric: walk column i
           imp.i.push_back(i);
           imp.l.push_back(l);
         }
@@ -183,7 +204,7 @@ class LmnnProblem {
     Eigen::VectorXd row(n_);
     for (int i = 0; i < n_; ++i) {
       for (int l = 0; l < n_; ++l) {
-        row[l] = (l == i || y_[l] != y_[i]) ? std::numeric_limits<double>::infinity() : D2(i, l);
+        row[l] = (l == i || y_[l] != y_[i]) ? std::numeric_limits<double>::infinity() : D2(l, i);  // D2 symmetric: walk column i
       }
       for (const Neighbour& nb : SmallestK(row, k)) {
         if (std::isinf(nb.squared_distance)) break;  // class has fewer than k + 1 members
@@ -192,6 +213,7 @@ class LmnnProblem {
       target_begin_[i + 1] = static_cast<int>(tj.size());
     }
     Xr_ = X_;
+    X2_ = X_.array().square().matrix();
     delta_t_.resize(static_cast<int>(tj.size()), D_);
     for (int i = 0; i < n_; ++i) {
       for (int q = target_begin_[i]; q < target_begin_[i + 1]; ++q) {
@@ -201,8 +223,21 @@ class LmnnProblem {
     pull_gradient_ = (1.0 - mu_) * delta_t_.colwise().sum().transpose();
   }
 
+  // Dm_ = all squared distances D_M at m: Z = X diag(sqrt(m)), Dm = |z_i|^2 + |z_j|^2 - 2 Z Z^T.
+  void AllPairDistances(const Eigen::VectorXd& m) {
+    Z_.noalias() = X_ * m.cwiseSqrt().asDiagonal();
+    const Eigen::VectorXd z2 = Z_.rowwise().squaredNorm();
+    Dm_.resize(n_, n_);
+    Dm_.noalias() = -2.0 * Z_ * Z_.transpose();
+    Dm_.colwise() += z2;
+    Dm_.rowwise() += z2.transpose();
+    Dm_ = Dm_.cwiseMax(0.0);
+  }
+
   Eigen::MatrixXd X_;
+  Eigen::MatrixXd X2_;  // X .* X
   RowMatrix Xr_;  // row-major copy: contiguous rows for the sparse pair loop
+  Eigen::MatrixXd Z_, Dm_, Wt_, WX_;  // work buffers of the dense path
   Eigen::VectorXi y_;
   int n_;
   int D_;
@@ -220,18 +255,19 @@ double StepScale(const Eigen::VectorXd& m) {
 }
 
 // Projected sub-gradient descent from *m on one set of target neighbours; returns converged.
-bool Descend(const LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& rng,
+// Every loss value is exact (unless the candidate set was subsampled): each evaluated m lies
+// in the band of the candidate set it is evaluated with, and a step leaving the band first
+// refreshes the set at the new point.
+bool Descend(LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& rng,
              Eigen::VectorXd* m, LmnnResult* result) {
   ImpostorSet imp = problem.Refresh(*m, options.max_impostor_pairs, rng);
+  Eigen::VectorXd m_ref = *m;
   ++result->refreshes;
   Eigen::VectorXd g;
   double loss = problem.Evaluate(*m, imp, &g, &result->active_triplets);
   result->loss_history.push_back(loss);
-
   const double g_max = g.cwiseAbs().maxCoeff();
-  if (!(g_max > 0.0)) {
-    return true;
-  }
+  if (!(g_max > 0.0)) return true;
   // eta chosen so that the first step moves the steepest coordinate by initial_step * max(m).
   double eta = options.initial_step * StepScale(*m) / g_max;
   int accepted_since_refresh = 0;
@@ -240,6 +276,14 @@ bool Descend(const LmnnProblem& problem, const LmnnOptions& options, std::mt1993
     ++result->iterations;
     // m_new = max(0, m - eta g): sub-gradient step + projection onto m >= 0 (diagonal PSD cone)
     const Eigen::VectorXd m_new = (*m - eta * g).cwiseMax(0.0);
+    // The projected step does not move m: every descent direction is blocked by m >= 0.
+    if (m_new == *m) return true;
+    if (!InBand(m_new, m_ref) || accepted_since_refresh >= options.impostor_refresh_every) {
+      imp = problem.Refresh(m_new, options.max_impostor_pairs, rng);
+      m_ref = m_new;
+      ++result->refreshes;
+      accepted_since_refresh = 0;
+    }
     std::int64_t active_new = 0;
     const double loss_new = problem.Evaluate(m_new, imp, &g_new, &active_new);
     if (loss_new < loss) {
@@ -250,36 +294,12 @@ bool Descend(const LmnnProblem& problem, const LmnnOptions& options, std::mt1993
       result->active_triplets = active_new;
       eta *= options.step_increase;
       ++accepted_since_refresh;
-      const bool small = relative_decrease < options.tolerance;
-      if (small || accepted_since_refresh >= options.impostor_refresh_every) {
-        // Refresh the active set over all pairs and re-evaluate the (now complete) loss.
-        imp = problem.Refresh(*m, options.max_impostor_pairs, rng);
-        ++result->refreshes;
-        accepted_since_refresh = 0;
-        const double loss_full = problem.Evaluate(*m, imp, &g, &result->active_triplets);
-        const bool confirmed = std::abs(loss_full - loss) <= options.tolerance * std::abs(loss_full);
-        loss = loss_full;
-        if (small && confirmed) {
-          result->loss_history.push_back(loss);
-          return true;
-        }
-      }
       result->loss_history.push_back(loss);
+      if (relative_decrease < options.tolerance) return true;
     } else {
       eta *= options.step_decrease;
-      // The projected step does not move m, or no step of length >= 1e-12 max(m) lowers E:
-      // a (sub-)stationary point of the loss over the current active set. Confirm it over all
-      // pairs unless the set is fresh.
-      if (m_new == *m || eta * g.cwiseAbs().maxCoeff() < 1e-12 * StepScale(*m)) {
-        if (accepted_since_refresh == 0) return true;
-        imp = problem.Refresh(*m, options.max_impostor_pairs, rng);
-        ++result->refreshes;
-        accepted_since_refresh = 0;
-        loss = problem.Evaluate(*m, imp, &g, &result->active_triplets);
-        const double gm = g.cwiseAbs().maxCoeff();
-        if (!(gm > 0.0)) return true;
-        eta = options.initial_step * StepScale(*m) / gm;
-      }
+      // No step of length >= 1e-12 max(m) lowers E: a sub-stationary point.
+      if (eta * g.cwiseAbs().maxCoeff() < 1e-12 * StepScale(*m)) return true;
     }
   }
   return false;
@@ -309,7 +329,7 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen
   Eigen::VectorXd m = Eigen::VectorXd::Ones(D);  // start at the Euclidean metric
   for (int pass = 0; pass < options.passes; ++pass) {
     // Later passes: targets re-chosen in the learned metric, descent restarted from it.
-    const LmnnProblem problem(X, labels, options, m);
+    LmnnProblem problem(X, labels, options, m);
     result.converged = Descend(problem, options, rng, &m, &result);
   }
   result.diagonal = m;

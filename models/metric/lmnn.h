@@ -21,10 +21,12 @@
 // as the paper does "in the update step"), starting from m = 1 (Euclidean).
 // Step adaptation (Weinberger & Saul's scheme): accept a step only if it lowers E, then
 // eta *= step_increase; otherwise reject it and eta *= step_decrease.
-// Active set: the impostor pairs (i, l) are recomputed over all pairs every
-// `impostor_refresh_every` accepted steps and on apparent convergence; in between, only the
-// stored pairs are evaluated (the "subsets of the constraints" of §2.1). Convergence: the
-// relative decrease of E is below `tolerance` and a full refresh confirms the loss.
+// Active set: candidate impostor pairs (i, l) — every pair that can violate the margin while
+// m stays within a factor 2 of the metric m_ref at the last refresh — are recomputed over all
+// pairs every `impostor_refresh_every` accepted steps and whenever a step leaves that band; in
+// between only the stored pairs are evaluated (the "subsets of the constraints" of §2.1). The
+// band makes every evaluated loss exact, so E decreases monotonically. Convergence: an accepted
+// step lowers E by less than `tolerance` (relative), or no step can lower it.
 // If more than `max_impostor_pairs` pairs are active, a seeded uniform subset is kept and
 // its hinge terms are re-weighted by (active / kept), an unbiased estimate of the full push
 // term (the only random choice; with fewer active pairs the fit is deterministic).
@@ -62,7 +64,7 @@ struct LmnnOptions {
 
 struct LmnnResult {
   Eigen::VectorXd diagonal;          ///< m: per-feature relevance (paper 002 Fig. 7)
-  std::vector<double> loss_history;  ///< E(m) after each accepted step (entry 0: m = 1)
+  std::vector<double> loss_history;  ///< E(m) after each accepted step (each pass starts a new run)
   int iterations = 0;                ///< steps tried (all passes)
   int refreshes = 0;                 ///< full active-set recomputations
   bool converged = false;

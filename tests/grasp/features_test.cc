@@ -6,13 +6,16 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <random>
 #include <set>
 
 #include <gtest/gtest.h>
 
 #include "grasp/cloud/prepared_cloud.h"
 #include "grasp/features/colour.h"
+#include "grasp/features/codebook_shapes.h"
 #include "grasp/features/feature_layout.h"
+#include "grasp/features/fpfh.h"
 #include "grasp/features/object_cells.h"
 #include "grasp/features/openings.h"
 #include "grasp/features/shape_primitives.h"
@@ -133,7 +136,9 @@ TEST(FeaturesTest, ShapeScoresRankTheTrueShapeHighest) {
     for (int k = 0; k < 3; ++k) {
       EXPECT_GT(scores[k], 0.0) << c.name;
       EXPECT_LE(scores[k], 1.0) << c.name;
-      if (k != c.best) EXPECT_GT(scores[c.best], scores[k]) << c.name << ": scores " << scores.transpose();
+      if (k != c.best) {
+        EXPECT_GT(scores[c.best], scores[k]) << c.name << ": scores " << scores.transpose();
+      }
     }
   }
 }
@@ -177,6 +182,25 @@ TEST(FeaturesTest, OpeningFollowsARotatedCup) {
   const Opening opening = DetectOpening(BuildObjectCells(*cloud), cloud->frame, 0);
   ASSERT_TRUE(opening.present);
   EXPECT_GT(opening.normal.dot(axis), std::cos(10 * kPi / 180)) << opening.normal.transpose();
+}
+
+TEST(FeaturesTest, OpeningOfTheRealMugFacesAwayFromTheTable) {
+  auto pc = ReadCloudFile(std::string(GRASPD_TEST_DATA_DIR) + "/table_mug.pcd");
+  ASSERT_TRUE(pc.ok()) << pc.status();
+  PreprocessOptions options;
+  options.remove_table_plane = true;
+  auto cloud = Preprocess(*pc, options);
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  ASSERT_TRUE((*cloud)->stats.table_plane.has_value());
+  const Opening opening = DetectOpening(BuildObjectCells(**cloud), (*cloud)->frame, 0);
+  ASSERT_TRUE(opening.present) << "inliers " << opening.inliers << " sectors " << opening.sectors_covered;
+  // The table normal points to the free side (toward the camera, up): the mug opens upward.
+  const Eigen::Vector3d up = (*cloud)->stats.table_plane->normal;
+  EXPECT_GT(opening.normal.dot(up), std::cos(30 * kPi / 180)) << opening.normal.transpose() << " vs " << up.transpose();
+  // A mug's rim: a few centimetres in radius, above the table.
+  EXPECT_GT(opening.radius_m, 0.025);
+  EXPECT_LT(opening.radius_m, 0.06);
+  EXPECT_GT((*cloud)->stats.table_plane->SignedDistance(opening.center), 0.05);
 }
 
 TEST(FeaturesTest, NoOpeningOnClosedSolids) {
@@ -384,6 +408,58 @@ TEST(FeaturesTest, RejectsBadInputWithTheOffendingValue) {
   ASSERT_TRUE(empty.ok());
   EXPECT_EQ(empty->rows(), 0);
   EXPECT_EQ(empty->cols(), layout::kNumFeatures);
+}
+
+TEST(FpfhTest, PairFeaturesMatchPcl) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  int compared = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3f p1(g(rng), g(rng), g(rng)), p2(g(rng), g(rng), g(rng));
+    const Eigen::Vector3f n1 = Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized();
+    const Eigen::Vector3f n2 = Eigen::Vector3f(g(rng), g(rng), g(rng)).normalized();
+    float a[3], b[3];
+    const bool ours = PairFeatures(p1, n1, p2, n2, &a[0], &a[1], &a[2]);
+    const bool pcl = PclPairFeatures(p1, n1, p2, n2, &b[0], &b[1], &b[2]);
+    ASSERT_EQ(ours, pcl);
+    if (!ours) continue;
+    for (int f = 0; f < 3; ++f) EXPECT_NEAR(a[f], b[f], 1e-4) << "feature " << f << " pair " << k;
+    ++compared;
+  }
+  EXPECT_GT(compared, 1900);
+  float t, al, ph;
+  EXPECT_FALSE(PairFeatures({0, 0, 0}, {0, 0, 1}, {0, 0, 0}, {0, 0, 1}, &t, &al, &ph)) << "coincident points";
+}
+
+TEST(FpfhTest, FpfhOfAPlaneIsThreeCentreBins) {
+  // Coplanar neighbours with equal normals: alpha = phi = theta = 0 for every pair, which falls
+  // in the middle bin (5) of each 11-bin block; FPFH renormalizes each block to 1.
+  const shapes::SurfaceSamples plane = shapes::SamplePlane(0.06, 0.003);
+  const KdTree tree(&plane.points);
+  FpfhCache cache(plane.points, plane.normals, tree, FpfhParams{});
+  for (std::uint32_t i : {0u, 100u, 200u, 420u}) {
+    const float* h = cache.Fpfh(i);
+    for (int b = 0; b < kFpfhSize; ++b) {
+      EXPECT_NEAR(h[b], (b % kFpfhBinsPerFeature) == 5 ? 1.0f : 0.0f, 1e-5) << "point " << i << " bin " << b;
+    }
+  }
+  // Lazily cached: the four points and their neighbours only, not the whole patch.
+  EXPECT_EQ(cache.fpfh_computed(), 4u);
+  EXPECT_LE(cache.spfh_computed(), 4u * 13);  // each point and its 12 neighbours
+}
+
+TEST(ColourTest, ChartColoursQuantizeToThemselvesAndLabHasItsClosedForms) {
+  const auto& chart = ColourChart();
+  ASSERT_EQ(chart.size(), 15u);
+  std::vector<std::array<std::uint8_t, 3>> srgb;
+  for (const auto& c : chart) srgb.push_back(c.srgb);
+  const auto lab = RgbToLab(srgb);
+  for (int k = 0; k < 15; ++k) EXPECT_EQ(QuantizeLab(lab[k]), k) << chart[k].name;
+  // CIELab of black = (0, 0, 0), of white = (100, 0, 0) (D65).
+  EXPECT_NEAR(chart[0].lab.norm(), 0.0f, 0.5f);
+  EXPECT_NEAR(chart[4].lab.x(), 100.0f, 0.5f);
+  EXPECT_NEAR(chart[4].lab.tail<2>().norm(), 0.0f, 0.5f);
+  EXPECT_EQ(ColourChartNames()[5], "red");
 }
 
 TEST(FpfhCodebookTest, DefaultIsDeterministicThirtyWords) {

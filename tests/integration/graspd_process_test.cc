@@ -71,7 +71,7 @@ TEST(GraspdProcessTest, SigtermDrainsTheInFlightRequestAndExitsZero) {
   EXPECT_TRUE(status.ok()) << status.error_code() << ": " << status.error_message();
   EXPECT_EQ(response.frame_id(), "camera");
   EXPECT_THAT(graspd.output(), HasSubstr("received signal 15"));
-  EXPECT_THAT(graspd.output(), HasSubstr("draining"));
+  EXPECT_THAT(graspd.output(), HasSubstr("draining: health NOT_SERVING, 1 request(s) in flight"));
   EXPECT_THAT(graspd.output(), HasSubstr("all requests drained"));
 }
 

@@ -91,35 +91,58 @@ TEST(LmnnTest, LossHistoryStartsAtTheEuclideanLossComputedByHand) {
   EXPECT_NEAR(fit->diagonal[0], 1.0 / 3.0, 1e-3);
 }
 
-TEST(LmnnTest, MultiClassLabelsAndMultiPass) {
-  // Three classes separated along dimensions 1 and 4 of 10; the others are noise.
-  std::mt19937_64 rng(8);
+// Three classes (labels 0, 10, 20) told apart by sign patterns on dimensions {2, 7, 13} of 30.
+testing::LabelledData ThreeClasses(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const int n = 240;
-  Eigen::MatrixXd X(n, 10);
-  Eigen::VectorXi y(n);
+  const double pattern[3][3] = {{1, 1, 1}, {-1, -1, 1}, {1, -1, -1}};
+  const int informative[3] = {2, 7, 13};
+  testing::LabelledData data;
+  data.X.resize(n, 30);
+  data.y.resize(n);
   for (int i = 0; i < n; ++i) {
-    y[i] = 10 * (i % 3);  // labels 0, 10, 20
-    for (int d = 0; d < 10; ++d) X(i, d) = normal(rng);
-    X(i, 1) += (i % 3 == 1) ? 2.0 : 0.0;
-    X(i, 4) += (i % 3 == 2) ? 2.0 : 0.0;
+    const int c = i % 3;
+    data.y[i] = 10 * c;
+    for (int d = 0; d < 30; ++d) data.X(i, d) = normal(rng);
+    for (int t = 0; t < 3; ++t) data.X(i, informative[t]) += 0.9 * pattern[c][t];
   }
-  auto one = FitLmnnDiagonal(X, y);
+  return data;
+}
+
+TEST(LmnnTest, MultiClassLabels) {
+  const auto train = ThreeClasses(300, 21);
+  const auto test = ThreeClasses(900, 22);
+  auto fit = FitLmnnDiagonal(train.X, train.y);
+  ASSERT_TRUE(fit.ok()) << fit.status();
+  const Eigen::VectorXd& m = fit->diagonal;
+  std::vector<int> order(30);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return m[a] > m[b]; });
+  std::vector<int> top3(order.begin(), order.begin() + 3);
+  std::sort(top3.begin(), top3.end());
+  EXPECT_EQ(top3, (std::vector<int>{2, 7, 13})) << m.transpose();
+  auto lmnn_knn = KnnClassifier::Create(train.X, train.y, m, 5);
+  auto euclid_knn = KnnClassifier::Create(train.X, train.y, Eigen::VectorXd::Ones(30), 5);
+  ASSERT_TRUE(lmnn_knn.ok() && euclid_knn.ok());
+  const KnnPrediction p = lmnn_knn->Predict(test.X);
+  EXPECT_EQ(p.votes.cols(), 3);
+  EXPECT_GT(Accuracy(test.y, p.labels), Accuracy(test.y, euclid_knn->Predict(test.X).labels) + 0.02);
+}
+
+TEST(LmnnTest, LossIsMonotoneAndMultiPassKeepsLowering) {
+  const auto data = InformativeFeatures(200, 20, {1, 9}, 0.8, 5);
   LmnnOptions options;
   options.passes = 3;
-  auto three = FitLmnnDiagonal(X, y, options);
-  ASSERT_TRUE(one.ok() && three.ok());
-  for (const LmnnResult* r : {&*one, &*three}) {
-    std::vector<int> order(10);
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return r->diagonal[a] > r->diagonal[b]; });
-    std::vector<int> top2 = {order[0], order[1]};
-    std::sort(top2.begin(), top2.end());
-    EXPECT_EQ(top2, (std::vector<int>{1, 4})) << r->diagonal.transpose();
+  auto fit = FitLmnnDiagonal(data.X, data.y, options);
+  ASSERT_TRUE(fit.ok());
+  // Within a pass every recorded loss is exact and accepted only if lower; a new pass (new
+  // targets) starts a new, separately decreasing run.
+  int increases = 0;
+  for (std::size_t i = 1; i < fit->loss_history.size(); ++i) {
+    increases += fit->loss_history[i] >= fit->loss_history[i - 1];
   }
-  // Re-choosing targets in the learned metric lowers the final loss of the last pass's
-  // objective relative to its own start (each pass starts where the previous ended).
-  EXPECT_GT(three->refreshes, one->refreshes);
+  EXPECT_LE(increases, options.passes - 1);
+  EXPECT_TRUE(fit->converged);
 }
 
 TEST(LmnnTest, RejectsSingleClassAndBadOptions) {

@@ -65,6 +65,8 @@ TEST(ServerOptionsTest, ValidateNamesTheOffendingField) {
   };
   EXPECT_TRUE(ServerOptions().Validate().ok());
   EXPECT_THAT(message([](ServerOptions* o) { o->listen = "nocolon"; }), HasSubstr("listen must be HOST:PORT"));
+  EXPECT_THAT(message([](ServerOptions* o) { o->listen = "127.0.0.1:99999"; }), HasSubstr("'127.0.0.1:99999'"));
+  EXPECT_TRUE(message([](ServerOptions* o) { o->listen = "[::]:0"; }).empty());
   EXPECT_THAT(message([](ServerOptions* o) { o->queue_capacity = -1; }), HasSubstr("queue_capacity"));
   EXPECT_THAT(message([](ServerOptions* o) { o->defaults.num_candidates = 6000; }),
               HasSubstr("defaults.num_candidates must be in [1, limits.max_candidates=5000], got 6000"));
