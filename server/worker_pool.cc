@@ -15,9 +15,10 @@ absl::Status WorkerPool::TrySubmit(std::function<void()> task) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (stopping_) return absl::UnavailableError("worker pool is stopping");
-    // A task fits if a worker is idle and not yet claimed by a queued task, or the queue has room.
-    const int unclaimed_idle = idle_ - static_cast<int>(queue_.size());
-    if (unclaimed_idle <= 0 && static_cast<int>(queue_.size()) - idle_ >= queue_capacity_) {
+    // Admission counts work, not thread wake-ups: a task fits while the tasks running plus
+    // queued are fewer than workers + queue capacity (independent of thread scheduling).
+    const std::size_t in_system = static_cast<std::size_t>(running_) + queue_.size();
+    if (in_system >= threads_.size() + static_cast<std::size_t>(queue_capacity_)) {
       return absl::ResourceExhaustedError(absl::StrCat("server busy: all ", threads_.size(),
                                                        " workers are busy and the queue is full (capacity ",
                                                        queue_capacity_, "); retry later"));

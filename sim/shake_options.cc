@@ -114,6 +114,10 @@ absl::Status PhysicsParams::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("physics.max_contacts_per_pair must be in [1, 64], got ", max_contacts_per_pair));
   }
+  if (max_contacts_per_finger < 1 || max_contacts_per_finger > 64) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("physics.max_contacts_per_finger must be in [1, 64], got ", max_contacts_per_finger));
+  }
   GRASPD_RETURN_IF_ERROR(Positive("physics.finger_mass_kg", finger_mass_kg));
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.soft_finger_patch_radius_m", soft_finger_patch_radius_m));
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.finger_coupling_gain_per_s", finger_coupling_gain_per_s));

@@ -90,7 +90,8 @@ struct PhysicsParams {
   double contact_max_correcting_vel_mps = 0.5;
   double contact_soft_erp = 0.2;
   double contact_soft_cfm = 1e-5;
-  int max_contacts_per_pair = 8;
+  int max_contacts_per_pair = 8;   ///< what one dCollide call may return
+  int max_contacts_per_finger = 4;  ///< patch kept per gripper geom (farthest-point reduction)
   double finger_mass_kg = 0.05;
   /// Soft-finger model: each contact also resists twist about its normal up to
   /// (2/3) mu a f_n, the torque of a uniform circular patch of radius a (ODE spinning friction,

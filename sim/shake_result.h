@@ -41,6 +41,13 @@ struct TrialPerturbation {
   double mass_kg = 0.0;   ///< the trial's object mass
 };
 
+/// Work done by one trial (for cost accounting; deterministic like the rest).
+struct TrialStats {
+  long steps = 0;             ///< physics steps taken
+  long narrowphase_runs = 0;  ///< gripper-geom vs object narrowphases (the rest reused contacts)
+  long contacts = 0;          ///< contact joints summed over all steps
+};
+
 struct TrialResult {
   TrialOutcome outcome = TrialOutcome::kDidNotClose;
   bool success = false;                ///< outcome == kHeld
@@ -55,6 +62,7 @@ struct TrialResult {
   bool left_contact = false;           ///< at the end of the trial
   bool right_contact = false;
   double simulated_time_s = 0.0;       ///< trials stop early once the outcome is decided
+  TrialStats stats;
   std::vector<PoseSample> trajectory;  ///< only with ShakeOptions::record_trajectory
 };
 

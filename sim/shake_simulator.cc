@@ -12,8 +12,6 @@
 #include "sim/internal/ode_runtime.h"
 #include "sim/palm_trajectory.h"
 
-#include <ctime>
-double g_prof_collide = 0, g_prof_step = 0, g_prof_contacts = 0, g_prof_steps = 0;
 namespace graspd::sim {
 namespace {
 
@@ -140,7 +138,7 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
   auto rig = std::make_unique<GripperRig>(world, space, spec, trajectory.Pose(0.0), opening, physics.finger_mass_kg);
 
   ContactManager contacts_mgr(world, contacts, rig->geoms(), object_geom, body, physics.max_contacts_per_pair,
-                              physics.contact_reuse_tolerance_m);
+                              physics.max_contacts_per_finger, physics.contact_reuse_tolerance_m);
   contacts_mgr.set_surface(internal::MakeSurface(pert.friction, physics.contact_soft_erp, physics.contact_soft_cfm,
                                                  physics.soft_finger_patch_radius_m));
 
@@ -186,9 +184,7 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
     if (k == k_lift) dBodySetGravityMode(body, 1);
 
     // --- collide and step ---
-    timespec ts0, ts1, ts2; clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts0);
     contacts_mgr.Collide(space, /*create_joints=*/!approaching);
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts1);
     if (approaching && contacts_mgr.num_contacts() > 0) {
       finish(TrialOutcome::kCollidedOnApproach, k);
       break;
@@ -196,10 +192,7 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
     if (contacts_mgr.touched_left()) last_left = k;
     if (contacts_mgr.touched_right()) last_right = k;
     internal::StepWorld(world, dt, &ode_seed);
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts2);
-    g_prof_collide += (ts1.tv_sec - ts0.tv_sec) + 1e-9 * (ts1.tv_nsec - ts0.tv_nsec);
-    g_prof_step += (ts2.tv_sec - ts1.tv_sec) + 1e-9 * (ts2.tv_nsec - ts1.tv_nsec);
-     g_prof_steps += 1;
+    ++result.stats.steps;
     dJointGroupEmpty(contacts);
 
     // --- evaluate the state at t_next ---
@@ -263,7 +256,8 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
   }
   result.success = result.outcome == TrialOutcome::kHeld;
 
-  g_prof_contacts += contacts_mgr.stats().narrowphase_runs;
+  result.stats.narrowphase_runs = contacts_mgr.stats().narrowphase_runs;
+  result.stats.contacts = contacts_mgr.stats().contacts_emitted;
   rig.reset();
   OdeObjectGeometry::DestroyGeoms(object_geom);
   dBodyDestroy(body);

@@ -54,13 +54,14 @@ dSurfaceParameters MakeSurface(double mu, double soft_erp, double soft_cfm, doub
 
 ContactManager::ContactManager(dWorldID world, dJointGroupID group, std::array<dGeomID, 3> gripper_geoms,
                                dGeomID object_top, dBodyID object_body, int max_contacts_per_pair,
-                               double reuse_tolerance_m)
+                               int max_contacts_per_geom, double reuse_tolerance_m)
     : world_(world),
       group_(group),
       gripper_geoms_(gripper_geoms),
       object_top_(object_top),
       object_body_(object_body),
       max_contacts_(std::clamp(max_contacts_per_pair, 1, 64)),
+      max_per_geom_(std::max(1, max_contacts_per_geom)),
       tolerance_(reuse_tolerance_m) {
   for (int i = 0; i < 3; ++i) caches_[i].radius = BoundingRadius(gripper_geoms_[i]);
 }
@@ -114,6 +115,7 @@ void ContactManager::HandlePair(dGeomID gripper_geom, dGeomID object_geom) {
     NarrowCallback(this, gripper_geom, object_geom);
   }
   collecting_slot_ = -1;
+  ReduceContacts(&cache.contacts, max_per_geom_);
   cache.T_BG = T_BG_now;
   cache.valid = true;
   Emit(slot, X_CB_, T_BG_now, create_joints_);
@@ -137,6 +139,32 @@ void ContactManager::NarrowCallback(void* data, dGeomID o1, dGeomID o2) {
   }
 }
 
+void ContactManager::ReduceContacts(std::vector<CachedContact>* contacts, int keep) {
+  std::vector<CachedContact>& all = *contacts;
+  if (static_cast<int>(all.size()) <= keep) return;
+  // Farthest-point sampling from the deepest contact; ties go to the lower index (deterministic).
+  std::size_t first = 0;
+  for (std::size_t i = 1; i < all.size(); ++i) {
+    if (all[i].depth > all[first].depth) first = i;
+  }
+  std::vector<CachedContact> kept{all[first]};
+  // d2[i] = squared distance of contact i to the nearest kept contact
+  std::vector<double> d2(all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) d2[i] = (all[i].p_B - all[first].p_B).squaredNorm();
+  while (static_cast<int>(kept.size()) < keep) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < all.size(); ++i) {
+      if (d2[i] > d2[best]) best = i;
+    }
+    if (d2[best] <= 0.0) break;  // the rest coincide with kept contacts
+    kept.push_back(all[best]);
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      d2[i] = std::min(d2[i], (all[i].p_B - all[best].p_B).squaredNorm());
+    }
+  }
+  all = std::move(kept);
+}
+
 void ContactManager::Emit(int slot, const Eigen::Isometry3d& X_CB, const Eigen::Isometry3d& T_BG_now,
                           bool create_joints) {
   const Cache& cache = caches_[slot];
@@ -150,6 +178,7 @@ void ContactManager::Emit(int slot, const Eigen::Isometry3d& X_CB, const Eigen::
     if (depth < 0.0) continue;  // separated since
     if (role >= 0 && role < static_cast<std::intptr_t>(touched_.size())) touched_[role] = true;
     ++num_contacts_;
+    ++stats_.contacts_emitted;
     if (!create_joints) continue;
     dContact contact{};
     contact.geom = c.geom;

@@ -14,6 +14,13 @@
 //   d_B = T_now T_cache^-1 p_B - p_B,   depth = depth_cache -/+ d_B . n_B
 // (minus when the finger is body 1: ODE's normal points into body 1). Contacts that would start
 // within the tolerance are missed for at most that much penetration. tolerance = 0 disables reuse.
+//
+// Contact reduction: box-vs-trimesh and box-vs-spheres return many near-duplicate contacts, and
+// QuickStep's cost grows with the number of constraint rows. Each gripper geom keeps at most
+// `max_contacts_per_geom` contacts: the deepest one, then repeatedly the contact farthest from
+// those kept (farthest-point sampling), which keeps the corners of the contact patch and so its
+// ability to resist torque, the reason for a patch at all (ode-shake-test.md: two point contacts
+// cannot resist twist about the grasp axis).
 
 #include <array>
 #include <vector>
@@ -32,14 +39,18 @@ dSurfaceParameters MakeSurface(double mu, double soft_erp, double soft_cfm, doub
 struct ContactStats {
   long narrowphase_runs = 0;  ///< gripper-geom vs object narrowphases computed
   long reuses = 0;            ///< gripper-geom vs object contact sets reused
+  long contacts_emitted = 0;  ///< contacts reported (joints created or, on approach, counted)
 };
 
 class ContactManager {
  public:
   /// `gripper_geoms`: palm, left finger, right finger (roles from dGeomGetData).
   /// `object_top`: the object's geom or nested space; `object_body` its body.
+  /// `max_contacts_per_pair` bounds what one dCollide returns; `max_contacts_per_geom` is the
+  /// size of the patch kept per gripper geom after reduction (ReduceContacts).
   ContactManager(dWorldID world, dJointGroupID group, std::array<dGeomID, 3> gripper_geoms, dGeomID object_top,
-                 dBodyID object_body, int max_contacts_per_pair, double reuse_tolerance_m);
+                 dBodyID object_body, int max_contacts_per_pair, int max_contacts_per_geom,
+                 double reuse_tolerance_m);
 
   void set_surface(const dSurfaceParameters& s) { surface_ = s; }
 
@@ -69,6 +80,7 @@ class ContactManager {
     double radius = 0.0;    // bounding radius of the gripper geom about its own origin
   };
 
+  static void ReduceContacts(std::vector<CachedContact>* contacts, int keep);
   static void TopCallback(void* data, dGeomID o1, dGeomID o2);
   static void NarrowCallback(void* data, dGeomID o1, dGeomID o2);
   void HandlePair(dGeomID gripper_geom, dGeomID object_geom);
@@ -80,6 +92,7 @@ class ContactManager {
   dGeomID object_top_;
   dBodyID object_body_;
   int max_contacts_;
+  int max_per_geom_;
   double tolerance_;
   dSurfaceParameters surface_{};
 

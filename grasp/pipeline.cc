@@ -1,0 +1,217 @@
+// The geometric request path (DESIGN.md steps 2-5): preprocess once, synthesize (paper 002
+// §2.3), collide (FCL), order by the task-agnostic geometric score, describe the kept grasps with
+// the features of paper 002 §2.2 and the metrics of paper 003 Table 4.1.
+//
+// Geometric score (task-agnostic ranking, higher is better, in [0, 1]). From the prepared points
+// P inside the closing region of a grasp with closing b, axis y, approach a and centre p:
+//
+//   antipodal = mean_{i in P} |n_i . b|                 surfaces facing the pads (1 = flat faces
+//                                                       parallel to the pads: no slip torque)
+//   centred   = 1 - min(1, |mean_i (q_i - p).y| / (finger_width / 2))
+//                                                       object centred across the pad width
+//   depth     = min(1, (max_i (q_i - p).a - min_i (q_i - p).a) / finger_length)
+//                                                       how much of the finger length is used
+//   score     = 0.6 antipodal + 0.2 centred + 0.2 depth
+//
+// Without normals `antipodal` is 0.5 (neutral). Ties are broken by the candidate id, so the order
+// is a pure function of (cloud, options, seed).
+
+#include "grasp/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "absl/strings/str_cat.h"
+#include "grasp/features/closing_region.h"
+#include "grasp/features/object_cells.h"
+#include "grasp/gripper.h"
+#include "grasp/parallel_for.h"
+
+namespace grasp {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+absl::Status Stop(const StopCheck& stop) { return stop ? stop() : absl::OkStatus(); }
+
+double GeometricScore(const PreparedCloud& cloud, const ObjectCells& cells, const Grasp& grasp,
+                      const GripperSpec& spec, std::vector<std::uint32_t>* inside, RegionScratch* scratch) {
+  PointsInClosingRegion(cloud, grasp, spec, inside, scratch, &cells);
+  if (inside->empty()) return 0.0;
+  const Eigen::Vector3d b = grasp.closing(), y = grasp.axis(), a = grasp.approach();
+  const bool normals = cloud.cloud.has_normals();
+  double antipodal = 0.0, mean_y = 0.0;
+  double a_min = std::numeric_limits<double>::infinity(), a_max = -a_min;
+  for (std::uint32_t i : *inside) {
+    const Eigen::Vector3d d = cloud.cloud.points[i].cast<double>() - grasp.position;
+    if (normals) antipodal += std::abs(cloud.cloud.normals[i].cast<double>().dot(b));
+    mean_y += d.dot(y);
+    a_min = std::min(a_min, d.dot(a));
+    a_max = std::max(a_max, d.dot(a));
+  }
+  const double n = static_cast<double>(inside->size());
+  antipodal = normals ? antipodal / n : 0.5;
+  mean_y /= n;
+  const double centred = 1.0 - std::min(1.0, std::abs(mean_y) / (0.5 * spec.finger_width_m));
+  const double depth = std::min(1.0, (a_max - a_min) / spec.finger_length_m);
+  return 0.6 * antipodal + 0.2 * centred + 0.2 * depth;
+}
+
+// Geometric scores and collision verdicts of `grasps`, split over `threads` (same output).
+void CheckAndScore(const PreparedCloud& cloud, const CollisionChecker& checker, const ObjectCells& cells,
+                   const GripperSpec& spec, const std::vector<Grasp>& grasps, int threads,
+                   std::vector<RejectReason>* reasons, std::vector<double>* scores, bool score_rejected) {
+  reasons->assign(grasps.size(), RejectReason::kOk);
+  scores->assign(grasps.size(), 0.0);
+  ParallelFor(
+      grasps.size(), threads,
+      [&](std::size_t begin, std::size_t end, int) {
+        std::vector<std::uint32_t> inside;
+        RegionScratch scratch;
+        for (std::size_t i = begin; i < end; ++i) {
+          (*reasons)[i] = checker.Check(grasps[i]);
+          if ((*reasons)[i] == RejectReason::kOk || score_rejected) {
+            (*scores)[i] = GeometricScore(cloud, cells, grasps[i], spec, &inside, &scratch);
+          }
+        }
+      },
+      /*min_per_thread=*/32);
+}
+
+absl::Status Describe(const PreparedCloud& cloud, const std::vector<Grasp>& grasps, const GripperSpec& spec,
+                      const PlanOptions& options, const StopCheck& stop, Eigen::MatrixXd* features,
+                      Eigen::MatrixXd* metrics, StageTimings* timings) {
+  if (options.compute_features && !grasps.empty()) {
+    const Clock::time_point t = Clock::now();
+    absl::StatusOr<Eigen::MatrixXd> f = ComputeFeatures(cloud, grasps, spec, options.features);
+    if (!f.ok()) return f.status();
+    *features = *std::move(f);
+    timings->features_ms = MsSince(t);
+    if (absl::Status s = Stop(stop); !s.ok()) return s;
+  }
+  if (options.compute_metrics && !grasps.empty()) {
+    const Clock::time_point t = Clock::now();
+    absl::StatusOr<Eigen::MatrixXd> m = ComputeQualityMetrics(cloud, grasps, spec, options.metrics);
+    if (!m.ok()) return m.status();
+    *metrics = *std::move(m);
+    timings->metrics_ms = MsSince(t);
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scene, const GripperSpec& spec,
+                                      const PlanOptions& options, const StopCheck& stop) {
+  if (absl::Status s = ValidateGripperSpec(spec); !s.ok()) return s;
+  if (options.max_grasps < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("max_grasps must be >= 0, got ", options.max_grasps));
+  }
+  const Clock::time_point start = Clock::now();
+  PlanResult result;
+
+  Clock::time_point t = Clock::now();
+  absl::StatusOr<std::unique_ptr<PreparedCloud>> prepared = Preprocess(cloud, options.preprocess);
+  if (!prepared.ok()) return prepared.status();
+  const PreparedCloud& pc = **prepared;
+  result.preprocess = pc.stats;
+  result.object_frame = pc.frame;
+  result.timings.preprocess_ms = MsSince(t);
+  if (absl::Status s = Stop(stop); !s.ok()) return s;
+
+  t = Clock::now();
+  SynthesisStats synthesis_stats;
+  std::vector<Grasp> candidates = SynthesizeGrasps(pc, spec, options.synthesis, &synthesis_stats);
+  result.candidates_synthesized = candidates.size() + synthesis_stats.too_wide;
+  result.rejected_too_wide = synthesis_stats.too_wide;
+  result.timings.synthesis_ms = MsSince(t);
+  if (absl::Status s = Stop(stop); !s.ok()) return s;
+
+  t = Clock::now();
+  const CollisionChecker checker(pc, scene, spec);
+  const ObjectCells cells = BuildObjectCells(pc);
+  std::vector<RejectReason> reasons;
+  std::vector<double> scores;
+  CheckAndScore(pc, checker, cells, spec, candidates, options.synthesis.num_threads, &reasons, &scores,
+                /*score_rejected=*/false);
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    switch (reasons[i]) {
+      case RejectReason::kOk: kept.push_back(i); break;
+      case RejectReason::kCollidesWithCloud: ++result.rejected_cloud_collision; break;
+      case RejectReason::kCollidesWithScene: ++result.rejected_scene_collision; break;
+      case RejectReason::kTooWide: ++result.rejected_too_wide; break;
+      case RejectReason::kEmptyClosingRegion: ++result.rejected_empty; break;
+    }
+  }
+  std::stable_sort(kept.begin(), kept.end(), [&](std::size_t a, std::size_t b) {
+    if (scores[a] != scores[b]) return scores[a] > scores[b];
+    return candidates[a].id < candidates[b].id;
+  });
+  if (options.max_grasps > 0 && kept.size() > static_cast<std::size_t>(options.max_grasps)) {
+    kept.resize(options.max_grasps);
+  }
+  result.timings.collision_ms = MsSince(t);
+  if (absl::Status s = Stop(stop); !s.ok()) return s;
+
+  std::vector<Grasp> described;
+  described.reserve(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    PlannedGrasp planned;
+    planned.grasp = candidates[kept[k]];
+    planned.geometric_score = scores[kept[k]];
+    planned.row = static_cast<int>(k);
+    described.push_back(planned.grasp);
+    result.grasps.push_back(std::move(planned));
+  }
+  if (absl::Status s = Describe(pc, described, spec, options, stop, &result.features, &result.metrics,
+                                &result.timings);
+      !s.ok()) {
+    return s;
+  }
+  result.timings.total_ms = MsSince(start);
+  return result;
+}
+
+absl::StatusOr<EvaluateResult> EvaluateGrasps(const PointCloud& cloud, const Scene& scene, const GripperSpec& spec,
+                                              const std::vector<Grasp>& grasps, const PlanOptions& options,
+                                              const StopCheck& stop) {
+  if (absl::Status s = ValidateGripperSpec(spec); !s.ok()) return s;
+  for (std::size_t i = 0; i < grasps.size(); ++i) {
+    if (absl::Status s = ValidateGrasp(grasps[i]); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("grasps[", i, "]: ", s.message()));
+    }
+  }
+  const Clock::time_point start = Clock::now();
+  EvaluateResult result;
+  Clock::time_point t = Clock::now();
+  absl::StatusOr<std::unique_ptr<PreparedCloud>> prepared = Preprocess(cloud, options.preprocess);
+  if (!prepared.ok()) return prepared.status();
+  const PreparedCloud& pc = **prepared;
+  result.preprocess = pc.stats;
+  result.timings.preprocess_ms = MsSince(t);
+  if (absl::Status s = Stop(stop); !s.ok()) return s;
+
+  t = Clock::now();
+  const CollisionChecker checker(pc, scene, spec);
+  const ObjectCells cells = BuildObjectCells(pc);
+  CheckAndScore(pc, checker, cells, spec, grasps, options.synthesis.num_threads, &result.reasons,
+                &result.geometric_scores, /*score_rejected=*/true);
+  result.timings.collision_ms = MsSince(t);
+  if (absl::Status s = Stop(stop); !s.ok()) return s;
+
+  if (absl::Status s = Describe(pc, grasps, spec, options, stop, &result.features, &result.metrics, &result.timings);
+      !s.ok()) {
+    return s;
+  }
+  result.timings.total_ms = MsSince(start);
+  return result;
+}
+
+}  // namespace grasp
