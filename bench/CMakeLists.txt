@@ -24,3 +24,12 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/models_bench.cc AND TARGET models)
   target_include_directories(models_bench PRIVATE ${GRASPD_ROOT})
 endif()
 # ---- end models_bench ----
+
+# ---- grasp_bench (owner: lead) — PlanGrasps per stage and ScoreGrasps over gRPC ----
+if(TARGET graspd_server AND TARGET graspd_client_lib)
+  add_executable(grasp_bench grasp_bench.cc)
+  target_link_libraries(grasp_bench PRIVATE graspd_server graspd_client_lib benchmark::benchmark)
+  target_include_directories(grasp_bench PRIVATE ${GRASPD_ROOT})
+  target_compile_definitions(grasp_bench PRIVATE GRASPD_BENCH_DATA_DIR="${GRASPD_ROOT}/tests/data")
+endif()
+# ---- end grasp_bench ----

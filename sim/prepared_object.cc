@@ -1,8 +1,11 @@
 #include "sim/prepared_object.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <tuple>
+
+#include <Eigen/Eigenvalues>
 
 #include "absl/strings/str_cat.h"
 #include "sim/convex_hull.h"
@@ -48,6 +51,63 @@ std::vector<Eigen::Vector3d> VoxelCentroids(const std::vector<Eigen::Vector3d>& 
   return centroids;
 }
 
+// kConvexPieces: sort the points along the major principal axis e1 of their covariance, cut
+// [min, max] of t = (p - mean).e1 into `n` equal slabs, widen each by 10% of a slab length on both
+// sides (neighbouring hulls overlap: no cracks), hull each. A slab whose points span no volume
+// (too few or coplanar) is carried into the next one.
+std::vector<ConvexHull> SlabHulls(const std::vector<Eigen::Vector3d>& points, int n) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d e1 = eig.eigenvectors().col(2);  // largest eigenvalue last
+  double t_min = INFINITY, t_max = -INFINITY;
+  for (const auto& p : points) {
+    const double t = (p - mean).dot(e1);
+    t_min = std::min(t_min, t);
+    t_max = std::max(t_max, t);
+  }
+  const double slab = (t_max - t_min) / n, margin = 0.1 * slab;
+  std::vector<ConvexHull> hulls;
+  std::vector<Eigen::Vector3d> carried;
+  for (int i = 0; i < n; ++i) {
+    const double lo = t_min + i * slab - margin, hi = t_min + (i + 1) * slab + margin;
+    std::vector<Eigen::Vector3d> slab_points = carried;
+    for (const auto& p : points) {
+      const double t = (p - mean).dot(e1);
+      if (t >= lo && t <= hi) slab_points.push_back(p);
+    }
+    absl::StatusOr<ConvexHull> h = ComputeConvexHull(slab_points);
+    if (h.ok() && ClosedMeshMassProperties(h->vertices, h->triangles, 1.0).volume_m3 > 1e-9) {
+      hulls.push_back(*std::move(h));
+      carried.clear();
+    } else {
+      carried = std::move(slab_points);
+    }
+  }
+  return hulls;
+}
+
+// Composite of solids: m = sum m_i, c = sum m_i c_i / m,
+// I = sum [I_i + m_i (|d_i|^2 Id - d_i d_i^T)], d_i = c_i - c (parallel-axis theorem).
+MassProperties CombineMassProperties(const std::vector<MassProperties>& parts) {
+  MassProperties total;
+  for (const auto& p : parts) {
+    total.volume_m3 += p.volume_m3;
+    total.mass_kg += p.mass_kg;
+    total.center_of_mass += p.mass_kg * p.center_of_mass;
+  }
+  if (total.mass_kg <= 0.0) return total;
+  total.center_of_mass /= total.mass_kg;
+  for (const auto& p : parts) {
+    const Eigen::Vector3d d = p.center_of_mass - total.center_of_mass;
+    total.inertia += p.inertia + p.mass_kg * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  }
+  return total;
+}
+
 }  // namespace
 
 absl::StatusOr<PreparedObject> PrepareObject(const SimObject& object, const ObjectLimits& limits) {
@@ -83,22 +143,29 @@ absl::StatusOr<PreparedObject> PrepareObject(const SimObject& object, const Obje
     case ShapeType::kCloud: {
       const CloudShape& cloud = object.cloud;
       out.cloud_model = cloud.model;
+      const double extent = Extent(cloud.points);
       absl::StatusOr<ConvexHull> hull = ComputeConvexHull(cloud.points);
       if (!hull.ok()) {
         return absl::InvalidArgumentError(absl::StrCat("object cloud: ", hull.status().message()));
       }
       MassProperties mp = ClosedMeshMassProperties(hull->vertices, hull->triangles, object.density_kg_m3);
-      if (auto s = CheckVolume("cloud hull", mp.volume_m3, Extent(cloud.points)); !s.ok()) return s;
+      if (auto s = CheckVolume("cloud hull", mp.volume_m3, extent); !s.ok()) return s;
+      std::vector<ConvexHull> pieces;
+      if (cloud.model == CloudModel::kConvexHull) {
+        pieces.push_back(*std::move(hull));
+      } else if (cloud.model == CloudModel::kConvexPieces) {
+        pieces = SlabHulls(cloud.points, cloud.num_pieces);
+        if (pieces.empty()) pieces.push_back(*std::move(hull));
+        // Mass of the union of the pieces, approximated by their sum (slab overlaps count twice).
+        std::vector<MassProperties> parts;
+        for (const ConvexHull& h : pieces) {
+          parts.push_back(ClosedMeshMassProperties(h.vertices, h.triangles, object.density_kg_m3));
+        }
+        mp = CombineMassProperties(parts);
+      }
       out.mass = mp;
       p_OB = mp.center_of_mass;
-      if (cloud.model == CloudModel::kConvexHull) {
-        out.triangles = hull->triangles;
-        for (const auto& v : hull->vertices) out.vertices_B.push_back(v - p_OB);
-        for (const auto& pl : hull->planes) {
-          // n.x = d in O  ->  n.(x_B + p_OB) = d  ->  n.x_B = d - n.p_OB
-          out.planes_B.emplace_back(pl.x(), pl.y(), pl.z(), pl.w() - pl.head<3>().dot(p_OB));
-        }
-      } else {
+      if (cloud.model == CloudModel::kVoxelSpheres) {
         std::vector<Eigen::Vector3d> centers = VoxelCentroids(cloud.points, cloud.voxel_size_m);
         if (centers.size() > limits.max_voxel_spheres) {
           return absl::InvalidArgumentError(absl::StrCat("object cloud gives ", centers.size(), " voxel spheres at ",
@@ -107,6 +174,17 @@ absl::StatusOr<PreparedObject> PrepareObject(const SimObject& object, const Obje
         }
         out.sphere_radius_m = 0.5 * cloud.voxel_size_m;
         for (const auto& c : centers) out.sphere_centers_B.push_back(c - p_OB);
+      } else {
+        for (const ConvexHull& h : pieces) {
+          ConvexPiece piece;
+          piece.triangles = h.triangles;
+          for (const auto& v : h.vertices) piece.vertices_B.push_back(v - p_OB);
+          for (const auto& pl : h.planes) {
+            // n.x = d in O  ->  n.(x_B + p_OB) = d  ->  n.x_B = d - n.p_OB
+            piece.planes_B.emplace_back(pl.x(), pl.y(), pl.z(), pl.w() - pl.head<3>().dot(p_OB));
+          }
+          out.convex_pieces.push_back(std::move(piece));
+        }
       }
       break;
     }

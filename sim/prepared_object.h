@@ -20,15 +20,24 @@
 
 namespace graspd::sim {
 
+/// One convex piece: outward triangles, vertices in B, planes (n, d) with n.x = d per triangle.
+struct ConvexPiece {
+  std::vector<Eigen::Vector3d> vertices_B;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::vector<Eigen::Vector4d> planes_B;
+};
+
 struct PreparedObject {
   ShapeType type = ShapeType::kPrimitive;
   Primitive primitive;  ///< kPrimitive (already centred: B = O)
   CloudModel cloud_model = CloudModel::kConvexHull;
 
-  /// kMesh, and kCloud/kConvexHull (the hull): outward triangles, vertices in B.
+  /// kMesh: outward triangles, vertices in B.
   std::vector<Eigen::Vector3d> vertices_B;
   std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::vector<Eigen::Vector4d> planes_B;  ///< kConvexHull: (n, d), n.x = d, per triangle
+
+  /// kCloud with kConvexHull (one piece) or kConvexPieces.
+  std::vector<ConvexPiece> convex_pieces;
 
   /// kCloud/kVoxelSpheres: sphere centres in B and their common radius.
   std::vector<Eigen::Vector3d> sphere_centers_B;

@@ -82,7 +82,10 @@ struct Perturbation {
 /// ODE world and contact parameters (ode-shake-test.md "World and gripper").
 struct PhysicsParams {
   double time_step_s = 0.001;
-  int solver_iterations = 50;  ///< QuickStep; 20 is borderline
+  /// QuickStep iterations. The step cost grows linearly with it. Fewer iterations under-converge
+  /// friction: with 20-25 an off-centre grasp on a 30 cm bar already slips at 4-6 cm from the
+  /// centre, with 50 at 10 cm (sim_bench reports both settings).
+  int solver_iterations = 50;
   double sor_relaxation = 1.3;  ///< QuickStep over-relaxation W (ODE default 1.3)
   double erp = 0.2;
   double cfm = 1e-6;
@@ -98,8 +101,10 @@ struct PhysicsParams {
   /// rhoN with dContactApprox1_N). 0 = point contacts only.
   double soft_finger_patch_radius_m = 0.005;
   /// Reuse a finger's contacts while it has moved less than this relative to the object since
-  /// its last narrowphase (depths updated by the motion); 0 = narrowphase every step.
-  double contact_reuse_tolerance_m = 1e-5;
+  /// its last narrowphase (depths updated by the motion); 0 = narrowphase every step. 0.1 mm
+  /// (a fifth of the contact surface layer) left every tested hold/slip outcome unchanged and
+  /// cuts narrowphases from ~0.3 to ~0.03 per step for a 2k-triangle mesh.
+  double contact_reuse_tolerance_m = 1e-4;
   double finger_coupling_gain_per_s = 20.0;  ///< v_i += k (s_other - s_i): fingers close together
   absl::Status Validate() const;
 };

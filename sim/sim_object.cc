@@ -177,6 +177,10 @@ absl::Status ValidateSimObject(const SimObject& object, const ObjectLimits& limi
       if (c.model == CloudModel::kVoxelSpheres) {
         if (auto s = CheckPositive("cloud.voxel_size_m", c.voxel_size_m); !s.ok()) return s;
       }
+      if (c.model == CloudModel::kConvexPieces && (c.num_pieces < 1 || c.num_pieces > limits.max_convex_pieces)) {
+        return absl::InvalidArgumentError(absl::StrCat("object cloud.num_pieces must be in [1, ",
+                                                       limits.max_convex_pieces, "], got ", c.num_pieces));
+      }
       return ValidatePoints(c.points, "cloud point", limits);
     }
   }

@@ -50,6 +50,8 @@ struct TriangleMesh {
 /// How a point cloud becomes collision geometry (see the header comment).
 enum class CloudModel {
   kConvexHull,    ///< one dCreateConvex of the qhull hull: fast; one contact per finger pad
+  kConvexPieces,  ///< hulls of `num_pieces` overlapping slabs along the cloud's major principal
+                  ///< axis: keeps changes of cross-section (hammer head vs handle, bottle neck)
   kVoxelSpheres,  ///< one sphere per occupied voxel, in a nested simple space: keeps concavities
 };
 
@@ -57,6 +59,7 @@ struct CloudShape {
   std::vector<Eigen::Vector3d> points;  ///< p_OP_O [m]
   CloudModel model = CloudModel::kConvexHull;
   double voxel_size_m = 0.005;  ///< kVoxelSpheres: voxel edge; sphere radius = voxel_size_m / 2
+  int num_pieces = 4;           ///< kConvexPieces: slabs (a slab too flat for a hull joins the next)
 };
 
 enum class ShapeType { kPrimitive, kMesh, kCloud };
@@ -90,6 +93,7 @@ struct ObjectLimits {
   std::size_t max_mesh_triangles = 200000;
   std::size_t max_cloud_points = 500000;
   std::size_t max_voxel_spheres = 5000;
+  int max_convex_pieces = 32;
   double max_extent_m = 2.0;    ///< largest side of the object's bounding box
   double min_extent_m = 0.002;  ///< every object must be at least this thick in some direction
 };

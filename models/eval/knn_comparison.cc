@@ -45,6 +45,7 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
   const int D = static_cast<int>(X.cols());
   KnnComparison out;
   Eigen::MatrixXd weights(D, static_cast<int>(splits->size()));
+  std::vector<int> pooled_truth, pooled_lmnn, pooled_euclidean;
   for (std::size_t s = 0; s < splits->size(); ++s) {
     const TrainTestSplit& split = (*splits)[s];
     const Eigen::MatrixXd Xtr_raw = Rows(X, split.train);
@@ -65,9 +66,22 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
     if (!euclid.ok()) return euclid.status();
     const Eigen::VectorXi pl = learned->Predict(Xte).labels;
     const Eigen::VectorXi pe = euclid->Predict(Xte).labels;
+    pooled_truth.insert(pooled_truth.end(), yte.data(), yte.data() + yte.size());
+    pooled_lmnn.insert(pooled_lmnn.end(), pl.data(), pl.data() + pl.size());
+    pooled_euclidean.insert(pooled_euclidean.end(), pe.data(), pe.data() + pe.size());
     out.lmnn_accuracy.push_back(static_cast<double>((pl.array() == yte.array()).count()) / yte.size());
     out.euclidean_accuracy.push_back(static_cast<double>((pe.array() == yte.array()).count()) / yte.size());
   }
+  const auto as_vector = [](const std::vector<int>& v) {
+    return Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size())).eval();
+  };
+  absl::StatusOr<ConfusionMatrix> lmnn_cm = ComputeConfusionMatrix(as_vector(pooled_truth), as_vector(pooled_lmnn));
+  absl::StatusOr<ConfusionMatrix> euclid_cm =
+      ComputeConfusionMatrix(as_vector(pooled_truth), as_vector(pooled_euclidean));
+  if (!lmnn_cm.ok()) return lmnn_cm.status();
+  if (!euclid_cm.ok()) return euclid_cm.status();
+  out.lmnn_confusion = *std::move(lmnn_cm);
+  out.euclidean_confusion = *std::move(euclid_cm);
   MeanSd(out.lmnn_accuracy, &out.lmnn_mean, &out.lmnn_sd);
   MeanSd(out.euclidean_accuracy, &out.euclidean_mean, &out.euclidean_sd);
   out.weight_mean = weights.rowwise().mean();

@@ -4,8 +4,7 @@ namespace graspd::sim::internal {
 
 OdeObjectGeometry::OdeObjectGeometry(const PreparedObject& object) : object_(object) {
   const bool mesh = object.type == ShapeType::kMesh;
-  const bool hull = object.type == ShapeType::kCloud && object.cloud_model == CloudModel::kConvexHull;
-  if (mesh || hull) {
+  if (mesh) {
     vertices_.reserve(3 * object.vertices_B.size());
     for (const auto& v : object.vertices_B) vertices_.insert(vertices_.end(), {v.x(), v.y(), v.z()});
   }
@@ -25,12 +24,18 @@ OdeObjectGeometry::OdeObjectGeometry(const PreparedObject& object) : object_(obj
                                     (1U << dTRIDATAPREPROCESS_BUILD_FACE_ANGLES),
                                 nullptr);
   }
-  if (hull) {
-    planes_.reserve(4 * object.planes_B.size());
-    for (const auto& p : object.planes_B) planes_.insert(planes_.end(), {p.x(), p.y(), p.z(), p.w()});
-    polygons_.reserve(4 * object.triangles.size());
-    for (const auto& t : object.triangles) polygons_.insert(polygons_.end(), {3u, t[0], t[1], t[2]});
+  for (const ConvexPiece& piece : object.convex_pieces) {
+    ConvexArrays c;
+    for (const auto& v : piece.vertices_B) c.points.insert(c.points.end(), {v.x(), v.y(), v.z()});
+    for (const auto& p : piece.planes_B) c.planes.insert(c.planes.end(), {p.x(), p.y(), p.z(), p.w()});
+    for (const auto& t : piece.triangles) c.polygons.insert(c.polygons.end(), {3u, t[0], t[1], t[2]});
+    convex_.push_back(std::move(c));
   }
+}
+
+dGeomID OdeObjectGeometry::CreateConvex(dSpaceID space, const ConvexArrays& c) const {
+  return dCreateConvex(space, c.planes.data(), static_cast<unsigned>(c.planes.size() / 4), c.points.data(),
+                       static_cast<unsigned>(c.points.size() / 3), c.polygons.data());
 }
 
 OdeObjectGeometry::~OdeObjectGeometry() {
@@ -66,11 +71,20 @@ dGeomID OdeObjectGeometry::CreateGeoms(dSpaceID space, dBodyID body) const {
       Tag(g, body);
       return g;
     case ShapeType::kCloud:
-      if (o.cloud_model == CloudModel::kConvexHull) {
-        g = dCreateConvex(space, planes_.data(), static_cast<unsigned>(o.planes_B.size()), vertices_.data(),
-                          static_cast<unsigned>(o.vertices_B.size()), polygons_.data());
+      if (convex_.size() == 1) {
+        g = CreateConvex(space, convex_.front());
         Tag(g, body);
         return g;
+      } else if (!convex_.empty()) {
+        // Several pieces: a nested simple space, like the voxel spheres below. The pieces'
+        // vertices are already in B, so each geom sits at the body origin.
+        dSpaceID nested = dSimpleSpaceCreate(space);
+        dSpaceSetCleanup(nested, 1);
+        for (const ConvexArrays& c : convex_) Tag(CreateConvex(nested, c), body);
+        dGeomID ng = reinterpret_cast<dGeomID>(nested);
+        dGeomSetCategoryBits(ng, kObjectCategory);
+        dGeomSetCollideBits(ng, kGripperCategory);
+        return ng;
       } else {
         // A nested simple space: the top-level broadphase sees one AABB, not hundreds of spheres
         // (a flat hash space with ~700 spheres was ~20x slower, ode-shake-test.md).

@@ -37,11 +37,17 @@ class OdeObjectGeometry {
   static void DestroyGeoms(dGeomID top);
 
  private:
+  struct ConvexArrays {
+    std::vector<double> points;          // packed xyz
+    std::vector<double> planes;          // nx ny nz d per face
+    std::vector<unsigned int> polygons;  // 3 i0 i1 i2 per face
+  };
+  dGeomID CreateConvex(dSpaceID space, const ConvexArrays& c) const;
+
   const PreparedObject& object_;
-  std::vector<double> vertices_;         // packed xyz (trimesh, convex points)
+  std::vector<double> vertices_;         // trimesh: packed xyz
   std::vector<dTriIndex> indices_;       // trimesh
-  std::vector<double> planes_;           // convex: nx ny nz d
-  std::vector<unsigned int> polygons_;   // convex: 3 i0 i1 i2 per face
+  std::vector<ConvexArrays> convex_;     // one per convex piece
   dTriMeshDataID trimesh_data_ = nullptr;
 };
 

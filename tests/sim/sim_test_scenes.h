@@ -34,6 +34,13 @@ inline grasp::Grasp SideGrasp(const Eigen::Vector3d& p, double width) {
   return g;
 }
 
+/// Side grasp on an upright object of half-depth `half_depth_x` centred at the origin: the
+/// closing region's centre sits half_depth_x - 1.5 cm in front of the centre, so the palm
+/// (2 cm behind it, default GripperSpec) clears the front face by 5 mm.
+inline grasp::Grasp CentredSideGrasp(double half_depth_x, double width) {
+  return SideGrasp({-(half_depth_x - 0.015), 0.0, 0.0}, width);
+}
+
 inline ShakeOptions TestOptions(int trials = 10, std::uint64_t seed = 1) {
   ShakeOptions o;
   o.num_trials = trials;

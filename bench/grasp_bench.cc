@@ -1,0 +1,198 @@
+// ScoreGrasps latency, per stage and in total (issue 2's benchmark).
+//
+//   BM_PlanGrasps/<cloud>/<candidates>/<threads>  the core request path (grasp::PlanGrasps:
+//       preprocess, synthesis, collision, features, metrics) with the options graspd uses for a
+//       task-agnostic request returning 10 grasps with features and metrics;
+//   BM_ScoreGraspsRpc/<cloud>/<candidates>        the same through a real in-process graspd on
+//       127.0.0.1 and a generated stub (adds encode, transport, decode, validation, queueing).
+// Clouds: 0 = tests/data/krylon.pcd, 1 = tests/data/table_mug.pcd (table plane removed),
+//         2 = a synthetic 20k-point cloud (seeded; a 6 cm x 12 cm cylinder on a 30 cm square
+//             table patch, both sampled uniformly by area, 20,000 points).
+// Counters: p50_ms / p90_ms over the per-request wall times of the run; <stage>_ms the mean per
+// stage (PlanGrasps only); grasps = grasps returned; synthesized = candidates synthesized.
+//
+//   build-bench/bin/grasp_bench --benchmark_format=json --benchmark_out=bench/results/grasp_bench.json
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+#include "client/cloud_convert.h"
+#include "grasp/io/cloud_io.h"
+#include "grasp/pipeline.h"
+#include "grasp/v1/grasp_planner.grpc.pb.h"
+#include "server/grasp_server.h"
+
+namespace {
+
+grasp::PointCloud Synthetic20k() {
+  std::mt19937_64 rng(20000);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  grasp::PointCloud cloud;
+  const double r = 0.03, h = 0.12, side = 0.30;
+  const double cylinder_area = 2 * M_PI * r * h, table_area = side * side;
+  const int n = 20000;
+  const int n_cyl = static_cast<int>(n * cylinder_area / (cylinder_area + table_area));
+  for (int i = 0; i < n; ++i) {
+    if (i < n_cyl) {
+      const double phi = 2 * M_PI * u(rng), z = h * u(rng);
+      cloud.points.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+    } else {
+      cloud.points.emplace_back(side * (u(rng) - 0.5), side * (u(rng) - 0.5), 0.0);
+    }
+  }
+  cloud.viewpoint = Eigen::Vector3f(0.3f, 0.0f, 0.4f);
+  cloud.frame_id = "synthetic";
+  return cloud;
+}
+
+const grasp::PointCloud& Cloud(int which) {
+  static const std::vector<grasp::PointCloud>* const kClouds = [] {
+    auto* clouds = new std::vector<grasp::PointCloud>;
+    for (const char* name : {"krylon.pcd", "table_mug.pcd"}) {
+      auto c = grasp::ReadCloudFile(std::string(GRASPD_BENCH_DATA_DIR) + "/" + name);
+      if (!c.ok()) {
+        std::fprintf(stderr, "cannot read %s: %s\n", name, c.status().ToString().c_str());
+        std::abort();
+      }
+      clouds->push_back(*std::move(c));
+    }
+    clouds->push_back(Synthetic20k());
+    return clouds;
+  }();
+  return (*kClouds)[which];
+}
+
+const char* kCloudNames[] = {"krylon", "table_mug", "synthetic20k"};
+
+bool RemovePlane(int which) { return which != 0; }
+
+void ReportPercentiles(benchmark::State& state, std::vector<double> ms) {
+  if (ms.empty()) return;
+  std::sort(ms.begin(), ms.end());
+  auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<std::size_t>(q * ms.size()))]; };
+  state.counters["p50_ms"] = at(0.5);
+  state.counters["p90_ms"] = at(0.9);
+}
+
+void BM_PlanGrasps(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const grasp::PointCloud& cloud = Cloud(which);
+  grasp::PlanOptions options;
+  options.synthesis.num_candidates = static_cast<int>(state.range(1));
+  options.synthesis.num_threads = static_cast<int>(state.range(2));
+  options.preprocess.num_threads = static_cast<int>(state.range(2));
+  options.preprocess.remove_table_plane = RemovePlane(which);
+  options.max_grasps = 10;
+  const grasp::GripperSpec spec;
+  std::vector<double> totals;
+  grasp::StageTimings sum;
+  std::size_t grasps = 0, synthesized = 0;
+  for (auto _ : state) {
+    auto plan = grasp::PlanGrasps(cloud, grasp::Scene{}, spec, options);
+    if (!plan.ok()) {
+      state.SkipWithError(plan.status().ToString().c_str());
+      return;
+    }
+    const grasp::StageTimings& t = plan->timings;
+    totals.push_back(t.total_ms);
+    sum.preprocess_ms += t.preprocess_ms;
+    sum.synthesis_ms += t.synthesis_ms;
+    sum.collision_ms += t.collision_ms;
+    sum.features_ms += t.features_ms;
+    sum.metrics_ms += t.metrics_ms;
+    grasps = plan->grasps.size();
+    synthesized = plan->candidates_synthesized;
+  }
+  const double n = static_cast<double>(totals.size());
+  state.counters["preprocess_ms"] = sum.preprocess_ms / n;
+  state.counters["synthesis_ms"] = sum.synthesis_ms / n;
+  state.counters["collision_ms"] = sum.collision_ms / n;
+  state.counters["features_ms"] = sum.features_ms / n;
+  state.counters["metrics_ms"] = sum.metrics_ms / n;
+  state.counters["grasps"] = static_cast<double>(grasps);
+  state.counters["synthesized"] = static_cast<double>(synthesized);
+  state.counters["points"] = static_cast<double>(cloud.size());
+  ReportPercentiles(state, std::move(totals));
+  state.SetLabel(kCloudNames[which]);
+}
+BENCHMARK(BM_PlanGrasps)
+    ->ArgNames({"cloud", "candidates", "threads"})
+    ->ArgsProduct({{0, 1, 2}, {100, 500, 1000}, {1}})
+    ->Args({2, 500, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+struct RpcFixture {
+  std::unique_ptr<graspd::server::GraspServer> server;
+  std::unique_ptr<grasp::v1::GraspPlanner::Stub> stub;
+};
+
+RpcFixture& Server() {
+  static RpcFixture* const kFixture = [] {
+    auto* f = new RpcFixture;
+    graspd::server::ServerOptions options;
+    options.listen = "127.0.0.1:0";
+    options.log_level = "warn";
+    auto started = graspd::server::GraspServer::Start(options);
+    if (!started.ok()) {
+      std::fprintf(stderr, "graspd did not start: %s\n", started.status().ToString().c_str());
+      std::abort();
+    }
+    f->server = *std::move(started);
+    grpc::ChannelArguments args;
+    args.SetMaxSendMessageSize(256 << 20);
+    f->stub = grasp::v1::GraspPlanner::NewStub(
+        grpc::CreateCustomChannel(f->server->address(), grpc::InsecureChannelCredentials(), args));
+    return f;
+  }();
+  return *kFixture;
+}
+
+void BM_ScoreGraspsRpc(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  grasp::v1::ScoreGraspsRequest request;
+  graspd::client::EncodePacked(Cloud(which), request.mutable_cloud());
+  request.set_num_candidates(static_cast<int>(state.range(1)));
+  request.set_max_grasps(10);
+  request.set_seed(1);
+  request.set_return_features(true);
+  request.set_return_metrics(true);
+  if (RemovePlane(which)) request.mutable_preprocessing()->set_remove_table_plane(true);
+  RpcFixture& f = Server();
+  std::vector<double> totals;
+  int grasps = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    grpc::ClientContext context;
+    grasp::v1::ScoreGraspsResponse response;
+    const grpc::Status status = f.stub->ScoreGrasps(&context, request, &response);
+    if (!status.ok()) {
+      state.SkipWithError(status.error_message().c_str());
+      return;
+    }
+    totals.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    grasps = response.grasps_size();
+  }
+  state.counters["grasps"] = grasps;
+  state.counters["points"] = static_cast<double>(Cloud(which).size());
+  ReportPercentiles(state, std::move(totals));
+  state.SetLabel(kCloudNames[which]);
+}
+BENCHMARK(BM_ScoreGraspsRpc)
+    ->ArgNames({"cloud", "candidates"})
+    ->ArgsProduct({{0, 1, 2}, {100, 500, 1000}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();

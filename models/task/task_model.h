@@ -1,0 +1,71 @@
+#pragma once
+// Everything a task model needs for prediction (DESIGN.md request path steps 6-8) plus the
+// metadata that travels with it, as a plain transport-free value. server/task_model_file.h maps
+// it 1:1 onto the protobuf message grasp.v1.TaskModel (proto/grasp/v1/task_model.proto).
+//
+// Terms (D features, S selected metrics, C PCA components, n demonstrations, g GP points):
+//   features   x (D)  -> z = standardized x (Standardizer: (x - mean) / sd, histograms unchanged,
+//                        paper 002 §3.2)
+//   k-NN filter        k nearest demonstrations of z in D_M, M = diag(metric_diagonal)
+//                      (002 §2.1 Eq. 2); vote = fraction of positive neighbours
+//   KDE rank           Eq. 1 over the kde_k nearest *positive* demonstrations, Sigma = diag(h^2)
+//   metrics    q (12) -> q_sel = q[selected_metrics] (Welch t-test selection, 003 §V.C)
+//                     -> u = PCA scores ((q_sel - pca_mean) / pca_scale) V (003 §II)
+//   GP score           Laplace GP classifier on u (003 §IV.B) -> P(success), latent variance
+//
+// Copyable value type. Validation lives in TaskPredictor::Create.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace graspd::models {
+
+/// Version of the layout below; bumped on incompatible changes.
+inline constexpr int kTaskModelFormatVersion = 1;
+
+struct TrainedTaskModel {
+  int format_version = kTaskModelFormatVersion;
+
+  // ---- metadata ----
+  std::string task;                          ///< e.g. "pouring"
+  std::string gripper;                       ///< gripper spec name the data was recorded with
+  std::string created_time;                  ///< RFC 3339 UTC
+  std::string data_hash;                     ///< "fnv1a64:<16 hex>" of the training data
+  std::map<std::string, std::string> training_options;
+  std::map<std::string, double> training_metrics;
+  std::vector<std::string> feature_names;    ///< D
+  std::vector<std::string> metric_names;     ///< all metric columns the GP input is chosen from
+
+  // ---- features: standardization, LMNN metric, demonstrations, KDE ----
+  std::vector<bool> histogram_mask;          ///< D; true = not standardized
+  Eigen::VectorXd feature_mean;              ///< D (0 for histogram columns)
+  Eigen::VectorXd feature_sd;                ///< D (1 for histogram / constant columns)
+  Eigen::VectorXd metric_diagonal;           ///< D, LMNN M = diag(m), m >= 0
+  int knn_k = 5;
+  Eigen::MatrixXd demonstrations;            ///< n x D, standardized
+  Eigen::VectorXi demonstration_labels;      ///< n, 1 = task-compatible, 0 = not
+  Eigen::VectorXd kde_bandwidths;            ///< D, embedded units (0 for inactive dimensions)
+  int kde_k = 5;
+  double kde_cv_factor = 1.0;                ///< informational
+  Eigen::MatrixXd fpfh_codebook;             ///< words x 33 the features were computed with (0 x 33 = default)
+
+  // ---- GP success classifier (absent when gp_inputs is empty) ----
+  std::vector<int> selected_metrics;         ///< S indices into metric_names
+  Eigen::VectorXd pca_mean, pca_scale;       ///< S
+  Eigen::MatrixXd pca_components;            ///< S x C, orthonormal columns
+  Eigen::VectorXd gp_length_scales;          ///< C
+  double gp_signal_sd = 1.0;
+  Eigen::MatrixXd gp_inputs;                 ///< g x C (PCA scores of the training rows)
+  Eigen::VectorXd gp_labels;                 ///< g, {-1, +1}
+  Eigen::VectorXd gp_grad_log_lik;           ///< g, grad log p(y | f-hat)
+  Eigen::VectorXd gp_sqrt_w;                 ///< g, W^1/2 at f-hat
+  Eigen::MatrixXd gp_cholesky;               ///< g x g lower factor of I + W^1/2 K W^1/2
+
+  bool has_gp() const { return gp_inputs.rows() > 0; }
+};
+
+}  // namespace graspd::models

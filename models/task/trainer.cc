@@ -1,0 +1,415 @@
+#include "models/task/trainer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "models/eval/random_splits.h"
+#include "models/metric/standardizer.h"
+#include "models/stats/pca.h"
+#include "models/task/task_predictor.h"
+
+namespace graspd::models {
+namespace {
+
+// Seeds of the independent random streams, all derived from TrainOptions::seed.
+constexpr std::uint64_t kLmnnStream = 101, kKnnSplitStream = 202, kGpStream = 303, kGpSplitStream = 404,
+                        kGpSubsetStream = 505;
+
+Eigen::MatrixXd Rows(const Eigen::MatrixXd& X, const std::vector<int>& idx) {
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(idx.size()), X.cols());
+  for (std::size_t i = 0; i < idx.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = X.row(idx[i]);
+  return out;
+}
+
+Eigen::VectorXi Entries(const Eigen::VectorXi& v, const std::vector<int>& idx) {
+  Eigen::VectorXi out(static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t i = 0; i < idx.size(); ++i) out[static_cast<Eigen::Index>(i)] = v[idx[i]];
+  return out;
+}
+
+Eigen::MatrixXd Columns(const Eigen::MatrixXd& X, const std::vector<int>& cols) {
+  Eigen::MatrixXd out(X.rows(), static_cast<Eigen::Index>(cols.size()));
+  for (std::size_t c = 0; c < cols.size(); ++c) out.col(static_cast<Eigen::Index>(c)) = X.col(cols[c]);
+  return out;
+}
+
+void MeanSd(const std::vector<double>& v, double* mean, double* sd) {
+  *mean = 0.0;
+  *sd = 0.0;
+  if (v.empty()) return;
+  for (double x : v) *mean += x;
+  *mean /= static_cast<double>(v.size());
+  if (v.size() < 2) return;
+  for (double x : v) *sd += (x - *mean) * (x - *mean);
+  *sd = std::sqrt(*sd / (static_cast<double>(v.size()) - 1.0));
+}
+
+// Labels must be 0/1 with both classes; `min_per_class` of each.
+absl::Status CheckBinaryLabels(const Eigen::VectorXi& labels, const char* what, int min_per_class) {
+  int ones = 0;
+  for (Eigen::Index i = 0; i < labels.size(); ++i) {
+    if (labels[i] != 0 && labels[i] != 1) {
+      return absl::InvalidArgumentError(absl::StrCat(what, " row ", i, " is ", labels[i], " (need 0 or 1)"));
+    }
+    ones += labels[i];
+  }
+  const int n = static_cast<int>(labels.size());
+  if (ones == 0 || ones == n) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": all ", n, " rows are class ", ones == 0 ? 0 : 1,
+                                                   "; training needs both classes (0 and 1)"));
+  }
+  if (ones < min_per_class || n - ones < min_per_class) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": ", ones, " rows of class 1 and ", n - ones,
+                                                   " of class 0; need at least ", min_per_class, " of each"));
+  }
+  return absl::OkStatus();
+}
+
+double MinorityFraction(const Eigen::VectorXi& labels) {
+  const double ones = labels.sum();
+  return std::min(ones, labels.size() - ones) / static_cast<double>(labels.size());
+}
+
+std::vector<std::string> NamesOr(const std::vector<std::string>& names, Eigen::Index count, const char* prefix) {
+  if (!names.empty()) return names;
+  std::vector<std::string> out;
+  for (Eigen::Index d = 0; d < count; ++d) out.push_back(absl::StrCat(prefix, d));
+  return out;
+}
+
+// Step 4 of the header: t-test selection -> PCA -> GP, on one set of metric rows.
+struct GpPipeline {
+  std::vector<WelchTTestResult> tests;
+  std::vector<int> selected;
+  Pca pca;
+  GpClassifier gp;
+  Eigen::VectorXd labels;  // +-1 of the GP's training rows
+};
+
+absl::StatusOr<GpPipeline> FitGpPipeline(const Eigen::MatrixXd& metrics, const Eigen::VectorXi& success,
+                                         const TrainOptions& options, std::uint64_t seed) {
+  GpPipeline out;
+  absl::StatusOr<std::vector<WelchTTestResult>> tests = WelchTTestPerColumn(metrics, success);
+  if (!tests.ok()) return tests.status();
+  out.tests = *std::move(tests);
+  out.selected = SelectSmallestP(out.tests, options.num_selected_metrics);
+  const Eigen::MatrixXd selected = Columns(metrics, out.selected);
+  PcaOptions pca_options;
+  pca_options.standardize = true;
+  pca_options.num_components = options.num_components;
+  absl::StatusOr<Pca> pca = Pca::Fit(selected, pca_options);
+  if (!pca.ok()) return pca.status();
+  out.pca = *std::move(pca);
+  Eigen::MatrixXd U = out.pca.Transform(selected);
+  Eigen::VectorXi s = success;
+  // Seeded subset of gp_max_points rows (ascending row order) when there are more.
+  if (options.gp_max_points > 0 && U.rows() > options.gp_max_points) {
+    std::vector<int> order(static_cast<std::size_t>(U.rows()));
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::mt19937_64 rng(seed + kGpSubsetStream);
+    std::shuffle(order.begin(), order.end(), rng);
+    order.resize(static_cast<std::size_t>(options.gp_max_points));
+    std::sort(order.begin(), order.end());
+    U = Rows(U, order);
+    s = Entries(success, order);
+    if (absl::Status st = CheckBinaryLabels(s, "GP training subset", 1); !st.ok()) return st;
+  }
+  // y = 2 s - 1 in {-1, +1}.
+  out.labels = (2 * s.array() - 1).cast<double>().matrix();
+  GpClassifierOptions gp_options = options.gp;
+  gp_options.seed = seed + kGpStream;
+  absl::StatusOr<GpClassifier> gp = GpClassifier::Fit(U, out.labels, gp_options);
+  if (!gp.ok()) return gp.status();
+  if (!gp->posterior().converged) {
+    return absl::InternalError("GP: the Laplace mode did not converge at the chosen hyperparameters");
+  }
+  out.gp = *std::move(gp);
+  return out;
+}
+
+Eigen::VectorXd PredictPipeline(const GpPipeline& p, const Eigen::MatrixXd& metrics) {
+  return p.gp.Predict(p.pca.Transform(Columns(metrics, p.selected))).probability;
+}
+
+void Fnv1a(const void* data, std::size_t bytes, std::uint64_t* h) {
+  const auto* b = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) {
+    *h ^= b[i];
+    *h *= 1099511628211ULL;
+  }
+}
+
+template <typename Derived>
+void HashMatrix(const Eigen::MatrixBase<Derived>& M, std::uint64_t* h) {
+  const std::int64_t shape[2] = {static_cast<std::int64_t>(M.rows()), static_cast<std::int64_t>(M.cols())};
+  Fnv1a(shape, sizeof(shape), h);
+  const auto dense = M.eval();
+  Fnv1a(dense.data(), sizeof(typename Derived::Scalar) * static_cast<std::size_t>(dense.size()), h);
+}
+
+}  // namespace
+
+absl::Status TrainOptions::Validate() const {
+  if (task.empty()) return absl::InvalidArgumentError("TrainOptions: task name is empty");
+  if (k < 1) return absl::InvalidArgumentError(absl::StrCat("TrainOptions: k = ", k, ", need >= 1"));
+  if (evaluation_splits < 0 || gp_evaluation_splits < 0 || gp_max_points < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("TrainOptions: evaluation_splits ", evaluation_splits,
+                                                   ", gp_evaluation_splits ", gp_evaluation_splits,
+                                                   ", gp_max_points ", gp_max_points, " must be >= 0"));
+  }
+  if (!(train_fraction > 0.0 && train_fraction < 1.0) || !(gp_train_fraction > 0.0 && gp_train_fraction < 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat("TrainOptions: train fractions must be in (0, 1), got ",
+                                                   train_fraction, " and ", gp_train_fraction));
+  }
+  if (!(min_class_fraction >= 0.0 && min_class_fraction < 0.5)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("TrainOptions: min_class_fraction = ", min_class_fraction, ", need [0, 0.5)"));
+  }
+  if (num_selected_metrics < 1 || num_components < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("TrainOptions: num_selected_metrics ", num_selected_metrics,
+                                                   " and num_components ", num_components, " must be >= 1"));
+  }
+  if (fpfh_codebook.size() > 0 && fpfh_codebook.cols() != 33) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("TrainOptions: fpfh_codebook has ", fpfh_codebook.cols(), " columns, need 33"));
+  }
+  if (absl::Status s = lmnn.Validate(); !s.ok()) return s;
+  if (absl::Status s = gp.Validate(); !s.ok()) return s;
+  return kde.Validate();
+}
+
+std::string TrainingDataHash(const TrainingSet& data) {
+  std::uint64_t h = 14695981039346656037ULL;
+  HashMatrix(data.features, &h);
+  HashMatrix(data.task_labels, &h);
+  HashMatrix(data.metrics, &h);
+  HashMatrix(data.success_labels, &h);
+  for (const auto* names : {&data.feature_names, &data.metric_names}) {
+    for (const std::string& s : *names) Fnv1a(s.data(), s.size() + 1, &h);  // + the terminating NUL
+  }
+  for (bool b : data.histogram_mask) {
+    const unsigned char c = b ? 1 : 0;
+    Fnv1a(&c, 1, &h);
+  }
+  return absl::StrFormat("fnv1a64:%016x", h);
+}
+
+absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& options) {
+  const absl::Time start = absl::Now();
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  const Eigen::Index n = data.features.rows(), D = data.features.cols();
+  if (n < 2 || D < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("Train: features are ", n, " x ", D, ", need >= 2 rows"));
+  }
+  if (data.task_labels.size() != n) {
+    return absl::InvalidArgumentError(absl::StrCat("Train: ", n, " feature rows but ", data.task_labels.size(),
+                                                   " task labels"));
+  }
+  if (!data.feature_names.empty() && static_cast<Eigen::Index>(data.feature_names.size()) != D) {
+    return absl::InvalidArgumentError(absl::StrCat("Train: ", data.feature_names.size(), " feature names for ", D,
+                                                   " columns"));
+  }
+  if (!data.histogram_mask.empty() && static_cast<Eigen::Index>(data.histogram_mask.size()) != D) {
+    return absl::InvalidArgumentError(absl::StrCat("Train: histogram mask has ", data.histogram_mask.size(),
+                                                   " entries for ", D, " columns"));
+  }
+  const std::vector<std::string> feature_names = NamesOr(data.feature_names, D, "feature_");
+  if (absl::Status s = CheckFiniteRows(data.features, "features", feature_names); !s.ok()) return s;
+  if (absl::Status s = CheckBinaryLabels(data.task_labels, "task labels", 2); !s.ok()) return s;
+
+  const bool train_gp = data.metrics.size() > 0;
+  std::vector<std::string> metric_names;
+  if (train_gp) {
+    if (data.success_labels.size() != data.metrics.rows()) {
+      return absl::InvalidArgumentError(absl::StrCat("Train: ", data.metrics.rows(), " metric rows but ",
+                                                     data.success_labels.size(), " success labels"));
+    }
+    if (!data.metric_names.empty() && static_cast<Eigen::Index>(data.metric_names.size()) != data.metrics.cols()) {
+      return absl::InvalidArgumentError(absl::StrCat("Train: ", data.metric_names.size(), " metric names for ",
+                                                     data.metrics.cols(), " columns"));
+    }
+    metric_names = NamesOr(data.metric_names, data.metrics.cols(), "metric_");
+    if (absl::Status s = CheckFiniteRows(data.metrics, "metrics", metric_names); !s.ok()) return s;
+    if (absl::Status s = CheckBinaryLabels(data.success_labels, "success labels", 2); !s.ok()) return s;
+  }
+
+  TrainResult result;
+  TrainingReport& report = result.report;
+  TrainedTaskModel& model = result.model;
+  const std::vector<bool> mask = data.histogram_mask.empty() ? std::vector<bool>(D, false) : data.histogram_mask;
+  LmnnOptions lmnn_options = options.lmnn;
+  lmnn_options.seed = options.seed + kLmnnStream;
+
+  // 2. LMNN k-NN vs Euclidean k-NN over random splits (002 §3.2).
+  if (options.evaluation_splits > 0) {
+    KnnComparisonOptions cmp;
+    cmp.splits.num_splits = options.evaluation_splits;
+    cmp.splits.train_fraction = options.train_fraction;
+    cmp.splits.min_class_fraction = std::min(options.min_class_fraction, MinorityFraction(data.task_labels));
+    cmp.splits.seed = options.seed + kKnnSplitStream;
+    cmp.lmnn = lmnn_options;
+    cmp.k = options.k;
+    cmp.histogram_mask = mask;
+    absl::StatusOr<KnnComparison> knn = CompareLmnnWithEuclideanKnn(data.features, data.task_labels, cmp);
+    if (!knn.ok()) return knn.status();
+    report.knn = *std::move(knn);
+  }
+
+  // 1 + 3. Standardize, LMNN diagonal, k-NN filter, KDE over the positives.
+  absl::StatusOr<Standardizer> standardizer = Standardizer::Fit(data.features, mask);
+  if (!standardizer.ok()) return standardizer.status();
+  const Eigen::MatrixXd Z = standardizer->Transform(data.features);
+  absl::StatusOr<LmnnResult> lmnn = FitLmnnDiagonal(Z, data.task_labels, lmnn_options);
+  if (!lmnn.ok()) return lmnn.status();
+  report.lmnn = *lmnn;
+  report.feature_weights = lmnn->diagonal;
+  std::vector<int> positive_rows;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (data.task_labels[i] == 1) positive_rows.push_back(static_cast<int>(i));
+  }
+  KdeOptions kde_options = options.kde;
+  kde_options.k = options.k;
+  absl::StatusOr<KdeRanker> kde = KdeRanker::Fit(Rows(Z, positive_rows), lmnn->diagonal, kde_options);
+  if (!kde.ok()) return kde.status();
+
+  model.task = options.task;
+  model.gripper = options.gripper;
+  model.created_time = !options.created_time.empty()
+                           ? options.created_time
+                           : absl::FormatTime(absl::RFC3339_sec, absl::Now(), absl::UTCTimeZone());
+  model.data_hash = TrainingDataHash(data);
+  model.feature_names = feature_names;
+  model.metric_names = metric_names;
+  model.histogram_mask = mask;
+  model.feature_mean = standardizer->mean();
+  model.feature_sd = standardizer->sd();
+  model.metric_diagonal = lmnn->diagonal;
+  model.knn_k = options.k;
+  model.demonstrations = Z;
+  model.demonstration_labels = data.task_labels;
+  model.kde_bandwidths = kde->bandwidths();
+  model.kde_k = kde->k();
+  model.kde_cv_factor = kde->cv_factor();
+  model.fpfh_codebook = options.fpfh_codebook.size() > 0 ? options.fpfh_codebook : Eigen::MatrixXd(0, 33);
+
+  // 4. GP success classifier (003).
+  if (train_gp) {
+    report.has_gp = true;
+    if (options.gp_evaluation_splits > 0) {
+      SplitOptions so;
+      so.num_splits = options.gp_evaluation_splits;
+      so.train_fraction = options.gp_train_fraction;
+      so.min_class_fraction = std::min(0.1, MinorityFraction(data.success_labels));
+      so.seed = options.seed + kGpSplitStream;
+      absl::StatusOr<std::vector<TrainTestSplit>> splits = RepeatedRandomSplits(data.success_labels, so);
+      if (!splits.ok()) return splits.status();
+      std::vector<double> pooled_scores;
+      std::vector<int> pooled_truth;
+      for (std::size_t s = 0; s < splits->size(); ++s) {
+        const TrainTestSplit& split = (*splits)[s];
+        absl::StatusOr<GpPipeline> fit = FitGpPipeline(Rows(data.metrics, split.train),
+                                                       Entries(data.success_labels, split.train), options,
+                                                       options.seed + 1000 * (s + 1));
+        if (!fit.ok()) return fit.status();
+        const Eigen::VectorXi yte = Entries(data.success_labels, split.test);
+        const Eigen::VectorXd p = PredictPipeline(*fit, Rows(data.metrics, split.test));
+        absl::StatusOr<double> auc = MannWhitneyAuc(p, yte);
+        if (!auc.ok()) return auc.status();
+        report.gp_auc.push_back(*auc);
+        pooled_scores.insert(pooled_scores.end(), p.data(), p.data() + p.size());
+        pooled_truth.insert(pooled_truth.end(), yte.data(), yte.data() + yte.size());
+      }
+      MeanSd(report.gp_auc, &report.gp_auc_mean, &report.gp_auc_sd);
+      const Eigen::Map<const Eigen::VectorXd> scores(pooled_scores.data(), static_cast<Eigen::Index>(pooled_scores.size()));
+      const Eigen::Map<const Eigen::VectorXi> truth(pooled_truth.data(), static_cast<Eigen::Index>(pooled_truth.size()));
+      absl::StatusOr<std::vector<RocPoint>> roc = RocCurve(scores, truth);
+      if (!roc.ok()) return roc.status();
+      report.gp_roc = *std::move(roc);
+      const Eigen::VectorXi predicted = (scores.array() >= 0.5).cast<int>().matrix();
+      absl::StatusOr<ConfusionMatrix> cm = ComputeConfusionMatrix(truth, predicted);
+      if (!cm.ok()) return cm.status();
+      report.gp_confusion = *std::move(cm);
+    }
+    absl::StatusOr<GpPipeline> fit = FitGpPipeline(data.metrics, data.success_labels, options, options.seed);
+    if (!fit.ok()) return fit.status();
+    report.metric_tests = fit->tests;
+    report.selected_metrics = fit->selected;
+    report.pca_explained_variance_ratio = fit->pca.explained_variance_ratio();
+    report.gp_log_marginal = fit->gp.log_marginal_likelihood();
+    const LaplacePosterior& post = fit->gp.posterior();
+    model.selected_metrics = fit->selected;
+    model.pca_mean = fit->pca.mean();
+    model.pca_scale = fit->pca.scale();
+    model.pca_components = fit->pca.components();
+    model.gp_length_scales = fit->gp.kernel().length_scales();
+    model.gp_signal_sd = fit->gp.kernel().signal_sd();
+    model.gp_inputs = fit->gp.training_inputs();
+    model.gp_labels = fit->labels;
+    model.gp_grad_log_lik = post.grad_log_lik;
+    model.gp_sqrt_w = post.sqrt_w;
+    model.gp_cholesky = post.L.triangularView<Eigen::Lower>();
+  }
+
+  // Metadata: options and metrics as flat maps (model card / ListTasks).
+  auto& opt = model.training_options;
+  opt["seed"] = absl::StrCat(options.seed);
+  opt["k"] = absl::StrCat(options.k);
+  opt["lmnn_target_neighbours"] = absl::StrCat(options.lmnn.num_target_neighbours);
+  opt["lmnn_mu"] = absl::StrCat(options.lmnn.mu);
+  opt["lmnn_passes"] = absl::StrCat(options.lmnn.passes);
+  opt["kde_rule"] = options.kde.rule == BandwidthRule::kSilverman ? "silverman" : "scott";
+  opt["kde_cross_validate"] = options.kde.cross_validate ? "true" : "false";
+  opt["evaluation_splits"] = absl::StrCat(options.evaluation_splits);
+  opt["train_fraction"] = absl::StrCat(options.train_fraction);
+  opt["num_selected_metrics"] = absl::StrCat(options.num_selected_metrics);
+  opt["num_components"] = absl::StrCat(options.num_components);
+  opt["gp_restarts"] = absl::StrCat(options.gp.restarts);
+  opt["gp_max_points"] = absl::StrCat(options.gp_max_points);
+  opt["gp_evaluation_splits"] = absl::StrCat(options.gp_evaluation_splits);
+  auto& met = model.training_metrics;
+  met["num_demonstrations"] = static_cast<double>(n);
+  met["num_positive_demonstrations"] = static_cast<double>(positive_rows.size());
+  met["lmnn_active_features"] = static_cast<double>((lmnn->diagonal.array() > 0.0).count());
+  if (options.evaluation_splits > 0) {
+    met["lmnn_knn_accuracy_mean"] = report.knn.lmnn_mean;
+    met["lmnn_knn_accuracy_sd"] = report.knn.lmnn_sd;
+    met["euclidean_knn_accuracy_mean"] = report.knn.euclidean_mean;
+    met["euclidean_knn_accuracy_sd"] = report.knn.euclidean_sd;
+  }
+  if (train_gp) {
+    met["num_metric_rows"] = static_cast<double>(data.metrics.rows());
+    met["num_gp_points"] = static_cast<double>(model.gp_inputs.rows());
+    met["gp_log_marginal"] = report.gp_log_marginal;
+    if (options.gp_evaluation_splits > 0) {
+      met["gp_auc_mean"] = report.gp_auc_mean;
+      met["gp_auc_sd"] = report.gp_auc_sd;
+    }
+  }
+
+  // Self-check: the model must pass the same validation a loaded file does.
+  absl::StatusOr<TaskPredictor> check = TaskPredictor::Create(model);
+  if (!check.ok()) {
+    return absl::InternalError(absl::StrCat("Train produced an invalid model: ", check.status().message()));
+  }
+  report.seconds = absl::ToDoubleSeconds(absl::Now() - start);
+  return result;
+}
+
+absl::StatusOr<TrainResult> Train(const Eigen::MatrixXd& features, const Eigen::VectorXi& labels,
+                                  const std::vector<std::string>& feature_names,
+                                  const std::vector<bool>& histogram_mask, const TrainOptions& options) {
+  TrainingSet data;
+  data.features = features;
+  data.task_labels = labels;
+  data.feature_names = feature_names;
+  data.histogram_mask = histogram_mask;
+  return Train(data, options);
+}
+
+}  // namespace graspd::models

@@ -1,0 +1,107 @@
+#pragma once
+// Trains one task model from demonstrations (transport-free; graspctl train and the zoo
+// builder call it). Steps, all seeded from TrainOptions::seed:
+//   1. Standardizer on the features (non-histogram columns to unit variance, paper 002 §3.2).
+//   2. Evaluation (paper 002 §3.2): LMNN k-NN vs Euclidean k-NN over `evaluation_splits`
+//      random 70/30 splits with >= 25 % of each class per part (lowered to the minority
+//      fraction when the data has fewer), accuracies, pooled confusion matrices, and the mean /
+//      sd of each LMNN weight (Fig. 7).
+//   3. Final model: LMNN diagonal on all standardized rows (002 §2.1), k-NN filter (k = 5),
+//      KDE bandwidths over the positive demonstrations (Eq. 1).
+//   4. GP (when metrics and success labels are given, paper 003): Welch t-test per metric,
+//      the `num_selected_metrics` smallest p-values (§V.C), PCA on the standardized selected
+//      metrics keeping `num_components` (§II), GP classifier with ARD SE kernel, Laplace and
+//      L-BFGS hyperparameters from several starts (§IV.B). Evaluated on `gp_evaluation_splits`
+//      random 80/20 splits (§V.A) with the whole step-4 pipeline refitted on each training part:
+//      AUC per split, ROC and confusion matrix (threshold P = 0.5) of the pooled test
+//      predictions. The final GP uses all rows, or a seeded subset of `gp_max_points`.
+// Same data + options + seed -> same model (created_time aside; set it for byte-identical files).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "models/eval/confusion_matrix.h"
+#include "models/eval/knn_comparison.h"
+#include "models/eval/roc.h"
+#include "models/gp/gp_classifier.h"
+#include "models/metric/kde_ranker.h"
+#include "models/metric/lmnn.h"
+#include "models/stats/welch_t_test.h"
+#include "models/task/task_model.h"
+
+namespace graspd::models {
+
+/// Training data. Features and metrics may come from different rows (e.g. demonstrations
+/// without a shake test); metrics empty = train no GP.
+struct TrainingSet {
+  Eigen::MatrixXd features;               ///< n x D raw feature rows
+  Eigen::VectorXi task_labels;            ///< n, 1 = task-compatible demonstration, 0 = not
+  std::vector<std::string> feature_names; ///< D (empty: "feature_<d>")
+  std::vector<bool> histogram_mask;       ///< D or empty (no histogram columns)
+  Eigen::MatrixXd metrics;                ///< g x M raw grasp-quality metric rows (may be empty)
+  Eigen::VectorXi success_labels;         ///< g, 1 = held in the shake test, 0 = dropped
+  std::vector<std::string> metric_names;  ///< M (empty: "metric_<j>")
+};
+
+struct TrainOptions {
+  std::string task;                 ///< required, e.g. "pouring"
+  std::string gripper;              ///< gripper spec name the data was recorded with
+  std::uint64_t seed = 1;           ///< every random choice derives from it
+  int k = 5;                        ///< k-NN filter and KDE neighbours (002 §3.2)
+  LmnnOptions lmnn;                 ///< its seed is replaced by one derived from `seed`
+  KdeOptions kde;                   ///< its k is replaced by `k`
+  int evaluation_splits = 100;      ///< LMNN vs Euclidean random splits (0 = skip)
+  double train_fraction = 0.7;
+  double min_class_fraction = 0.25;
+  int num_selected_metrics = 3;     ///< t-test selection (003 §V.C)
+  int num_components = 3;           ///< PCA components kept (003 §V.B)
+  GpClassifierOptions gp;           ///< its seed is replaced by one derived from `seed`
+  int gp_max_points = 1000;         ///< final GP training-set cap (0 = all rows)
+  int gp_evaluation_splits = 5;     ///< random 80/20 splits for AUC / ROC (0 = skip)
+  double gp_train_fraction = 0.8;
+  Eigen::MatrixXd fpfh_codebook;    ///< words x 33 used to compute the features (stored only)
+  std::string created_time;         ///< RFC 3339; empty = now (UTC)
+
+  /// INVALID_ARGUMENT naming the offending field.
+  absl::Status Validate() const;
+};
+
+struct TrainingReport {
+  KnnComparison knn;                           ///< empty accuracies when evaluation_splits = 0
+  Eigen::VectorXd feature_weights;             ///< final LMNN diagonal (per feature)
+  LmnnResult lmnn;                             ///< final fit (loss history, iterations)
+  bool has_gp = false;
+  std::vector<WelchTTestResult> metric_tests;  ///< per metric, on all metric rows
+  std::vector<int> selected_metrics;
+  Eigen::VectorXd pca_explained_variance_ratio;
+  std::vector<double> gp_auc;                  ///< per evaluation split
+  double gp_auc_mean = 0.0, gp_auc_sd = 0.0;
+  std::vector<RocPoint> gp_roc;                ///< pooled test predictions of all splits
+  ConfusionMatrix gp_confusion;                ///< pooled, P >= 0.5 -> 1
+  double gp_log_marginal = 0.0;                ///< final model's log q(y | X, theta)
+  double seconds = 0.0;                        ///< wall time of Train
+};
+
+struct TrainResult {
+  TrainedTaskModel model;
+  TrainingReport report;
+};
+
+/// @return INVALID_ARGUMENT for bad options, sizes that disagree, non-finite entries (naming row
+///         and column), labels outside {0, 1}, or a label vector with one class only.
+absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& options);
+
+/// Features only (no GP): the k-NN filter and KDE ranker.
+absl::StatusOr<TrainResult> Train(const Eigen::MatrixXd& features, const Eigen::VectorXi& labels,
+                                  const std::vector<std::string>& feature_names,
+                                  const std::vector<bool>& histogram_mask, const TrainOptions& options);
+
+/// "fnv1a64:<16 hex digits>" over the shapes and bytes of the training data (FNV-1a, 64 bit).
+std::string TrainingDataHash(const TrainingSet& data);
+
+}  // namespace graspd::models

@@ -1,0 +1,243 @@
+// PlanGrasps / EvaluateGrasps end to end on analytic and real clouds. Collision-freedom is
+// checked independently of FCL and the kd-tree: brute force over the prepared points with
+// MakeGripperBoxes/BoxContains (tests/util/grasp_checks.h).
+
+#include "grasp/pipeline.h"
+
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "grasp/gripper.h"
+#include "grasp/io/cloud_io.h"
+#include "tests/util/analytic_clouds.h"
+#include "tests/util/grasp_checks.h"
+
+namespace grasp {
+namespace {
+
+using testutil::PointsInClosingRegion;
+using testutil::PointsInsideGripper;
+
+PlanOptions DefaultOptions(std::uint64_t seed, int candidates = 300) {
+  PlanOptions o;
+  o.synthesis.seed = seed;
+  o.synthesis.num_candidates = candidates;
+  o.preprocess.seed = seed;
+  o.features.seed = seed;
+  o.max_grasps = 0;
+  return o;
+}
+
+// The prepared points the pipeline collided against (Preprocess is deterministic).
+std::vector<Eigen::Vector3f> PreparedPoints(const PointCloud& cloud, const PlanOptions& o) {
+  absl::StatusOr<std::unique_ptr<PreparedCloud>> pc = Preprocess(cloud, o.preprocess);
+  EXPECT_TRUE(pc.ok()) << pc.status();
+  return pc.ok() ? (*pc)->cloud.points : std::vector<Eigen::Vector3f>{};
+}
+
+void ExpectCollisionFree(const PlanResult& plan, const std::vector<Eigen::Vector3f>& points, const GripperSpec& spec) {
+  for (const PlannedGrasp& g : plan.grasps) {
+    EXPECT_EQ(PointsInsideGripper(points, g.grasp, spec), 0u) << "grasp id " << g.grasp.id;
+    EXPECT_GT(PointsInClosingRegion(points, g.grasp, spec), 0u) << "grasp id " << g.grasp.id;
+    EXPECT_LE(g.grasp.width_m, spec.max_width_m + 1e-9);
+    EXPECT_TRUE(ValidateGrasp(g.grasp).ok());
+  }
+}
+
+struct Solid {
+  std::string name;
+  PointCloud cloud;
+};
+
+std::vector<Solid> AnalyticSolids() {
+  testutil::SurfaceOptions so;
+  so.num_points = 5000;
+  so.seed = 3;
+  return {{"cylinder", testutil::SampleCylinder(0.03, 0.15, true, so)},
+          {"box", testutil::SampleBox(Eigen::Vector3d(0.05, 0.04, 0.12), so)},
+          {"sphere", testutil::SampleSphere(0.03, so)}};
+}
+
+TEST(PipelineTest, AnalyticSolidsGiveCollisionFreeOrderedDescribedGrasps) {
+  const GripperSpec spec;
+  for (const Solid& s : AnalyticSolids()) {
+    SCOPED_TRACE(s.name);
+    const PlanOptions o = DefaultOptions(7);
+    absl::StatusOr<PlanResult> plan = PlanGrasps(s.cloud, Scene{}, spec, o);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    ASSERT_FALSE(plan->grasps.empty());
+    ExpectCollisionFree(*plan, PreparedPoints(s.cloud, o), spec);
+    // Every synthesized candidate is either kept or counted under one reason.
+    EXPECT_EQ(plan->candidates_synthesized, plan->grasps.size() + plan->rejected_cloud_collision +
+                                                plan->rejected_scene_collision + plan->rejected_too_wide +
+                                                plan->rejected_empty);
+    for (std::size_t i = 1; i < plan->grasps.size(); ++i) {
+      EXPECT_GE(plan->grasps[i - 1].geometric_score, plan->grasps[i].geometric_score);
+    }
+    for (const PlannedGrasp& g : plan->grasps) {
+      EXPECT_GE(g.geometric_score, 0.0);
+      EXPECT_LE(g.geometric_score, 1.0);
+    }
+    EXPECT_EQ(plan->features.rows(), static_cast<Eigen::Index>(plan->grasps.size()));
+    EXPECT_EQ(plan->features.cols(), static_cast<Eigen::Index>(FeatureNames().size()));
+    EXPECT_EQ(plan->metrics.rows(), static_cast<Eigen::Index>(plan->grasps.size()));
+    EXPECT_EQ(plan->metrics.cols(), 12);
+    EXPECT_TRUE(plan->features.allFinite());
+    EXPECT_TRUE(plan->metrics.allFinite());
+  }
+}
+
+TEST(PipelineTest, SameSeedIdenticalDifferentSeedDifferent) {
+  const GripperSpec spec;
+  const PointCloud cloud = AnalyticSolids()[0].cloud;
+  auto run = [&](std::uint64_t seed) {
+    absl::StatusOr<PlanResult> r = PlanGrasps(cloud, Scene{}, spec, DefaultOptions(seed));
+    EXPECT_TRUE(r.ok());
+    return *std::move(r);
+  };
+  const PlanResult a = run(11), b = run(11), c = run(12);
+  ASSERT_EQ(a.grasps.size(), b.grasps.size());
+  for (std::size_t i = 0; i < a.grasps.size(); ++i) {
+    EXPECT_EQ(a.grasps[i].grasp.id, b.grasps[i].grasp.id);
+    EXPECT_EQ(a.grasps[i].grasp.position, b.grasps[i].grasp.position);
+    EXPECT_EQ(a.grasps[i].grasp.rotation, b.grasps[i].grasp.rotation);
+    EXPECT_EQ(a.grasps[i].geometric_score, b.grasps[i].geometric_score);
+  }
+  EXPECT_EQ(a.features, b.features);
+  EXPECT_EQ(a.metrics, b.metrics);
+  bool differs = a.grasps.size() != c.grasps.size();
+  for (std::size_t i = 0; !differs && i < a.grasps.size(); ++i) {
+    differs = a.grasps[i].grasp.position != c.grasps[i].grasp.position;
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(PipelineTest, ThreadsDoNotChangeTheAnswer) {
+  const GripperSpec spec;
+  const PointCloud cloud = AnalyticSolids()[1].cloud;
+  PlanOptions serial = DefaultOptions(5), parallel = DefaultOptions(5);
+  parallel.synthesis.num_threads = 2;
+  parallel.preprocess.num_threads = 2;
+  absl::StatusOr<PlanResult> a = PlanGrasps(cloud, Scene{}, spec, serial);
+  absl::StatusOr<PlanResult> b = PlanGrasps(cloud, Scene{}, spec, parallel);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->grasps.size(), b->grasps.size());
+  for (std::size_t i = 0; i < a->grasps.size(); ++i) EXPECT_EQ(a->grasps[i].grasp.id, b->grasps[i].grasp.id);
+  EXPECT_EQ(a->features, b->features);
+}
+
+TEST(PipelineTest, MaxGraspsKeepsTheBestPrefix) {
+  const GripperSpec spec;
+  const PointCloud cloud = AnalyticSolids()[0].cloud;
+  PlanOptions all = DefaultOptions(9), top = DefaultOptions(9);
+  top.max_grasps = 5;
+  absl::StatusOr<PlanResult> a = PlanGrasps(cloud, Scene{}, spec, all);
+  absl::StatusOr<PlanResult> b = PlanGrasps(cloud, Scene{}, spec, top);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_GT(a->grasps.size(), 5u);
+  ASSERT_EQ(b->grasps.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(a->grasps[i].grasp.id, b->grasps[i].grasp.id);
+    EXPECT_EQ(a->features.row(i), b->features.row(i));
+  }
+}
+
+TEST(PipelineTest, SceneBoxAndTableAreNeverPenetrated) {
+  const GripperSpec spec;
+  testutil::SurfaceOptions so;
+  so.num_points = 4000;
+  // A box standing on the table z = 0, and an obstacle box beside it.
+  so.X_CO.translation() = Eigen::Vector3d(0, 0, 0.06);
+  const PointCloud cloud = testutil::SampleBox(Eigen::Vector3d(0.05, 0.05, 0.12), so);
+  Scene scene;
+  scene.table = Plane{Eigen::Vector3d::UnitZ(), 0.0};
+  OrientedBox wall;
+  wall.center = Eigen::Vector3d(0.08, 0, 0.06);
+  wall.size = Eigen::Vector3d(0.02, 0.3, 0.3);
+  scene.boxes.push_back(wall);
+  const PlanOptions o = DefaultOptions(4, 500);
+  absl::StatusOr<PlanResult> plan = PlanGrasps(cloud, scene, spec, o);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_FALSE(plan->grasps.empty());
+  EXPECT_GT(plan->rejected_scene_collision, 0u);
+  for (const PlannedGrasp& g : plan->grasps) {
+    const GripperBoxes boxes = MakeGripperBoxes(g.grasp, spec);
+    for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
+      // Every corner above the table and outside the wall (boxes are convex, so checking the
+      // corners against the half-space is exact; against the wall it is a necessary condition).
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d local(((k & 1) ? 0.5 : -0.5) * part->size.x(), ((k & 2) ? 0.5 : -0.5) * part->size.y(),
+                                    ((k & 4) ? 0.5 : -0.5) * part->size.z());
+        const Eigen::Vector3d corner = part->center + part->rotation * local;
+        EXPECT_GT(corner.z(), -1e-9) << "grasp " << g.grasp.id;
+        EXPECT_FALSE(BoxContains(wall, corner)) << "grasp " << g.grasp.id;
+      }
+    }
+  }
+}
+
+TEST(PipelineTest, RealCloudsGiveCollisionFreeGrasps) {
+  const GripperSpec spec;
+  for (const char* name : {"krylon.pcd", "table_mug.pcd"}) {
+    SCOPED_TRACE(name);
+    absl::StatusOr<PointCloud> cloud = ReadCloudFile(std::string(GRASPD_TEST_DATA_DIR) + "/" + name);
+    ASSERT_TRUE(cloud.ok()) << cloud.status();
+    PlanOptions o = DefaultOptions(1, 300);
+    o.preprocess.remove_table_plane = std::string(name) == "table_mug.pcd";
+    absl::StatusOr<PlanResult> plan = PlanGrasps(*cloud, Scene{}, spec, o);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    EXPECT_GE(plan->grasps.size(), 10u);
+    ExpectCollisionFree(*plan, PreparedPoints(*cloud, o), spec);
+  }
+}
+
+TEST(PipelineTest, EvaluateAgreesWithPlanAndReportsCollisions) {
+  const GripperSpec spec;
+  const PointCloud cloud = AnalyticSolids()[0].cloud;  // cylinder r = 3 cm at the origin
+  const PlanOptions o = DefaultOptions(2, 200);
+  absl::StatusOr<PlanResult> plan = PlanGrasps(cloud, Scene{}, spec, o);
+  ASSERT_TRUE(plan.ok());
+  ASSERT_GE(plan->grasps.size(), 3u);
+  std::vector<Grasp> grasps;
+  for (int i = 0; i < 3; ++i) grasps.push_back(plan->grasps[i].grasp);
+  // A grasp whose palm sits in the cylinder's middle, one too wide, one far from the object.
+  grasps.push_back(testutil::MakeGrasp(Eigen::Vector3d(0, 0, 0.03), Eigen::Vector3d::UnitX(),
+                                       Eigen::Vector3d::UnitZ(), 0.07));
+  grasps.push_back(testutil::MakeGrasp(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d::UnitX(),
+                                       -Eigen::Vector3d::UnitY(), 0.2));
+  grasps.push_back(testutil::MakeGrasp(Eigen::Vector3d(1, 1, 1), Eigen::Vector3d::UnitX(),
+                                       -Eigen::Vector3d::UnitY(), 0.07));
+  absl::StatusOr<EvaluateResult> ev = EvaluateGrasps(cloud, Scene{}, spec, grasps, o);
+  ASSERT_TRUE(ev.ok()) << ev.status();
+  ASSERT_EQ(ev->reasons.size(), grasps.size());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(ev->reasons[i], RejectReason::kOk);
+    EXPECT_DOUBLE_EQ(ev->geometric_scores[i], plan->grasps[i].geometric_score);
+    EXPECT_TRUE(ev->features.row(i).isApprox(plan->features.row(i), 1e-12));
+  }
+  EXPECT_EQ(ev->reasons[3], RejectReason::kCollidesWithCloud);
+  EXPECT_EQ(ev->reasons[4], RejectReason::kTooWide);
+  EXPECT_EQ(ev->reasons[5], RejectReason::kEmptyClosingRegion);
+  EXPECT_EQ(ev->features.rows(), 6);
+}
+
+TEST(PipelineTest, BadInputsAreInvalidArgument) {
+  const GripperSpec spec;
+  EXPECT_EQ(PlanGrasps(PointCloud{}, Scene{}, spec, DefaultOptions(1)).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  PlanOptions negative = DefaultOptions(1);
+  negative.max_grasps = -1;
+  const absl::Status s = PlanGrasps(AnalyticSolids()[2].cloud, Scene{}, spec, negative).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(s.message()), ::testing::HasSubstr("-1"));
+  Grasp bad = testutil::MakeGrasp(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), 0.05);
+  bad.rotation(0, 0) = 2.0;
+  const absl::Status e = EvaluateGrasps(AnalyticSolids()[2].cloud, Scene{}, spec, {bad}, DefaultOptions(1)).status();
+  EXPECT_EQ(e.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(e.message()), ::testing::HasSubstr("grasps[0]"));
+}
+
+}  // namespace
+}  // namespace grasp

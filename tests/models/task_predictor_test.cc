@@ -1,0 +1,194 @@
+#include "models/task/task_predictor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "models/task/trainer.h"
+#include "tests/models/gp_test_util.h"
+#include "tests/models/task_data.h"
+
+namespace graspd::models {
+namespace {
+
+using testing::BruteLogisticGaussian;
+using testing::FastTrainOptions;
+using testing::MakeTaskTrainingSet;
+
+const TrainResult& Trained() {
+  static const TrainResult* result = [] {
+    auto r = Train(MakeTaskTrainingSet(160, 11), FastTrainOptions());
+    EXPECT_TRUE(r.ok()) << r.status();
+    return new TrainResult(*std::move(r));
+  }();
+  return *result;
+}
+
+// Brute-force Eq. 2 distances from standardized query z to every demonstration.
+std::vector<std::pair<double, int>> SortedDistances(const TrainedTaskModel& m, const Eigen::RowVectorXd& z,
+                                                    bool positives_only) {
+  std::vector<std::pair<double, int>> d;
+  for (int i = 0; i < m.demonstrations.rows(); ++i) {
+    if (positives_only && m.demonstration_labels[i] != 1) continue;
+    const Eigen::RowVectorXd diff = z - m.demonstrations.row(i);
+    d.push_back({(diff.array().square() * m.metric_diagonal.transpose().array()).sum(), i});
+  }
+  std::sort(d.begin(), d.end());
+  return d;
+}
+
+TEST(TaskPredictorTest, EveryStageMatchesDirectEvaluation) {
+  const TrainedTaskModel& m = Trained().model;
+  auto predictor = TaskPredictor::Create(m);
+  ASSERT_TRUE(predictor.ok()) << predictor.status();
+  const TrainingSet queries = MakeTaskTrainingSet(25, 99);
+  auto batch = predictor->Predict(queries.features, queries.metrics);
+  ASSERT_TRUE(batch.ok()) << batch.status();
+  ASSERT_TRUE(batch->has_gp);
+
+  // GP pieces: K (training), (K + W^-1)^-1 by a dense inverse — independent of Alg. 3.2's L.
+  const int g = static_cast<int>(m.gp_inputs.rows());
+  auto kern = [&](const Eigen::RowVectorXd& a, const Eigen::RowVectorXd& b) {
+    const Eigen::ArrayXd r = (a - b).transpose().array() / m.gp_length_scales.array();
+    return m.gp_signal_sd * m.gp_signal_sd * std::exp(-0.5 * r.square().sum());
+  };
+  Eigen::MatrixXd KW(g, g);
+  for (int i = 0; i < g; ++i) {
+    for (int j = 0; j < g; ++j) KW(i, j) = kern(m.gp_inputs.row(i), m.gp_inputs.row(j));
+    KW(i, i) += 1.0 / (m.gp_sqrt_w[i] * m.gp_sqrt_w[i]);
+  }
+  const Eigen::MatrixXd KW_inv = KW.inverse();
+
+  for (int q = 0; q < queries.features.rows(); ++q) {
+    // Standardize by hand: (x - mean) / sd except histogram columns.
+    Eigen::RowVectorXd z = queries.features.row(q);
+    for (int d = 0; d < z.size(); ++d) {
+      if (!m.histogram_mask[d]) z[d] = (z[d] - m.feature_mean[d]) / m.feature_sd[d];
+    }
+    // k-NN vote.
+    const auto all = SortedDistances(m, z, false);
+    int pos = 0;
+    for (int j = 0; j < m.knn_k; ++j) pos += m.demonstration_labels[all[j].second];
+    EXPECT_DOUBLE_EQ(batch->knn_vote[q], static_cast<double>(pos) / m.knn_k) << q;
+    EXPECT_EQ(batch->knn_label[q], 2 * pos > m.knn_k ? 1 : 0) << q;
+    // Eq. 1 directly: (1/k) sum_j prod_d N(e*_d; e_jd, h_d^2) over the active dimensions.
+    const auto near = SortedDistances(m, z, true);
+    double density = 0.0;
+    for (int j = 0; j < m.kde_k; ++j) {
+      double prod = 1.0;
+      for (int d = 0; d < z.size(); ++d) {
+        if (m.metric_diagonal[d] <= 0.0) continue;
+        const double s = std::sqrt(m.metric_diagonal[d]);
+        const double h = m.kde_bandwidths[d];
+        const double u = (s * z[d] - s * m.demonstrations(near[j].second, d)) / h;
+        prod *= std::exp(-0.5 * u * u) / (std::sqrt(2.0 * M_PI) * h);
+      }
+      density += prod / m.kde_k;
+    }
+    EXPECT_NEAR(batch->kde_log_likelihood[q], std::log(density), 1e-8) << q;
+    // GP: t-test selection -> PCA -> f* = k*^T grad, V* = k** - k*^T (K + W^-1)^-1 k*.
+    Eigen::RowVectorXd sel(m.selected_metrics.size());
+    for (std::size_t j = 0; j < m.selected_metrics.size(); ++j) {
+      sel[j] = (queries.metrics(q, m.selected_metrics[j]) - m.pca_mean[j]) / m.pca_scale[j];
+    }
+    const Eigen::RowVectorXd u = sel * m.pca_components;
+    Eigen::VectorXd ks(g);
+    for (int i = 0; i < g; ++i) ks[i] = kern(u, m.gp_inputs.row(i));
+    const double mean = ks.dot(m.gp_grad_log_lik);
+    const double var = m.gp_signal_sd * m.gp_signal_sd - ks.dot(KW_inv * ks);
+    EXPECT_NEAR(batch->latent_mean[q], mean, 1e-8) << q;
+    EXPECT_NEAR(batch->latent_variance[q], std::max(var, 0.0), 1e-7) << q;
+    EXPECT_NEAR(batch->p_success[q], BruteLogisticGaussian(mean, std::max(var, 0.0)), 1e-7) << q;
+  }
+}
+
+TEST(TaskPredictorTest, BatchEqualsRowByRowAndFilterOnlyScoresAccepted) {
+  auto predictor = TaskPredictor::Create(Trained().model);
+  ASSERT_TRUE(predictor.ok());
+  const TrainingSet queries = MakeTaskTrainingSet(30, 5);
+  auto batch = predictor->Predict(queries.features, queries.metrics);
+  ASSERT_TRUE(batch.ok());
+  for (int q = 0; q < 30; ++q) {
+    auto one = predictor->Predict(queries.features.row(q), queries.metrics.row(q));
+    ASSERT_TRUE(one.ok());
+    EXPECT_EQ(one->knn_label[0], batch->knn_label[q]);
+    EXPECT_NEAR(one->kde_log_likelihood[0], batch->kde_log_likelihood[q], 1e-10);
+    EXPECT_NEAR(one->p_success[0], batch->p_success[q], 1e-12);
+  }
+  PredictOptions filter_first;
+  filter_first.score_rejected = false;
+  auto filtered = predictor->Predict(queries.features, queries.metrics, filter_first);
+  ASSERT_TRUE(filtered.ok());
+  int accepted = 0;
+  for (int q = 0; q < 30; ++q) {
+    if (batch->knn_label[q] == 1) {
+      ++accepted;
+      EXPECT_NEAR(filtered->p_success[q], batch->p_success[q], 1e-12);
+    } else {
+      EXPECT_TRUE(std::isnan(filtered->p_success[q]));
+      EXPECT_TRUE(std::isnan(filtered->latent_variance[q]));
+    }
+  }
+  EXPECT_GT(accepted, 0);
+  EXPECT_LT(accepted, 30);
+  // No metrics: the GP stage is skipped, the rest is unchanged.
+  auto no_metrics = predictor->Predict(queries.features, Eigen::MatrixXd());
+  ASSERT_TRUE(no_metrics.ok());
+  EXPECT_FALSE(no_metrics->has_gp);
+  EXPECT_EQ(no_metrics->knn_vote, batch->knn_vote);
+}
+
+TEST(TaskPredictorTest, RejectsBadQueries) {
+  auto predictor = TaskPredictor::Create(Trained().model);
+  ASSERT_TRUE(predictor.ok());
+  TrainingSet q = MakeTaskTrainingSet(4, 3);
+  auto wrong_cols = predictor->Predict(q.features.leftCols(15), q.metrics);
+  EXPECT_EQ(wrong_cols.status().code(), absl::StatusCode::kInvalidArgument);
+  q.features(2, 5) = std::nan("");
+  auto nan = predictor->Predict(q.features, q.metrics);
+  ASSERT_FALSE(nan.ok());
+  EXPECT_NE(nan.status().message().find("row 2 column 5 (f5)"), std::string::npos) << nan.status();
+  auto rows = predictor->Predict(q.features.topRows(3), q.metrics);
+  EXPECT_FALSE(rows.ok());
+}
+
+TEST(TaskPredictorTest, CreateRejectsInconsistentModels) {
+  const TrainedTaskModel& good = Trained().model;
+  ASSERT_TRUE(TaskPredictor::Create(good).ok());
+  auto expect_rejected = [](const TrainedTaskModel& m, const std::string& fragment) {
+    auto p = TaskPredictor::Create(m);
+    ASSERT_FALSE(p.ok()) << "expected rejection: " << fragment;
+    EXPECT_NE(p.status().message().find(fragment), std::string::npos) << p.status();
+  };
+  TrainedTaskModel m = good;
+  m.format_version = 99;
+  expect_rejected(m, "format version");
+  m = good;
+  m.feature_sd.conservativeResize(m.feature_sd.size() - 1);
+  expect_rejected(m, "feature_sd");
+  m = good;
+  m.demonstration_labels.setOnes();
+  expect_rejected(m, "negative");
+  m = good;
+  m.fpfh_codebook = Eigen::MatrixXd::Zero(30, 32);
+  expect_rejected(m, "fpfh_codebook");
+  m = good;
+  m.gp_length_scales *= 1.5;  // posterior no longer a mode of the kernel
+  expect_rejected(m, "Laplace mode");
+  m = good;
+  m.gp_labels[0] = -m.gp_labels[0];
+  expect_rejected(m, "Laplace mode");
+  m = good;
+  m.selected_metrics[0] = 17;
+  expect_rejected(m, "selected metric");
+  m = good;
+  m.gp_cholesky(3, 3) *= 1.1;
+  expect_rejected(m, "Cholesky");
+}
+
+}  // namespace
+}  // namespace graspd::models
