@@ -5,16 +5,18 @@ set(GRASPD_SERVER_SOURCES
   grasp_planner_service.cc
   grasp_server.cc
   logging.cc
+  model_repository.cc
   planner_calls.cc
   server_config.cc
   server_options.cc
   shutdown_signal.cc
+  task_model_file.cc
   validate.cc
   worker_pool.cc)
 add_library(graspd_server STATIC ${GRASPD_SERVER_SOURCES})
 target_include_directories(graspd_server PUBLIC ${GRASPD_ROOT})
 target_link_libraries(graspd_server
-  PUBLIC graspd_proto grasp gRPC::grpc++ absl::status absl::statusor absl::time spdlog::spdlog
+  PUBLIC graspd_proto grasp models gRPC::grpc++ absl::status absl::statusor absl::time spdlog::spdlog
   PRIVATE gRPC::grpc++_reflection nlohmann_json::nlohmann_json Threads::Threads)
 
 add_executable(graspd main.cc)

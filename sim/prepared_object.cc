@@ -178,10 +178,15 @@ absl::StatusOr<PreparedObject> PrepareObject(const SimObject& object, const Obje
         for (const ConvexHull& h : pieces) {
           ConvexPiece piece;
           piece.triangles = h.triangles;
-          for (const auto& v : h.vertices) piece.vertices_B.push_back(v - p_OB);
+          // p_OP = vertex centroid (inside the hull); p_BP = p_OP - p_OB.
+          Eigen::Vector3d p_OP = Eigen::Vector3d::Zero();
+          for (const auto& v : h.vertices) p_OP += v;
+          p_OP /= static_cast<double>(h.vertices.size());
+          piece.p_BP = p_OP - p_OB;
+          for (const auto& v : h.vertices) piece.vertices_P.push_back(v - p_OP);
           for (const auto& pl : h.planes) {
-            // n.x = d in O  ->  n.(x_B + p_OB) = d  ->  n.x_B = d - n.p_OB
-            piece.planes_B.emplace_back(pl.x(), pl.y(), pl.z(), pl.w() - pl.head<3>().dot(p_OB));
+            // n.x_O = d  ->  n.(x_P + p_OP) = d  ->  n.x_P = d - n.p_OP
+            piece.planes_P.emplace_back(pl.x(), pl.y(), pl.z(), pl.w() - pl.head<3>().dot(p_OP));
           }
           out.convex_pieces.push_back(std::move(piece));
         }

@@ -20,11 +20,14 @@
 
 namespace graspd::sim {
 
-/// One convex piece: outward triangles, vertices in B, planes (n, d) with n.x = d per triangle.
+/// One convex piece in its own frame P = B shifted to the piece's vertex centroid p_BP (ODE's
+/// convex collider needs the geom origin inside the hull): outward triangles, vertices in P,
+/// planes (n, d) with n.x = d per triangle, in P.
 struct ConvexPiece {
-  std::vector<Eigen::Vector3d> vertices_B;
+  Eigen::Vector3d p_BP = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> vertices_P;
   std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::vector<Eigen::Vector4d> planes_B;
+  std::vector<Eigen::Vector4d> planes_P;
 };
 
 struct PreparedObject {

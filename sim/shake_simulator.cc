@@ -312,6 +312,17 @@ absl::StatusOr<ShakeResult> ShakeSimulator::Run(const PreparedObject& object, co
   return result;
 }
 
+absl::StatusOr<ShakeResult> RunShakeTest(const SimObject& object, const grasp::Grasp& grasp,
+                                         const grasp::GripperSpec& spec, const ShakeOptions& options,
+                                         const std::function<bool()>& cancelled) {
+  // Validate before creating an ODE world: bad requests cost nothing.
+  if (auto s = ValidateShakeRequest(grasp, spec, options); !s.ok()) return s;
+  absl::StatusOr<PreparedObject> prepared = PrepareObject(object, options.limits);
+  if (!prepared.ok()) return prepared.status();
+  ShakeSimulator sim;
+  return sim.Run(*prepared, grasp, spec, options, cancelled);
+}
+
 absl::StatusOr<TrialResult> ShakeSimulator::RunTrial(const PreparedObject& object, const grasp::Grasp& grasp,
                                                      const grasp::GripperSpec& spec, const ShakeOptions& options,
                                                      int index, const std::function<bool()>& cancelled) {

@@ -14,10 +14,14 @@
 // ODE's random stream (dRandSetSeed, used by QuickStep's constraint reordering). Bodies are
 // rebuilt for every trial. Same inputs -> bit-identical results, on any thread.
 //
-// Threads: not thread-safe; use one ShakeSimulator per worker thread (it owns its ODE world,
-// space and contact group). Worlds on different threads run concurrently except for the solver
-// step itself, which is serialised process-wide to keep ODE's global random seed private to each
-// simulator (collision detection runs in parallel). No-copy engine; movable.
+// Threads: a ShakeSimulator is not thread-safe; use one per worker thread (it owns its ODE world,
+// space and contact group), or call RunShakeTest, which makes one per call. Simulators on
+// different threads run fully in parallel: ODE's one global random stream is made thread-local
+// (internal/ode_runtime.h; if that is unavailable, the solver steps are serialised instead).
+// Results never depend on the thread or on what other threads do. No-copy engine; movable.
+//
+// Cost (sim_bench, 1 ms step, 4 s protocol): ~50-90 ms of one core per held trial; failing
+// trials stop as soon as their outcome is decided.
 
 #include <cstdint>
 #include <functional>
@@ -67,6 +71,12 @@ class ShakeSimulator {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// One-shot form for a service handler: a fresh simulator (its own ODE world) for this call.
+/// Safe to call from any number of threads at once.
+absl::StatusOr<ShakeResult> RunShakeTest(const SimObject& object, const grasp::Grasp& grasp,
+                                         const grasp::GripperSpec& spec, const ShakeOptions& options,
+                                         const std::function<bool()>& cancelled = nullptr);
 
 /// Checks grasp, spec and options together (what Run checks before simulating):
 /// ValidateGrasp, ValidateGripperSpec, width <= spec.max_width_m, options.Validate(spec).

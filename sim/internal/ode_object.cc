@@ -26,8 +26,9 @@ OdeObjectGeometry::OdeObjectGeometry(const PreparedObject& object) : object_(obj
   }
   for (const ConvexPiece& piece : object.convex_pieces) {
     ConvexArrays c;
-    for (const auto& v : piece.vertices_B) c.points.insert(c.points.end(), {v.x(), v.y(), v.z()});
-    for (const auto& p : piece.planes_B) c.planes.insert(c.planes.end(), {p.x(), p.y(), p.z(), p.w()});
+    c.p_BP = piece.p_BP;
+    for (const auto& v : piece.vertices_P) c.points.insert(c.points.end(), {v.x(), v.y(), v.z()});
+    for (const auto& p : piece.planes_P) c.planes.insert(c.planes.end(), {p.x(), p.y(), p.z(), p.w()});
     for (const auto& t : piece.triangles) c.polygons.insert(c.polygons.end(), {3u, t[0], t[1], t[2]});
     convex_.push_back(std::move(c));
   }
@@ -74,13 +75,18 @@ dGeomID OdeObjectGeometry::CreateGeoms(dSpaceID space, dBodyID body) const {
       if (convex_.size() == 1) {
         g = CreateConvex(space, convex_.front());
         Tag(g, body);
+        dGeomSetOffsetPosition(g, convex_.front().p_BP.x(), convex_.front().p_BP.y(), convex_.front().p_BP.z());
         return g;
       } else if (!convex_.empty()) {
-        // Several pieces: a nested simple space, like the voxel spheres below. The pieces'
-        // vertices are already in B, so each geom sits at the body origin.
+        // Several pieces: a nested simple space, like the voxel spheres below; each piece's geom
+        // sits at its offset p_BP in the body frame.
         dSpaceID nested = dSimpleSpaceCreate(space);
         dSpaceSetCleanup(nested, 1);
-        for (const ConvexArrays& c : convex_) Tag(CreateConvex(nested, c), body);
+        for (const ConvexArrays& c : convex_) {
+          dGeomID piece = CreateConvex(nested, c);
+          Tag(piece, body);
+          dGeomSetOffsetPosition(piece, c.p_BP.x(), c.p_BP.y(), c.p_BP.z());
+        }
         dGeomID ng = reinterpret_cast<dGeomID>(nested);
         dGeomSetCategoryBits(ng, kObjectCategory);
         dGeomSetCollideBits(ng, kGripperCategory);

@@ -41,6 +41,7 @@ class OdeObjectGeometry {
     std::vector<double> points;          // packed xyz
     std::vector<double> planes;          // nx ny nz d per face
     std::vector<unsigned int> polygons;  // 3 i0 i1 i2 per face
+    Eigen::Vector3d p_BP;                // geom offset in the body frame
   };
   dGeomID CreateConvex(dSpaceID space, const ConvexArrays& c) const;
 
