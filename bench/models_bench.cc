@@ -14,6 +14,8 @@
 #include "models/metric/knn_classifier.h"
 #include "models/metric/lmnn.h"
 #include "models/metric/standardizer.h"
+#include "models/task/task_predictor.h"
+#include "models/task/trainer.h"
 
 namespace graspd::models {
 namespace {
@@ -148,6 +150,93 @@ BENCHMARK(BM_PredictKnn)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PredictKde)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PredictGp)->Arg(300)->Arg(1000)->Arg(2000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PredictAll)->Arg(300)->Arg(1000)->Arg(2000)->Unit(benchmark::kMillisecond);
+
+// The production path: TaskPredictor::Predict on raw rows (standardize -> k-NN filter -> KDE ->
+// t-test selection + PCA -> GP), model from Train() on 2,000 demonstrations x 104 features (LMNN
+// on all of them) and `gp_points` metric rows x 12. Arguments: GP training points, and
+// score_rejected (1: GP on every candidate; 0: only on the candidates the filter accepts).
+struct TrainedBenchModel {
+  TaskPredictor predictor;
+  Eigen::MatrixXd features, metrics;  // 1,000 raw candidates
+  double accepted_fraction = 0.0;
+};
+
+const TrainedBenchModel& Trained(int gp_points) {
+  static std::vector<std::pair<int, TrainedBenchModel>> cache;
+  for (const auto& [n, m] : cache) {
+    if (n == gp_points) return m;
+  }
+  TrainingSet data;
+  TaskFeatures(2000, 104, 10, 3, &data.features, &data.task_labels);
+  Eigen::VectorXd gy;
+  QualityMetrics(gp_points, 12, 4, &data.metrics, &gy);
+  data.success_labels = (gy.array() > 0.0).cast<int>().matrix();
+  TrainOptions options;
+  options.task = "bench";
+  options.evaluation_splits = 0;
+  options.gp_evaluation_splits = 0;
+  options.gp_max_points = 0;
+  auto trained = Train(data, options);
+  if (!trained.ok()) std::abort();
+  TrainedBenchModel m;
+  m.predictor = *TaskPredictor::Create(trained->model);
+  Eigen::VectorXi unused;
+  TaskFeatures(1000, 104, 10, 5, &m.features, &unused);
+  Eigen::VectorXd unused_y;
+  QualityMetrics(1000, 12, 6, &m.metrics, &unused_y);
+  const auto p = m.predictor.Predict(m.features, m.metrics);
+  m.accepted_fraction = p->knn_label.cast<double>().mean();
+  cache.emplace_back(gp_points, std::move(m));
+  return cache.back().second;
+}
+
+void BM_TaskPredictorPredict(benchmark::State& state) {
+  const TrainedBenchModel& m = Trained(static_cast<int>(state.range(0)));
+  PredictOptions options;
+  options.score_rejected = state.range(1) != 0;
+  for (auto _ : state) {
+    auto p = m.predictor.Predict(m.features, m.metrics, options);
+    benchmark::DoNotOptimize(p->p_success.data());
+  }
+  state.SetItemsProcessed(state.iterations() * m.features.rows());
+  state.counters["accepted_fraction"] = m.accepted_fraction;
+  state.counters["active_dims"] =
+      static_cast<double>((m.predictor.model().metric_diagonal.array() > 0.0).count());
+}
+BENCHMARK(BM_TaskPredictorPredict)
+    ->Args({300, 1})->Args({300, 0})->Args({1000, 1})->Args({1000, 0})
+    ->Unit(benchmark::kMillisecond);
+
+// Features only (no GP): the k-NN filter + KDE ranker part of the request path.
+void BM_TaskPredictorFilterAndRank(benchmark::State& state) {
+  const TrainedBenchModel& m = Trained(300);
+  for (auto _ : state) {
+    auto p = m.predictor.Predict(m.features, Eigen::MatrixXd());
+    benchmark::DoNotOptimize(p->kde_log_likelihood.data());
+  }
+  state.SetItemsProcessed(state.iterations() * m.features.rows());
+}
+BENCHMARK(BM_TaskPredictorFilterAndRank)->Unit(benchmark::kMillisecond);
+
+// Whole trainer on 500 demonstrations x 104 + 1,000 metric rows x 12 with 10 LMNN/Euclidean
+// splits and 2 GP evaluation splits (what `graspctl train` runs, scaled down).
+void BM_Train(benchmark::State& state) {
+  TrainingSet data;
+  TaskFeatures(500, 104, 10, 8, &data.features, &data.task_labels);
+  Eigen::VectorXd gy;
+  QualityMetrics(1000, 12, 9, &data.metrics, &gy);
+  data.success_labels = (gy.array() > 0.0).cast<int>().matrix();
+  TrainOptions options;
+  options.task = "bench";
+  options.evaluation_splits = 10;
+  options.gp_evaluation_splits = 2;
+  for (auto _ : state) {
+    auto r = Train(data, options);
+    if (!r.ok()) state.SkipWithError(std::string(r.status().message()).c_str());
+    benchmark::DoNotOptimize(r->model.gp_cholesky.data());
+  }
+}
+BENCHMARK(BM_Train)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 }  // namespace graspd::models

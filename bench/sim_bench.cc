@@ -1,11 +1,15 @@
 // Shake-test throughput: trials per second for a primitive, a ~2k-triangle mesh and a 10k-point
-// cloud (convex hull and voxel spheres), 4 s simulated at a 1 ms step (default protocol), no
-// perturbation-induced early exits (the grasps hold). One trial per iteration; items/s = trials/s.
+// cloud (convex hull, convex pieces, voxel spheres), 4 s simulated at a 1 ms step (default
+// protocol), grasps that hold (so every trial runs the full 4 s). One trial per iteration;
+// items/s = trials/s. Second argument: 0 = default physics (50 QuickStep iterations, 4 contacts
+// per finger), 1 = fast physics (20 iterations, 3 contacts; weaker friction convergence, see
+// PhysicsParams::solver_iterations).
 //
 //   sim_bench --benchmark_format=json --benchmark_out=bench/results/sim_bench.json
 
 #include <benchmark/benchmark.h>
 
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -18,12 +22,13 @@ namespace {
 
 // Side grasp on an upright cylinder r = 3 cm, h = 12 cm: approach +x, closing +y, axis +z,
 // centre 1.5 cm in front of the axis so the palm clears the surface.
-grasp::Grasp SideGrasp() {
+grasp::Grasp SideGrasp(int kind) {
   grasp::Grasp g;
   g.rotation.col(0) = Eigen::Vector3d::UnitY();
   g.rotation.col(1) = Eigen::Vector3d::UnitZ();
   g.rotation.col(2) = Eigen::Vector3d::UnitX();
-  g.position = {-0.015, 0.0, 0.0};
+  // Voxel spheres stand 2.5 mm proud of the points: keep the palm's clearance.
+  g.position = {kind == 4 ? -0.018 : -0.015, 0.0, 0.0};
   g.width_m = 0.06;
   return g;
 }
@@ -36,6 +41,7 @@ SimObject MakeObject(int kind) {
     case 0: return SimObject::Cylinder(0.03, 0.12);
     case 1: return SimObject::Mesh(BenchMesh());
     case 2: return SimObject::Cloud(SampleMeshSurface(BenchMesh(), 10000, 7), CloudModel::kConvexHull);
+    case 3: return SimObject::Cloud(SampleMeshSurface(BenchMesh(), 10000, 7), CloudModel::kConvexPieces);
     default: {
       SimObject o = SimObject::Cloud(SampleMeshSurface(BenchMesh(), 10000, 7), CloudModel::kVoxelSpheres);
       o.cloud.voxel_size_m = 0.005;
@@ -46,13 +52,17 @@ SimObject MakeObject(int kind) {
 
 const char* KindName(int kind) {
   static const char* names[] = {"primitive_cylinder", "mesh_2k_triangles", "cloud_10k_convex_hull",
-                                "cloud_10k_voxel_spheres"};
+                                "cloud_10k_convex_pieces", "cloud_10k_voxel_spheres"};
   return names[kind];
 }
 
-ShakeOptions BenchOptions() {
+ShakeOptions BenchOptions(bool fast = false) {
   ShakeOptions o;
   o.num_trials = 1;
+  if (fast) {
+    o.physics.solver_iterations = 20;
+    o.physics.max_contacts_per_finger = 3;
+  }
   // The voxel-sphere surface lies 2.5 mm outside the points: open a little wider so that the
   // benchmark measures held trials, not early approach collisions.
   o.protocol.open_clearance_m = 0.0125;
@@ -61,15 +71,16 @@ ShakeOptions BenchOptions() {
 
 void BM_ShakeTrial(benchmark::State& state) {
   const int kind = static_cast<int>(state.range(0));
+  const bool fast = state.range(1) != 0;
   const grasp::GripperSpec spec;
-  const ShakeOptions options = BenchOptions();
+  const ShakeOptions options = BenchOptions(fast);
   absl::StatusOr<PreparedObject> object = PrepareObject(MakeObject(kind), options.limits);
   if (!object.ok()) {
     state.SkipWithError(std::string(object.status().message()).c_str());
     return;
   }
   ShakeSimulator sim;
-  const grasp::Grasp grasp = SideGrasp();
+  const grasp::Grasp grasp = SideGrasp(kind);
   int index = 0, held = 0;
   double simulated = 0.0;
   for (auto _ : state) {
@@ -81,16 +92,20 @@ void BM_ShakeTrial(benchmark::State& state) {
     held += r->success ? 1 : 0;
     simulated += r->simulated_time_s;
   }
-  state.SetLabel(KindName(kind));
+  state.SetLabel(std::string(KindName(kind)) + (fast ? "/fast_physics" : "/default_physics"));
   state.SetItemsProcessed(state.iterations());
   state.counters["held_fraction"] = static_cast<double>(held) / state.iterations();
   state.counters["simulated_s_per_trial"] = simulated / state.iterations();
   state.counters["trials_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_ShakeTrial)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_ShakeTrial)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
+    ->ArgNames({"object", "fast"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.5);
 
-// Two simulators on two threads (the step is serialised process-wide for determinism):
-// how much of the second core the shake test can use.
+// Two simulators on two threads (independent ODE worlds, thread-local random streams):
+// how much of the second core the shake test can use (machine-load dependent).
 void BM_ShakeTrialTwoThreads(benchmark::State& state) {
   const int kind = static_cast<int>(state.range(0));
   const grasp::GripperSpec spec;
@@ -100,7 +115,7 @@ void BM_ShakeTrialTwoThreads(benchmark::State& state) {
     state.SkipWithError(std::string(object.status().message()).c_str());
     return;
   }
-  const grasp::Grasp grasp = SideGrasp();
+  const grasp::Grasp grasp = SideGrasp(kind);
   constexpr int kTrialsPerThread = 4;
   for (auto _ : state) {
     std::vector<std::thread> threads;
@@ -119,7 +134,7 @@ void BM_ShakeTrialTwoThreads(benchmark::State& state) {
   state.counters["trials_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations() * 2 * kTrialsPerThread), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_ShakeTrialTwoThreads)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+BENCHMARK(BM_ShakeTrialTwoThreads)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 // Preparing an object (validation, hull / voxels, mass properties), done once per object.
 void BM_PrepareObject(benchmark::State& state) {
@@ -129,7 +144,7 @@ void BM_PrepareObject(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(PrepareObject(object, limits));
   state.SetLabel(KindName(kind));
 }
-BENCHMARK(BM_PrepareObject)->DenseRange(1, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PrepareObject)->DenseRange(1, 4)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace graspd::sim

@@ -70,13 +70,12 @@ PoseSample MakeSample(double t, const Eigen::Isometry3d& X_GO) {
 }  // namespace
 
 struct ShakeSimulator::Impl {
-  dWorldID world = nullptr;
+  internal::OdeWorld ode_world;  // first member: created first, destroyed last
+  dWorldID world = ode_world.id();
   dSpaceID space = nullptr;
   dJointGroupID contacts = nullptr;
 
   Impl() {
-    internal::EnsureOdeReadyOnThisThread();
-    world = dWorldCreate();
     space = dSimpleSpaceCreate(nullptr);
     dSpaceSetCleanup(space, 0);  // trials destroy their own geoms
     contacts = dJointGroupCreate(0);
@@ -85,7 +84,6 @@ struct ShakeSimulator::Impl {
     internal::EnsureOdeReadyOnThisThread();
     dJointGroupDestroy(contacts);
     dSpaceDestroy(space);
-    dWorldDestroy(world);
   }
 
   void Configure(const PhysicsParams& ph, const Eigen::Vector3d& gravity_C) {

@@ -27,9 +27,10 @@ std::once_flag g_init_once;
 std::mutex g_step_mutex;
 bool g_thread_local_stream = false;
 
+// dInitODE2(0) uses automatic tracking of per-thread data: ODE releases it itself
+// (dCleanupODEAllDataForThread is only allowed with dInitFlagManualThreadCleanup).
 struct ThreadData {
   ThreadData() { dAllocateODEDataForThread(dAllocateMaskAll); }
-  ~ThreadData() { dCleanupODEAllDataForThread(); }
 };
 
 }  // namespace
@@ -43,6 +44,20 @@ void EnsureOdeReadyOnThisThread() {
   });
   thread_local ThreadData thread_data;
   (void)thread_data;
+}
+
+OdeWorld::OdeWorld() {
+  EnsureOdeReadyOnThisThread();
+  world_ = dWorldCreate();
+  threading_ = dThreadingAllocateSelfThreadedImplementation();
+  dWorldSetStepThreadingImplementation(world_, dThreadingImplementationGetFunctions(threading_), threading_);
+}
+
+OdeWorld::~OdeWorld() {
+  EnsureOdeReadyOnThisThread();
+  dWorldSetStepThreadingImplementation(world_, nullptr, nullptr);
+  dWorldDestroy(world_);
+  dThreadingFreeImplementation(threading_);
 }
 
 bool RandomStreamIsThreadLocal() {

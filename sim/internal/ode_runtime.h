@@ -23,7 +23,24 @@ namespace graspd::sim::internal {
 
 /// dInitODE2 once per process, dAllocateODEDataForThread(dAllocateMaskAll) once per calling
 /// thread (released at thread exit). Call before any other ODE function on a thread.
+/// Also required for concurrent worlds: each world needs its own threading implementation
+/// (OdeWorld below); ODE's default one is shared by all worlds and asserts
+/// ("m_dependencies_count != 0" in ReleaseAJob) when two threads step at once.
 void EnsureOdeReadyOnThisThread();
+
+/// A world with its own self-threaded step implementation (see above). No-copy engine.
+class OdeWorld {
+ public:
+  OdeWorld();
+  ~OdeWorld();
+  OdeWorld(const OdeWorld&) = delete;
+  OdeWorld& operator=(const OdeWorld&) = delete;
+  dWorldID id() const { return world_; }
+
+ private:
+  dThreadingImplementationID threading_ = nullptr;
+  dWorldID world_ = nullptr;
+};
 
 /// dWorldQuickStep(world, dt) with ODE's random stream set to *seed_state and *seed_state
 /// advanced afterwards. Thread-safe; lock-free when RandomStreamIsThreadLocal().

@@ -101,9 +101,10 @@ TEST(ShakeSimulatorTest, CentredGraspOnCylinderHoldsInAtLeastNineOfTen) {
 }
 
 TEST(ShakeSimulatorTest, GraspAtTheTipOfALongBarFails) {
-  // Top-down grasp 14 cm from the centre of the 30 cm bar: the pads cover its last 2 cm, and
+  // Top-down grasp 14 cm from the centre of the 30 cm bar (4 mm above its mid-plane: the palm
+  // clears the top by 1 cm): the pads cover its last 2 cm, and
   // gravity's torque m g x = 0.27 kg * 9.81 * 0.14 m = 0.37 N m twists it out of the fingers.
-  const ShakeResult tip = RunOk(LongBar(), TopDownGrasp({0.14, 0.0, -0.005}, {0, 1, 0}, 0.03), TestOptions(10));
+  const ShakeResult tip = RunOk(LongBar(), TopDownGrasp({0.14, 0.0, 0.004}, {0, 1, 0}, 0.03), TestOptions(10));
   EXPECT_LE(tip.num_held, 1);
   for (const TrialResult& t : tip.trials) {
     EXPECT_NE(t.outcome, TrialOutcome::kCollidedOnApproach);
@@ -111,7 +112,7 @@ TEST(ShakeSimulatorTest, GraspAtTheTipOfALongBarFails) {
     if (!t.success) EXPECT_GT(t.max_rotation_rad, ShakeOptions{}.success.max_rotation_rad * 0.5);
   }
   // The same bar grasped at its centre holds: the failure is the lever arm, not the bar.
-  const ShakeResult centre = RunOk(LongBar(), TopDownGrasp({0.0, 0.0, -0.005}, {0, 1, 0}, 0.03), TestOptions(5));
+  const ShakeResult centre = RunOk(LongBar(), TopDownGrasp({0.0, 0.0, 0.004}, {0, 1, 0}, 0.03), TestOptions(5));
   EXPECT_EQ(centre.num_held, 5);
 }
 
@@ -195,7 +196,7 @@ TEST(ShakeSimulatorTest, TwoThreadsGiveTheSameResultsAsSerial) {
   ShakeOptions o1 = TestOptions(3, 11), o2 = TestOptions(3, 12);
   o1.record_trajectory = true;
   const std::vector<Job> jobs = {{SimObject::Cylinder(0.03, 0.12), CentredSideGrasp(0.03, 0.06), o1},
-                                 {LongBar(), TopDownGrasp({0.06, 0.0, -0.005}, {0, 1, 0}, 0.03), o2}};
+                                 {LongBar(), TopDownGrasp({0.06, 0.0, 0.004}, {0, 1, 0}, 0.03), o2}};
   std::vector<ShakeResult> serial;
   for (const Job& j : jobs) serial.push_back(RunOk(j.object, j.grasp, j.options));
 
@@ -216,20 +217,25 @@ TEST(ShakeSimulatorTest, TwoThreadsGiveTheSameResultsAsSerial) {
 
 TEST(ShakeSimulatorTest, MeshAndCloudModelsOfACylinderHold) {
   const TriangleMesh mesh = MakeCylinderMesh(0.03, 0.12, 48, 4);
-  std::vector<std::pair<const char*, SimObject>> objects;
-  objects.emplace_back("mesh", SimObject::Mesh(mesh));
   const std::vector<Eigen::Vector3d> points = SampleMeshSurface(mesh, 3000, 5);
-  objects.emplace_back("hull", SimObject::Cloud(points, CloudModel::kConvexHull));
-  objects.emplace_back("pieces", SimObject::Cloud(points, CloudModel::kConvexPieces));
+  struct Case {
+    const char* name;
+    SimObject object;
+    double half_depth;  // of the collision geometry along the approach
+  };
   SimObject spheres = SimObject::Cloud(points, CloudModel::kVoxelSpheres);
   spheres.cloud.voxel_size_m = 0.006;
-  objects.emplace_back("spheres", spheres);
-  for (const auto& [name, object] : objects) {
-    SCOPED_TRACE(name);
+  const std::vector<Case> cases = {
+      {"mesh", SimObject::Mesh(mesh), 0.03},
+      {"hull", SimObject::Cloud(points, CloudModel::kConvexHull), 0.03},
+      {"pieces", SimObject::Cloud(points, CloudModel::kConvexPieces), 0.03},
+      // Voxel spheres stand voxel/2 proud of the sampled surface.
+      {"spheres", spheres, 0.03 + 0.003}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
     ShakeOptions options = TestOptions(3);
-    // Voxel spheres stand voxel/2 proud of the surface: open a little wider.
     options.protocol.open_clearance_m = 0.013;
-    const ShakeResult r = RunOk(object, CentredSideGrasp(0.03, 0.06), options);
+    const ShakeResult r = RunOk(c.object, CentredSideGrasp(c.half_depth, 0.06), options);
     EXPECT_GE(r.num_held, 2);
   }
 }
