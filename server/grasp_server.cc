@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/grasp_planner_service.h"
+#include "server/gripper_sim_service.h"
 #include "server/request_tracker.h"
 #include "server/worker_pool.h"
 
@@ -51,8 +52,13 @@ absl::StatusOr<std::unique_ptr<GraspServer>> GraspServer::Start(ServerOptions op
   self->registry_ = registry ? std::move(registry) : std::make_shared<EmptyModelRegistry>();
   self->tracker_ = std::make_unique<RequestTracker>();
   self->pool_ = std::make_unique<WorkerPool>(self->options_.ResolvedWorkerThreads(), self->options_.queue_capacity);
-  self->service_ = std::make_unique<GraspPlannerService>(self->options_, self->registry_, self->pool_.get(),
-                                                         self->tracker_.get());
+  if (self->options_.serve_planner) {
+    self->service_ = std::make_unique<GraspPlannerService>(self->options_, self->registry_, self->pool_.get(),
+                                                           self->tracker_.get());
+  }
+  if (self->options_.serve_sim) {
+    self->sim_service_ = std::make_unique<GripperSimService>(self->options_, self->pool_.get(), self->tracker_.get());
+  }
 
   grpc::EnableDefaultHealthCheckService(true);  // process-wide switch read by BuildAndStart
   grpc::ServerBuilder builder;
@@ -60,7 +66,8 @@ absl::StatusOr<std::unique_ptr<GraspServer>> GraspServer::Start(ServerOptions op
   // No SO_REUSEPORT: a second graspd on a busy port must fail, not silently share it.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.SetMaxReceiveMessageSize(static_cast<int>(self->options_.max_receive_message_bytes));
-  builder.RegisterService(self->service_.get());
+  if (self->service_) builder.RegisterService(self->service_.get());
+  if (self->sim_service_) builder.RegisterService(self->sim_service_.get());
   builder.SetOption(std::make_unique<ReflectionOption>(self->options_.enable_reflection));
   self->server_ = builder.BuildAndStart();
   if (self->server_ == nullptr || self->port_ == 0) {
@@ -73,9 +80,11 @@ absl::StatusOr<std::unique_ptr<GraspServer>> GraspServer::Start(ServerOptions op
   grpc::HealthCheckServiceInterface* health = self->server_->GetHealthCheckService();
   if (health != nullptr) {
     health->SetServingStatus("", true);
-    health->SetServingStatus(kGraspPlannerServiceName, true);
+    if (self->service_) health->SetServingStatus(kGraspPlannerServiceName, true);
+    if (self->sim_service_) health->SetServingStatus(kGripperSimServiceName, true);
   }
-  spdlog::info("graspd listening on {}", self->address_);
+  spdlog::info("graspd listening on {} (services:{}{})", self->address_,
+               self->service_ ? " grasp.v1.GraspPlanner" : "", self->sim_service_ ? " grasp.v1.GripperSim" : "");
   spdlog::info("workers={} queue_capacity={} max_receive_message_bytes={} max_points={} max_candidates={} "
                "max_grasps={} grippers={} tasks={}",
                self->pool_->num_threads(), self->pool_->queue_capacity(), self->options_.max_receive_message_bytes,

@@ -23,11 +23,13 @@ class Server;
 namespace graspd::server {
 
 class GraspPlannerService;
+class GripperSimService;
 class RequestTracker;
 class WorkerPool;
 
-/// The service name used for the per-service health status.
+/// The service names used for the per-service health status.
 inline constexpr char kGraspPlannerServiceName[] = "grasp.v1.GraspPlanner";
+inline constexpr char kGripperSimServiceName[] = "grasp.v1.GripperSim";
 
 class GraspServer {
  public:
@@ -64,6 +66,7 @@ class GraspServer {
   std::unique_ptr<RequestTracker> tracker_;
   std::unique_ptr<WorkerPool> pool_;
   std::unique_ptr<GraspPlannerService> service_;
+  std::unique_ptr<GripperSimService> sim_service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   std::string address_;

@@ -87,10 +87,9 @@ ModelRepositoryOptions ModelRepositoryOptions::ForFeatureExtractor(const std::st
 
 // ---- RepositoryTaskModel ----
 
-RepositoryTaskModel::RepositoryTaskModel(TaskInfo info, models::TaskPredictor predictor, bool gp_scores_rejected)
-    : info_(std::move(info)), predictor_(std::move(predictor)) {
-  predict_options_.score_rejected = gp_scores_rejected;
-}
+RepositoryTaskModel::RepositoryTaskModel(TaskInfo info, models::TaskPredictor predictor,
+                                         const models::PredictOptions& predict_options)
+    : info_(std::move(info)), predictor_(std::move(predictor)), predict_options_(predict_options) {}
 
 absl::StatusOr<std::vector<TaskScores>> RepositoryTaskModel::ScoreRows(const Eigen::MatrixXd& features,
                                                                        const Eigen::MatrixXd& metrics,
@@ -178,8 +177,11 @@ absl::StatusOr<std::shared_ptr<const RepositoryTaskModel>> LoadRepositoryTaskMod
       (warm->has_gp && !std::isfinite(warm->p_success[0]))) {
     return fail(absl::FailedPreconditionError("warm-up prediction is not finite"));
   }
+  models::PredictOptions predict_options;
+  predict_options.score_rejected = options.gp_scores_rejected;
+  predict_options.max_scored = options.gp_max_scored;
   return std::make_shared<const RepositoryTaskModel>(InfoFor(*model, task, version, path), *std::move(predictor),
-                                                     options.gp_scores_rejected);
+                                                     predict_options);
 }
 
 // ---- ModelRepository ----
@@ -205,7 +207,7 @@ absl::Status ModelRepository::LoadEntry(const std::string& task, const std::stri
     absl::StatusOr<std::shared_ptr<const RepositoryTaskModel>> model =
         LoadRepositoryTaskModel(file.string(), task, v, options_);
     if (!model.ok()) {
-      spdlog::warn("task model {} version {} rejected: {}", task, v, model.status().message());
+      spdlog::warn("task model {} version {} rejected: {}", task, v, std::string(model.status().message()));
       rejected.push_back(absl::StrCat("version ", v, " rejected: ", model.status().message()));
       if (first_error.ok()) first_error = model.status();
       continue;
@@ -223,7 +225,7 @@ absl::Status ModelRepository::LoadEntry(const std::string& task, const std::stri
   if (first_error.ok()) {
     first_error = absl::NotFoundError(absl::StrCat(
         "no ", version.empty() ? "<integer version>" : version, "/", kModelFile, " under ", task_dir.string()));
-    spdlog::warn("task model {}: {}", task, first_error.message());
+    spdlog::warn("task model {}: {}", task, std::string(first_error.message()));
     rejected.push_back(std::string(first_error.message()));
   }
   if (previous != nullptr && previous->model != nullptr) {

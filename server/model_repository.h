@@ -40,6 +40,9 @@ struct ModelRepositoryOptions {
   /// true: the GP scores every candidate; false: only those the k-NN filter accepts (rejected
   /// grasps then have no p_success). DESIGN.md orders filter -> rank -> score.
   bool gp_scores_rejected = false;
+  /// > 0: the GP scores at most this many grasps per request, the best by KDE rank (the GP
+  /// variance costs O(g^2) per grasp for g GP training points); others have no p_success.
+  int gp_max_scored = 0;
 
   /// Options with the extractor's names and codebook size filled in.
   static ModelRepositoryOptions ForFeatureExtractor(const std::string& root);
@@ -48,11 +51,12 @@ struct ModelRepositoryOptions {
 /// One validated, immutable task model.
 class RepositoryTaskModel final : public TaskModel {
  public:
-  RepositoryTaskModel(TaskInfo info, models::TaskPredictor predictor, bool gp_scores_rejected);
+  RepositoryTaskModel(TaskInfo info, models::TaskPredictor predictor, const models::PredictOptions& predict_options);
 
   const TaskInfo& info() const override { return info_; }
   /// accepted = k-NN label 1; rank_key = KDE log-likelihood (Eq. 1); p_success / variance
-  /// absent for rejected grasps unless gp_scores_rejected, and when the plan has no metrics.
+  /// absent for rejected grasps unless gp_scores_rejected, beyond gp_max_scored, and when the
+  /// plan has no metrics.
   /// FAILED_PRECONDITION when the plan has grasps but no feature matrix.
   absl::StatusOr<std::vector<TaskScores>> Score(const grasp::PlanResult& plan) const override;
   absl::StatusOr<std::vector<TaskScores>> Score(const grasp::EvaluateResult& result) const override;

@@ -70,10 +70,14 @@ absl::Status Apply(const json& root, ServerOptions* o) {
   Read(root, "enable_reflection", &o->enable_reflection);
   Read(root, "default_gripper", &o->default_gripper);
   if (auto it = root.find("limits"); it != root.end()) {
-    if (absl::Status s = CheckKeys(*it, "limits", {"max_points", "max_candidates", "max_grasps"}); !s.ok()) return s;
+    if (absl::Status s = CheckKeys(*it, "limits", {"max_points", "max_candidates", "max_grasps", "max_sim_trials",
+                                                     "max_sim_mesh_triangles", "max_sim_cloud_points"}); !s.ok()) return s;
     Read(*it, "max_points", &o->limits.max_points);
     Read(*it, "max_candidates", &o->limits.max_candidates);
     Read(*it, "max_grasps", &o->limits.max_grasps);
+    Read(*it, "max_sim_trials", &o->limits.max_sim_trials);
+    Read(*it, "max_sim_mesh_triangles", &o->limits.max_sim_mesh_triangles);
+    Read(*it, "max_sim_cloud_points", &o->limits.max_sim_cloud_points);
   }
   if (auto it = root.find("defaults"); it != root.end()) {
     if (absl::Status s = CheckKeys(*it, "defaults", {"num_candidates", "max_grasps", "voxel_size_m"}); !s.ok()) {

@@ -36,6 +36,14 @@ absl::Status ServerOptions::Validate() const {
                                                    " max_candidates=", limits.max_candidates,
                                                    " max_grasps=", limits.max_grasps));
   }
+  if (limits.max_sim_trials < 1 || limits.max_sim_mesh_triangles < 1 || limits.max_sim_cloud_points < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("limits must be >= 1, got max_sim_trials=", limits.max_sim_trials,
+                                                   " max_sim_mesh_triangles=", limits.max_sim_mesh_triangles,
+                                                   " max_sim_cloud_points=", limits.max_sim_cloud_points));
+  }
+  if (!serve_planner && !serve_sim) {
+    return absl::InvalidArgumentError("serve_planner and serve_sim are both false: nothing to serve");
+  }
   if (defaults.num_candidates < 1 || defaults.num_candidates > limits.max_candidates) {
     return absl::InvalidArgumentError(absl::StrCat("defaults.num_candidates must be in [1, limits.max_candidates=",
                                                    limits.max_candidates, "], got ", defaults.num_candidates));

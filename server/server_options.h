@@ -17,6 +17,9 @@ struct RequestLimits {
   std::int64_t max_points = 2'000'000;   ///< points in a request cloud
   std::int32_t max_candidates = 5'000;   ///< ScoreGrasps num_candidates; EvaluateGrasps grasps
   std::int32_t max_grasps = 1'000;       ///< ScoreGrasps max_grasps
+  std::int32_t max_sim_trials = 500;     ///< ShakeTest grasps x trials (~70 ms of one core each)
+  std::int64_t max_sim_mesh_triangles = 200'000;  ///< ShakeTest mesh size
+  std::int64_t max_sim_cloud_points = 200'000;    ///< ShakeTest cloud object size
 };
 
 /// Values used when a request leaves a field at 0 / unset.
@@ -34,6 +37,8 @@ struct ServerOptions {
   std::int64_t max_receive_message_bytes = 128LL << 20;  ///< 128 MiB: a 1M-point cloud with normals and rgb fits
   double drain_timeout_s = 10.0;              ///< Shutdown waits this long for in-flight requests
   bool enable_reflection = true;
+  bool serve_planner = true;                  ///< grasp.v1.GraspPlanner (graspd); off in gripper-simd
+  bool serve_sim = true;                      ///< grasp.v1.GripperSim
   RequestLimits limits;
   RequestDefaults defaults;
   /// Gripper registry; the first one named `default_gripper` is used for an empty request

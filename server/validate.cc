@@ -252,7 +252,7 @@ absl::Status CheckPreprocessing(const grasp::v1::PreprocessingOptions& p, const 
   return absl::OkStatus();
 }
 
-absl::StatusOr<grasp::GripperSpec> ResolveGripper(const std::string& name, const ServerOptions& options) {
+absl::StatusOr<grasp::GripperSpec> ResolveGripperImpl(const std::string& name, const ServerOptions& options) {
   const std::string& wanted = name.empty() ? options.default_gripper : name;
   std::vector<std::string> known;
   for (const grasp::GripperSpec& g : options.grippers) {
@@ -285,6 +285,28 @@ absl::StatusOr<CloudLayout> CheckRequestCloud(const grasp::v1::PointCloud& cloud
 }
 
 }  // namespace
+
+absl::StatusOr<grasp::GripperSpec> ResolveGripper(const std::string& name, const ServerOptions& options) {
+  return ResolveGripperImpl(name, options);
+}
+
+absl::StatusOr<grasp::Grasp> GraspFromRequest(const grasp::v1::Grasp& g, const std::string& what) {
+  if (!Finite(g.position())) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": position ", Str(g.position()), " is not finite"));
+  }
+  if (!g.has_orientation()) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": orientation is unset"));
+  }
+  if (absl::Status s = CheckQuaternion(g.orientation(), what + ": orientation"); !s.ok()) return s;
+  if (!std::isfinite(g.width_m()) || g.width_m() < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": width_m must be finite and >= 0, got ", g.width_m()));
+  }
+  grasp::Grasp core = GraspFromProto(g);
+  if (absl::Status s = grasp::ValidateGrasp(core, 1e-6); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(what, ": ", s.message()));
+  }
+  return core;
+}
 
 absl::StatusOr<CloudLayout> CheckCloudLayout(const grasp::v1::PointCloud& cloud, std::int64_t max_points) {
   if (cloud.has_viewpoint() && !Finite(cloud.viewpoint())) {
@@ -324,7 +346,7 @@ absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::Scor
   if (!layout.ok()) return layout.status();
   out.layout = *layout;
 
-  auto gripper = ResolveGripper(request.gripper(), options);
+  auto gripper = ResolveGripperImpl(request.gripper(), options);
   if (!gripper.ok()) return gripper.status();
   out.gripper = *gripper;
   auto model = ResolveTask(request.task(), registry);
@@ -373,7 +395,7 @@ absl::StatusOr<ValidatedEvaluateRequest> ValidateEvaluateRequest(const grasp::v1
   auto layout = CheckRequestCloud(request.cloud(), request.has_cloud(), options.limits.max_points);
   if (!layout.ok()) return layout.status();
   out.layout = *layout;
-  auto gripper = ResolveGripper(request.gripper(), options);
+  auto gripper = ResolveGripperImpl(request.gripper(), options);
   if (!gripper.ok()) return gripper.status();
   out.gripper = *gripper;
   auto model = ResolveTask(request.task(), registry);
@@ -393,23 +415,9 @@ absl::StatusOr<ValidatedEvaluateRequest> ValidateEvaluateRequest(const grasp::v1
 
   out.grasps.reserve(request.grasps_size());
   for (int i = 0; i < request.grasps_size(); ++i) {
-    const grasp::v1::Grasp& g = request.grasps(i);
-    const std::string what = absl::StrCat("grasps[", i, "] (id ", g.id(), ")");
-    if (!Finite(g.position())) {
-      return absl::InvalidArgumentError(absl::StrCat(what, ": position ", Str(g.position()), " is not finite"));
-    }
-    if (!g.has_orientation()) {
-      return absl::InvalidArgumentError(absl::StrCat(what, ": orientation is unset"));
-    }
-    if (absl::Status s = CheckQuaternion(g.orientation(), what + ": orientation"); !s.ok()) return s;
-    if (!std::isfinite(g.width_m()) || g.width_m() < 0) {
-      return absl::InvalidArgumentError(absl::StrCat(what, ": width_m must be finite and >= 0, got ", g.width_m()));
-    }
-    grasp::Grasp core = GraspFromProto(g);
-    if (absl::Status s = grasp::ValidateGrasp(core, 1e-6); !s.ok()) {
-      return absl::InvalidArgumentError(absl::StrCat(what, ": ", s.message()));
-    }
-    out.grasps.push_back(core);
+    auto core = GraspFromRequest(request.grasps(i), absl::StrCat("grasps[", i, "] (id ", request.grasps(i).id(), ")"));
+    if (!core.ok()) return core.status();
+    out.grasps.push_back(*core);
   }
   return out;
 }

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -70,6 +71,13 @@ struct ValidatedEvaluateRequest {
 absl::StatusOr<ValidatedEvaluateRequest> ValidateEvaluateRequest(const grasp::v1::EvaluateGraspsRequest& request,
                                                                  const ServerOptions& options,
                                                                  const ModelRegistry& registry);
+
+/// The gripper named `name` (empty = options.default_gripper); NOT_FOUND listing the known ones.
+absl::StatusOr<grasp::GripperSpec> ResolveGripper(const std::string& name, const ServerOptions& options);
+
+/// A request grasp as a core pose: finite position, set unit quaternion (normalized), finite
+/// width >= 0; INVALID_ARGUMENT prefixed with `what` (e.g. "grasps[3] (id 7)").
+absl::StatusOr<grasp::Grasp> GraspFromRequest(const grasp::v1::Grasp& grasp, const std::string& what);
 
 /// |q| may differ from 1 by at most this before a quaternion is rejected as non-unit.
 inline constexpr double kQuaternionNormTolerance = 1e-3;
