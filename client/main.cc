@@ -4,12 +4,15 @@
 //   graspctl ... score --cloud FILE [--task T] [--top K] [--candidates N] [--seed S]
 //                      [--remove-plane] [--voxel M] [--features] [--metrics] [--json]
 //   graspctl ... evaluate --cloud FILE --grasps JSON_FILE [--task T] [--json]
+//   graspctl ... sim (--mesh FILE | --cloud FILE) (--grasp G... | --grasps JSON | --from-score [--task T] [--top K])
+//                    [--trials N] [--seed S] [--json]
 
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
 #include "client/commands.h"
+#include "client/sim_command.h"
 
 int main(int argc, char** argv) {
   using namespace graspd::client;
@@ -17,7 +20,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   ClientOptions options;
   app.add_option("--target", options.target, "graspd address HOST:PORT")->capture_default_str();
-  app.add_option("--timeout-ms", options.timeout_ms, "per-call deadline in milliseconds")
+  CLI::Option* timeout = app.add_option("--timeout-ms", options.timeout_ms,
+                                        "per-call deadline in milliseconds (sim: 300000 unless given)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
 
@@ -63,7 +67,31 @@ int main(int argc, char** argv) {
   evaluate->add_flag("--metrics", eval_args.metrics, "return the 12 quality metrics of each grasp");
   evaluate->add_flag("--json", eval_args.json, "print the EvaluateGraspsResponse as proto3 JSON");
 
+  SimArgs sim_args;
+  CLI::App* sim = app.add_subcommand("sim", "shake-test grasps in GripperSim (ODE) and print their success rates");
+  sim->add_option("--mesh", sim_args.mesh_path, "object mesh (.ply or .obj)")->check(CLI::ExistingFile);
+  sim->add_option("--mesh-scale", sim_args.mesh_scale, "scale of the mesh coordinates (0.001 for millimetres)")
+      ->check(CLI::PositiveNumber);
+  sim->add_option("--cloud", sim_args.cloud_path, "object cloud (and the sensor cloud for --from-score)")
+      ->check(CLI::ExistingFile);
+  sim->add_option("--cloud-model", sim_args.cloud_model, "how a cloud object collides: hull, pieces, spheres")
+      ->check(CLI::IsMember({"hull", "pieces", "spheres"}));
+  sim->add_flag("--remove-plane", sim_args.remove_plane, "remove the largest plane (table) from the cloud first");
+  sim->add_option("--grasp", sim_args.grasps, "x,y,z,qx,qy,qz,qw,width (repeatable)");
+  sim->add_option("--grasps", sim_args.grasps_path, "JSON grasps file (e.g. score --json)")->check(CLI::ExistingFile);
+  sim->add_flag("--from-score", sim_args.from_score, "simulate the top --top grasps of ScoreGrasps on --cloud");
+  sim->add_option("--task", sim_args.task, "--from-score: task model (empty = geometric order)");
+  sim->add_option("--top", sim_args.top, "--from-score: grasps to simulate")->check(CLI::PositiveNumber);
+  sim->add_option("--candidates", sim_args.candidates, "--from-score: candidates to synthesize");
+  sim->add_option("--gripper", sim_args.gripper, "gripper name (empty = server default)");
+  sim->add_option("--trials", sim_args.trials, "perturbed trials per grasp")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sim->add_option("--seed", sim_args.seed, "random seed (same seed, same result)");
+  sim->add_option("--density", sim_args.density_kg_m3, "object density in kg/m^3")->check(CLI::PositiveNumber);
+  sim->add_flag("--json", sim_args.json, "print the ShakeTestResponse as proto3 JSON");
+
   CLI11_PARSE(app, argc, argv);
+  if (*sim && timeout->count() == 0) options.timeout_ms = 300'000;
   if (score_voxel >= 0) score_args.voxel_m = score_voxel;
   if (eval_voxel >= 0) eval_args.voxel_m = eval_voxel;
 
@@ -71,5 +99,6 @@ int main(int argc, char** argv) {
   if (*tasks) return RunTasks(options, tasks_json, tasks_names, std::cout, std::cerr);
   if (*score) return RunScore(options, score_args, std::cout, std::cerr);
   if (*evaluate) return RunEvaluate(options, eval_args, std::cout, std::cerr);
+  if (*sim) return RunSim(options, sim_args, std::cout, std::cerr);
   return kLocalError;
 }

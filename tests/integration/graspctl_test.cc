@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "grasp/v1/gripper_sim.pb.h"
 #include "tests/integration/test_server.h"
 
 namespace graspd::testing {
@@ -166,6 +167,55 @@ TEST(GraspctlDrainingTest, HealthNotServingExitsThree) {
   const CommandResult run = Graspctl(t.server->address(), "health");
   EXPECT_EQ(run.exit_code, 3);
   EXPECT_EQ(run.out, "NOT_SERVING\n");
+}
+
+TEST_F(GraspctlTest, SimFromScoreSimulatesTheTopGraspsOnTheCloud) {
+  const CommandResult run = Graspctl(
+      Target(), "sim --cloud " + DataPath("krylon.pcd") + " --from-score --top 2 --candidates 200 --trials 2 --seed 4 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  grasp::v1::ShakeTestResponse response;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(run.out, &response).ok()) << run.out;
+  ASSERT_EQ(response.results_size(), 2);
+  for (const auto& r : response.results()) {
+    EXPECT_EQ(r.trials_size(), 2);
+    EXPECT_DOUBLE_EQ(r.success_rate(), r.num_held() / 2.0);
+  }
+  EXPECT_GT(response.object_mass_kg(), 0.0);
+  // The same call again gives the same trials (seeded end to end: synthesis and simulation).
+  const CommandResult again = Graspctl(
+      Target(), "sim --cloud " + DataPath("krylon.pcd") + " --from-score --top 2 --candidates 200 --trials 2 --seed 4 --json");
+  grasp::v1::ShakeTestResponse second;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(again.out, &second).ok());
+  response.clear_total_ms();
+  second.clear_total_ms();
+  EXPECT_EQ(response.SerializeAsString(), second.SerializeAsString());
+}
+
+TEST_F(GraspctlTest, SimOnAMeshFilePrintsATable) {
+  // A 4 x 4 x 10 cm box as an OBJ file, grasped across x at its centre, approaching along +y.
+  const std::string path = ::testing::TempDir() + "/box.obj";
+  {
+    std::ofstream obj(path);
+    for (int i = 0; i < 8; ++i) {
+      obj << "v " << ((i & 1) ? 0.02 : -0.02) << " " << ((i & 2) ? 0.02 : -0.02) << " " << ((i & 4) ? 0.05 : -0.05)
+          << "\n";
+    }
+    // Outward-oriented faces (1-based vertex indices).
+    obj << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+  }
+  // R_CG columns (x, -z, y) as a quaternion: rotation of -90 degrees about x.
+  const CommandResult run =
+      Graspctl(Target(), "sim --mesh " + path + " --grasp 0,-0.005,0,-0.70710678,0,0,0.70710678,0.06 --trials 3 --seed 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("success"));
+  EXPECT_THAT(run.out, HasSubstr("held"));
+  EXPECT_THAT(run.out, HasSubstr("3/3"));  // a centred grasp on a box holds
+  const CommandResult bad = Graspctl(Target(), "sim --mesh " + path + " --grasp 0,0,0,0,0,0,1,wide");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("width = 'wide' is not a number"));
+  const CommandResult too_wide = Graspctl(Target(), "sim --mesh " + path + " --grasp 0,0,0,0,0,0,1,0.3");
+  EXPECT_EQ(too_wide.exit_code, 1);
+  EXPECT_THAT(too_wide.err, HasSubstr("INVALID_ARGUMENT"));
 }
 
 }  // namespace
