@@ -153,8 +153,9 @@ BENCHMARK(BM_PredictAll)->Arg(300)->Arg(1000)->Arg(2000)->Unit(benchmark::kMilli
 
 // The production path: TaskPredictor::Predict on raw rows (standardize -> k-NN filter -> KDE ->
 // t-test selection + PCA -> GP), model from Train() on 2,000 demonstrations x 104 features (LMNN
-// on all of them) and `gp_points` metric rows x 12. Arguments: GP training points, and
-// score_rejected (1: GP on every candidate; 0: only on the candidates the filter accepts).
+// on all of them) and `gp_points` metric rows x 12. Arguments: GP training points,
+// score_rejected (1: GP on every candidate; 0: only on the candidates the filter accepts), and
+// max_scored (> 0: GP only on that many best-KDE-ranked candidates).
 struct TrainedBenchModel {
   TaskPredictor predictor;
   Eigen::MatrixXd features, metrics;  // 1,000 raw candidates
@@ -194,6 +195,7 @@ void BM_TaskPredictorPredict(benchmark::State& state) {
   const TrainedBenchModel& m = Trained(static_cast<int>(state.range(0)));
   PredictOptions options;
   options.score_rejected = state.range(1) != 0;
+  options.max_scored = static_cast<int>(state.range(2));
   for (auto _ : state) {
     auto p = m.predictor.Predict(m.features, m.metrics, options);
     benchmark::DoNotOptimize(p->p_success.data());
@@ -204,7 +206,8 @@ void BM_TaskPredictorPredict(benchmark::State& state) {
       static_cast<double>((m.predictor.model().metric_diagonal.array() > 0.0).count());
 }
 BENCHMARK(BM_TaskPredictorPredict)
-    ->Args({300, 1})->Args({300, 0})->Args({1000, 1})->Args({1000, 0})
+    ->Args({300, 1, 0})->Args({300, 0, 0})->Args({300, 0, 50})
+    ->Args({1000, 1, 0})->Args({1000, 0, 0})->Args({1000, 0, 50})
     ->Unit(benchmark::kMillisecond);
 
 // Features only (no GP): the k-NN filter + KDE ranker part of the request path.

@@ -6,12 +6,14 @@
 //   graspctl ... evaluate --cloud FILE --grasps JSON_FILE [--task T] [--json]
 //   graspctl ... sim (--mesh FILE | --cloud FILE) (--grasp G... | --grasps JSON | --from-score [--task T] [--top K])
 //                    [--trials N] [--seed S] [--json]
+//   graspctl gen-data --out DIR [--seed S] [--classes mug,knife,...] [--objects N] [--views V] ...
 
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
 #include "client/commands.h"
+#include "client/gen_data_command.h"
 #include "client/sim_command.h"
 
 int main(int argc, char** argv) {
@@ -90,7 +92,32 @@ int main(int argc, char** argv) {
   sim->add_option("--density", sim_args.density_kg_m3, "object density in kg/m^3")->check(CLI::PositiveNumber);
   sim->add_flag("--json", sim_args.json, "print the ShakeTestResponse as proto3 JSON");
 
+  GenDataArgs gen_args;
+  graspd::sim::DatasetOptions& gen = gen_args.options;
+  CLI::App* gen_data = app.add_subcommand("gen-data", "generate a labelled training set from procedural objects (local)");
+  gen_data->add_option("--out", gen_args.out_dir, "output directory")->required();
+  gen_data->add_option("--seed", gen.seed, "seed of everything (same seed, same files)")->capture_default_str();
+  gen_data->add_option("--classes", gen_args.classes, "comma-separated: mug,glass,bottle,knife,hammer,screwdriver,pen");
+  gen_data->add_option("--objects", gen.objects_per_class, "objects per class")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  gen_data->add_option("--views", gen.views_per_object, "camera views per object")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  gen_data->add_option("--candidates", gen.candidates_per_view, "candidates synthesized per view")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  gen_data->add_option("--grasps", gen.grasps_per_view, "collision-free candidates labelled per view")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  gen_data->add_option("--trials", gen.shake_trials, "shake-test trials per grasp")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  gen_data->add_option("--threads", gen.threads, "threads for the shake tests")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  gen_data->add_option("--noise", gen.depth_noise_m, "depth noise sigma [m]")->capture_default_str();
+  gen_data->add_option("--success-threshold", gen.success_threshold, "success = success rate >= this")
+      ->capture_default_str();
+  bool gen_quiet = false;
+  gen_data->add_flag("--quiet", gen_quiet, "no progress bar");
+
   CLI11_PARSE(app, argc, argv);
+  gen_args.progress = !gen_quiet;
   if (*sim && timeout->count() == 0) options.timeout_ms = 300'000;
   if (score_voxel >= 0) score_args.voxel_m = score_voxel;
   if (eval_voxel >= 0) eval_args.voxel_m = eval_voxel;
@@ -100,5 +127,6 @@ int main(int argc, char** argv) {
   if (*score) return RunScore(options, score_args, std::cout, std::cerr);
   if (*evaluate) return RunEvaluate(options, eval_args, std::cout, std::cerr);
   if (*sim) return RunSim(options, sim_args, std::cout, std::cerr);
+  if (*gen_data) return RunGenData(gen_args, std::cout, std::cerr);
   return kLocalError;
 }

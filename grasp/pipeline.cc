@@ -13,6 +13,13 @@
 //                                                       how much of the finger length is used
 //   score     = 0.6 antipodal + 0.2 centred + 0.2 depth
 //
+// Table retreat (PlanGrasps only): a candidate whose palm or fingers dip into the scene's table
+// plane is moved back along -approach until every box corner is 2 mm above the plane, when its
+// approach points into the table (a.n <= -0.2) and the retreat is at most one finger length; the
+// moved grasp is checked again like any other. Synthesis places the closing region on the object
+// without knowing the table, so without this step a flat object on a table (a knife, a pen)
+// would get almost no collision-free top grasps. EvaluateGrasps checks grasps as given.
+//
 // Without normals `antipodal` is 0.5 (neutral). Ties are broken by the candidate id, so the order
 // is a pure function of (cloud, options, seed).
 
@@ -22,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "grasp/features/closing_region.h"
@@ -63,10 +71,35 @@ double GeometricScore(const PreparedCloud& cloud, const ObjectCells& cells, cons
   return 0.6 * antipodal + 0.2 * centred + 0.2 * depth;
 }
 
+constexpr double kTableClearance = 0.002;
+
+std::optional<Grasp> RetreatFromTable(const Grasp& grasp, const GripperSpec& spec, const Plane& table) {
+  const double a_n = grasp.approach().dot(table.normal);
+  if (a_n > -0.2) return std::nullopt;  // backing off would barely raise the gripper
+  const GripperBoxes boxes = MakeGripperBoxes(grasp, spec);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d local(((k & 1) ? 0.5 : -0.5) * part->size.x(), ((k & 2) ? 0.5 : -0.5) * part->size.y(),
+                                  ((k & 4) ? 0.5 : -0.5) * part->size.z());
+      lowest = std::min(lowest, table.SignedDistance(part->center + part->rotation * local));
+    }
+  }
+  if (lowest >= kTableClearance) return std::nullopt;
+  // Moving by -s a raises every point by s (-a.n).
+  const double s = (kTableClearance - lowest) / -a_n;
+  if (s > spec.finger_length_m) return std::nullopt;
+  Grasp moved = grasp;
+  moved.position -= s * grasp.approach();
+  return moved;
+}
+
 // Geometric scores and collision verdicts of `grasps`, split over `threads` (same output).
+// With `table` (PlanGrasps), candidates that meet it are retreated (RetreatFromTable) in place.
 void CheckAndScore(const PreparedCloud& cloud, const CollisionChecker& checker, const ObjectCells& cells,
-                   const GripperSpec& spec, const std::vector<Grasp>& grasps, int threads,
+                   const GripperSpec& spec, std::vector<Grasp>* grasps_in_out, const Plane* table, int threads,
                    std::vector<RejectReason>* reasons, std::vector<double>* scores, bool score_rejected) {
+  std::vector<Grasp>& grasps = *grasps_in_out;
   reasons->assign(grasps.size(), RejectReason::kOk);
   scores->assign(grasps.size(), 0.0);
   ParallelFor(
@@ -76,6 +109,15 @@ void CheckAndScore(const PreparedCloud& cloud, const CollisionChecker& checker, 
         RegionScratch scratch;
         for (std::size_t i = begin; i < end; ++i) {
           (*reasons)[i] = checker.Check(grasps[i]);
+          if ((*reasons)[i] == RejectReason::kCollidesWithScene && table != nullptr) {
+            if (std::optional<Grasp> moved = RetreatFromTable(grasps[i], spec, *table)) {
+              const RejectReason again = checker.Check(*moved);
+              if (again == RejectReason::kOk) {
+                grasps[i] = *moved;
+                (*reasons)[i] = again;
+              }
+            }
+          }
           if ((*reasons)[i] == RejectReason::kOk || score_rejected) {
             (*scores)[i] = GeometricScore(cloud, cells, grasps[i], spec, &inside, &scratch);
           }
@@ -138,8 +180,8 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   const ObjectCells cells = BuildObjectCells(pc);
   std::vector<RejectReason> reasons;
   std::vector<double> scores;
-  CheckAndScore(pc, checker, cells, spec, candidates, options.synthesis.num_threads, &reasons, &scores,
-                /*score_rejected=*/false);
+  CheckAndScore(pc, checker, cells, spec, &candidates, scene.table ? &*scene.table : nullptr,
+                options.synthesis.num_threads, &reasons, &scores, /*score_rejected=*/false);
   std::vector<std::size_t> kept;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     switch (reasons[i]) {
@@ -201,8 +243,9 @@ absl::StatusOr<EvaluateResult> EvaluateGrasps(const PointCloud& cloud, const Sce
   t = Clock::now();
   const CollisionChecker checker(pc, scene, spec);
   const ObjectCells cells = BuildObjectCells(pc);
-  CheckAndScore(pc, checker, cells, spec, grasps, options.synthesis.num_threads, &result.reasons,
-                &result.geometric_scores, /*score_rejected=*/true);
+  std::vector<Grasp> as_given = grasps;
+  CheckAndScore(pc, checker, cells, spec, &as_given, /*table=*/nullptr, options.synthesis.num_threads,
+                &result.reasons, &result.geometric_scores, /*score_rejected=*/true);
   result.timings.collision_ms = MsSince(t);
   if (absl::Status s = Stop(stop); !s.ok()) return s;
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 
@@ -36,6 +37,7 @@ int NumericTable::ColumnIndex(const std::string& name) const {
 absl::StatusOr<NumericTable> ParseNumericCsv(absl::string_view text, absl::string_view source) {
   NumericTable table;
   std::vector<std::vector<double>> rows;
+  if (absl::StartsWith(text, "\xEF\xBB\xBF")) text.remove_prefix(3);  // UTF-8 byte-order mark
   int line_no = 0;
   bool have_header = false;
   for (absl::string_view raw : absl::StrSplit(text, '\n')) {

@@ -4,10 +4,10 @@
 // Format: the first non-empty line is a header of column names; every other non-empty line is
 // one row with exactly as many comma-separated cells as the header. Cells are trimmed of spaces
 // and tabs; a cell wrapped in double quotes has them removed (no embedded commas or quotes).
-// "\r\n" line ends are accepted. Every data cell must parse completely as a finite decimal
-// number (std::strtod); an empty cell, "nan", "inf" or text is an error that names the source,
-// the line number (1-based, counting the header), the data row (0-based) and the column (name
-// and 0-based index), e.g.
+// "\r\n" line ends and a leading UTF-8 byte-order mark are accepted. Every data cell must
+// parse completely as a finite decimal number (std::strtod); an empty cell, "nan", "inf" or
+// text is an error that names the source, the line number (1-based, counting the header), the
+// data row (0-based) and the column (name and 0-based index), e.g.
 //   demos.csv line 7 (data row 5), column 3 'grasp_energy': missing value
 //
 // TrainingSetFromTable splits a table into a TrainingSet by column names.

@@ -154,7 +154,10 @@ Eigen::VectorXd KdeRanker::LogLikelihoodFromNeighbours(const Eigen::MatrixXd& Zq
 }
 
 Eigen::VectorXd KdeRanker::LogLikelihood(const Eigen::MatrixXd& Q) const {
-  const NeighbourTable nb = index_.Search(Q, k_);
+  return LogLikelihoodFromTable(Q, index_.Search(Q, k_));
+}
+
+Eigen::VectorXd KdeRanker::LogLikelihoodFromTable(const Eigen::MatrixXd& Q, const NeighbourTable& nb) const {
   return LogLikelihoodFromNeighbours(index_.Embed(Q), index_.embedded_references(), nb.index, h_active_);
 }
 

@@ -63,6 +63,10 @@ class KdeRanker {
   /// log p(x* | X_t) for every row of Q. @pre Q.cols() == dimension().
   Eigen::VectorXd LogLikelihood(const Eigen::MatrixXd& Q) const;
 
+  /// Same, given the k() nearest references of every row of Q in this ranker's reference
+  /// order (positions in `positives`), e.g. from a shared MetricNeighbourIndex::SearchWithSubset.
+  Eigen::VectorXd LogLikelihoodFromTable(const Eigen::MatrixXd& Q, const NeighbourTable& nb) const;
+
   /// h_d per original dimension in embedded units (0 for inactive dimensions).
   const Eigen::VectorXd& bandwidths() const { return bandwidths_; }
   double cv_factor() const { return cv_factor_; }  ///< c (1 without cross-validation)

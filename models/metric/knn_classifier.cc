@@ -35,8 +35,11 @@ int KnnClassifier::ClassColumn(int label) const {
 }
 
 KnnPrediction KnnClassifier::Predict(const Eigen::MatrixXd& Q) const {
-  const NeighbourTable nb = index_.Search(Q, k_);
-  const int m = static_cast<int>(Q.rows());
+  return PredictFromNeighbours(index_.Search(Q, k_));
+}
+
+KnnPrediction KnnClassifier::PredictFromNeighbours(const NeighbourTable& nb) const {
+  const int m = static_cast<int>(nb.index.rows());
   const int C = static_cast<int>(classes_.size());
   const int kk = nb.k();
   KnnPrediction out;

@@ -35,6 +35,9 @@ class KnnClassifier {
   /// @pre Q.cols() == dimension().
   KnnPrediction Predict(const Eigen::MatrixXd& Q) const;
 
+  /// Votes from a neighbour table of this classifier's index (e.g. index().SearchWithSubset).
+  KnnPrediction PredictFromNeighbours(const NeighbourTable& nb) const;
+
   /// Column of `votes` for `label`, or -1 if the label is not a training class.
   int ClassColumn(int label) const;
 

@@ -2,11 +2,43 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "absl/strings/str_cat.h"
 #include "models/linalg/pairwise_distances.h"
 
 namespace graspd::models {
+namespace {
+
+// The k smallest values seen so far, ascending; worst() is +inf until k are held (k = 0: -inf,
+// nothing is ever inserted).
+class SortedTopK {
+ public:
+  explicit SortedTopK(int k) : k_(k), items_(static_cast<std::size_t>(k)) {}
+  void Clear() {
+    size_ = 0;
+    worst_ = k_ > 0 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+  }
+  float worst() const { return worst_; }
+  // @pre v < worst()
+  void Insert(float v, int index) {
+    int pos = size_ < k_ ? size_++ : k_ - 1;
+    while (pos > 0 && items_[pos - 1].squared_distance > v) {
+      items_[pos] = items_[pos - 1];
+      --pos;
+    }
+    items_[pos] = {index, v};
+    if (size_ == k_) worst_ = static_cast<float>(items_[k_ - 1].squared_distance);
+  }
+  std::vector<Neighbour> neighbours() const { return {items_.begin(), items_.begin() + size_}; }
+
+ private:
+  int k_, size_ = 0;
+  float worst_ = 0.0f;
+  std::vector<Neighbour> items_;
+};
+
+}  // namespace
 
 absl::StatusOr<MetricNeighbourIndex> MetricNeighbourIndex::Create(
     const Eigen::MatrixXd& X, const Eigen::VectorXd& metric_diagonal) {
@@ -34,8 +66,7 @@ absl::StatusOr<MetricNeighbourIndex> MetricNeighbourIndex::Create(
   idx.sqrt_m_.resize(a);
   for (int c = 0; c < a; ++c) idx.sqrt_m_[c] = std::sqrt(metric_diagonal[idx.active_[c]]);
   idx.Zd_ = idx.Embed(X);
-  idx.Zf_ = idx.Zd_.cast<float>();
-  idx.z2_ = idx.Zf_.rowwise().squaredNorm();
+  idx.packed_ = PackedReferences(idx.Zd_.cast<float>());
   return idx;
 }
 
@@ -47,43 +78,71 @@ Eigen::MatrixXd MetricNeighbourIndex::Embed(const Eigen::MatrixXd& Q) const {
   return Z;
 }
 
+template <typename ToReference>
+void MetricNeighbourIndex::FillExact(const Eigen::RowVectorXd& zq, const std::vector<Neighbour>& nb,
+                                     ToReference to_reference, int q, NeighbourTable* table) const {
+  // Exact distances in double for the selected references, re-sorted (ties -> lower index).
+  std::vector<Neighbour> exact(nb.size());
+  for (std::size_t c = 0; c < nb.size(); ++c) {
+    exact[c] = {nb[c].index, (zq - Zd_.row(to_reference(nb[c].index))).squaredNorm()};
+  }
+  std::sort(exact.begin(), exact.end(), [](const Neighbour& x, const Neighbour& y) {
+    return x.squared_distance < y.squared_distance ||
+           (x.squared_distance == y.squared_distance && x.index < y.index);
+  });
+  for (std::size_t c = 0; c < exact.size(); ++c) {
+    table->index(q, static_cast<int>(c)) = exact[c].index;
+    table->squared_distance(q, static_cast<int>(c)) = exact[c].squared_distance;
+  }
+}
+
 NeighbourTable MetricNeighbourIndex::Search(const Eigen::MatrixXd& Q, int k) const {
+  NeighbourTable table, unused;
+  SearchWithSubset(Q, k, {}, 0, &table, &unused);
+  return table;
+}
+
+void MetricNeighbourIndex::SearchWithSubset(const Eigen::MatrixXd& Q, int k, const std::vector<int>& subset,
+                                            int k_subset, NeighbourTable* all, NeighbourTable* in_subset) const {
   const int m = static_cast<int>(Q.rows());
   const int n = size();
+  const int s = static_cast<int>(subset.size());
   const int kk = std::max(0, std::min(k, n));
-  NeighbourTable table;
-  table.index.resize(m, kk);
-  table.squared_distance.resize(m, kk);
-  if (m == 0 || kk == 0) return table;
+  const int ks = std::max(0, std::min(k_subset, s));
+  all->index.resize(m, kk);
+  all->squared_distance.resize(m, kk);
+  in_subset->index.resize(m, ks);
+  in_subset->squared_distance.resize(m, ks);
+  if (m == 0 || (kk == 0 && ks == 0)) return;
   const Eigen::MatrixXd Zq = Embed(Q);
-  constexpr int kBlock = 256;  // query rows per GEMM: bounds the distance block to n x 256
+  // Position of each reference in `subset`, or -1.
+  std::vector<int> subset_pos(static_cast<std::size_t>(n), -1);
+  for (int p = 0; p < s; ++p) subset_pos[subset[p]] = p;
+  constexpr int kBlock = 256;  // query rows per product: bounds the distance block to n x 256
   Eigen::MatrixXf D2t;  // n x block: column r = squared distances of query r (contiguous)
-  std::vector<Neighbour> exact(kk);
+  SortedTopK top_all(kk), top_subset(ks);
+  const auto identity = [](int i) { return i; };
+  const auto subset_row = [&subset](int p) { return subset[p]; };
   for (int b0 = 0; b0 < m; b0 += kBlock) {
     const int bm = std::min(kBlock, m - b0);
     const Eigen::MatrixXf Zb = Zq.middleRows(b0, bm).cast<float>();
-    // D2^T = 1 |z_q|^2^T + |z_x|^2 1^T - 2 Zx Zq^T
-    D2t.resize(n, bm);
-    D2t.noalias() = -2.0f * Zf_ * Zb.transpose();
-    D2t.colwise() += z2_;
-    D2t.rowwise() += Zb.rowwise().squaredNorm().transpose();
+    // D2^T = 1 |z_q|^2^T + |z_x|^2 1^T - 2 Zx Zq^T  (one product for both searches)
+    packed_.SquaredDistances(Zb, &D2t);
     for (int r = 0; r < bm; ++r) {
-      const std::vector<Neighbour> nb = SmallestK(D2t.col(r), kk);
-      // Exact distances in double for the selected references, re-sorted (ties -> lower index).
-      for (int c = 0; c < kk; ++c) {
-        exact[c] = {nb[c].index, (Zq.row(b0 + r) - Zd_.row(nb[c].index)).squaredNorm()};
+      // One scan selects both lists (strict <, ascending j: ties keep the lower index).
+      const float* col = D2t.data() + static_cast<std::size_t>(r) * n;
+      top_all.Clear();
+      top_subset.Clear();
+      for (int j = 0; j < n; ++j) {
+        const float v = col[j];
+        if (v < top_all.worst()) top_all.Insert(v, j);
+        if (v < top_subset.worst() && subset_pos[j] >= 0) top_subset.Insert(v, subset_pos[j]);
       }
-      std::sort(exact.begin(), exact.end(), [](const Neighbour& x, const Neighbour& y) {
-        return x.squared_distance < y.squared_distance ||
-               (x.squared_distance == y.squared_distance && x.index < y.index);
-      });
-      for (int c = 0; c < kk; ++c) {
-        table.index(b0 + r, c) = exact[c].index;
-        table.squared_distance(b0 + r, c) = exact[c].squared_distance;
-      }
+      const Eigen::RowVectorXd zq = Zq.row(b0 + r);
+      if (kk > 0) FillExact(zq, top_all.neighbours(), identity, b0 + r, all);
+      if (ks > 0) FillExact(zq, top_subset.neighbours(), subset_row, b0 + r, in_subset);
     }
   }
-  return table;
 }
 
 }  // namespace graspd::models

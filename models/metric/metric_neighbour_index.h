@@ -4,8 +4,8 @@
 // Only the active dimensions (m_d > 0) are stored: a dimension LMNN drove to zero adds
 // nothing to any distance, so dropping it is exact and saves work.
 // Queries are batched: the squared distances of a block of queries to every reference row
-// come from one matrix product (|z_q|^2 + |z_x|^2 - 2 z_q . z_x), evaluated in single
-// precision (relative error ~1e-6 of |z|^2; it only affects the order of near-ties) — the
+// come from one matrix product (|z_q|^2 + |z_x|^2 - 2 z_q . z_x; PackedReferences, AVX2 when
+// the CPU has it), evaluated in single precision (relative error ~1e-6 of |z|^2; it only affects the order of near-ties) — the
 // values returned are recomputed exactly in double for the selected neighbours.
 //
 // Copyable value type.
@@ -15,6 +15,8 @@
 #include <Eigen/Core>
 
 #include "absl/status/statusor.h"
+#include "models/linalg/packed_distances.h"
+#include "models/linalg/pairwise_distances.h"
 
 namespace graspd::models {
 
@@ -36,6 +38,13 @@ class MetricNeighbourIndex {
   /// The min(k, size()) nearest references of every row of Q (m x D). @pre Q.cols() == dimension().
   NeighbourTable Search(const Eigen::MatrixXd& Q, int k) const;
 
+  /// One pass for two searches sharing the distance computation: the min(k, size()) nearest
+  /// references into *all, and the min(k_subset, subset.size()) nearest among the rows
+  /// `subset` into *in_subset (its indices are positions in `subset`). Same results as Search
+  /// on the whole index and on an index of the subset rows. @pre subset entries in [0, size()).
+  void SearchWithSubset(const Eigen::MatrixXd& Q, int k, const std::vector<int>& subset, int k_subset,
+                        NeighbourTable* all, NeighbourTable* in_subset) const;
+
   /// z(Q) restricted to the active dimensions (m x active), double.
   Eigen::MatrixXd Embed(const Eigen::MatrixXd& Q) const;
 
@@ -47,12 +56,17 @@ class MetricNeighbourIndex {
   const Eigen::MatrixXd& embedded_references() const { return Zd_; }
 
  private:
+  // Fills row q of *table from candidate neighbours `nb` (indices via `to_reference`), with
+  // exact double distances, sorted by (distance, index).
+  template <typename ToReference>
+  void FillExact(const Eigen::RowVectorXd& zq, const std::vector<Neighbour>& nb, ToReference to_reference,
+                 int q, NeighbourTable* table) const;
+
   Eigen::VectorXd metric_diagonal_;
   std::vector<int> active_;   // dimensions with m_d > 0
   Eigen::VectorXd sqrt_m_;    // sqrt(m_d) over active dims
   Eigen::MatrixXd Zd_;        // references embedded, double
-  Eigen::MatrixXf Zf_;        // same, float (GEMM)
-  Eigen::VectorXf z2_;        // |z_x|^2 in float
+  PackedReferences packed_;   // same, float, packed for the distance kernel
 };
 
 }  // namespace graspd::models

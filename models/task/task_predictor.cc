@@ -1,5 +1,6 @@
 #include "models/task/task_predictor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -169,7 +170,9 @@ absl::StatusOr<TaskPredictor> TaskPredictor::Create(const TrainedTaskModel& mode
   const Eigen::Index n_pos = model.demonstration_labels.sum();
   Eigen::MatrixXd positives(n_pos, model.demonstrations.cols());
   for (Eigen::Index i = 0, r = 0; i < model.demonstrations.rows(); ++i) {
-    if (model.demonstration_labels[i] == 1) positives.row(r++) = model.demonstrations.row(i);
+    if (model.demonstration_labels[i] != 1) continue;
+    positives.row(r++) = model.demonstrations.row(i);
+    p.positive_rows_.push_back(static_cast<int>(i));
   }
   absl::StatusOr<KdeRanker> kde =
       KdeRanker::FromParameters(positives, model.metric_diagonal, model.kde_bandwidths, model.kde_k);
@@ -224,11 +227,14 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
   }
   // Step 6: z = standardized features; k-NN vote in D_M (Eq. 2).
   const Eigen::MatrixXd Z = standardizer_.Transform(features);
-  const KnnPrediction knn = knn_.Predict(Z);
+  // One distance GEMM serves both the k-NN filter (all demonstrations) and the KDE (positives).
+  NeighbourTable all, positives;
+  knn_.index().SearchWithSubset(Z, knn_.k(), positive_rows_, kde_.k(), &all, &positives);
+  const KnnPrediction knn = knn_.PredictFromNeighbours(all);
   out.knn_label = knn.labels;
   out.knn_vote = knn.votes.col(positive_column_);
   // Step 7: Eq. 1 over the kde_k nearest positives.
-  out.kde_log_likelihood = kde_.LogLikelihood(Z);
+  out.kde_log_likelihood = kde_.LogLikelihoodFromTable(Z, positives);
   // Step 8: GP on PCA(selected metrics).
   out.has_gp = use_metrics;
   out.p_success = out.latent_mean = out.latent_variance = Eigen::VectorXd::Constant(m, nan);
@@ -237,6 +243,14 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
     rows.reserve(static_cast<std::size_t>(m));
     for (Eigen::Index i = 0; i < m; ++i) {
       if (options.score_rejected || out.knn_label[i] == 1) rows.push_back(static_cast<int>(i));
+    }
+    if (options.max_scored > 0 && static_cast<int>(rows.size()) > options.max_scored) {
+      // Keep the max_scored best-ranked rows (KDE log-likelihood, descending), in row order.
+      std::stable_sort(rows.begin(), rows.end(), [&](int a, int b) {
+        return out.kde_log_likelihood[a] > out.kde_log_likelihood[b];
+      });
+      rows.resize(static_cast<std::size_t>(options.max_scored));
+      std::sort(rows.begin(), rows.end());
     }
     Eigen::MatrixXd selected(static_cast<Eigen::Index>(rows.size()), metrics.cols());
     for (std::size_t r = 0; r < rows.size(); ++r) selected.row(static_cast<Eigen::Index>(r)) = metrics.row(rows[r]);

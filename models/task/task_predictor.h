@@ -35,6 +35,10 @@ struct PredictOptions {
   /// false: the GP scores only the rows the k-NN filter accepts (DESIGN.md: filter, then
   /// rank, then score); the other rows get NaN p_success / variance. true: every row.
   bool score_rejected = true;
+  /// > 0: the GP scores at most this many of the rows it would score, those with the highest
+  /// KDE log-likelihood (ties: lower row); the rest get NaN. The GP variance costs O(g^2) per
+  /// row (g GP training points), so this bounds a request's GP time. 0 = no limit.
+  int max_scored = 0;
 };
 
 /// Per-row results; every vector has one entry per input row.
@@ -76,7 +80,8 @@ class TaskPredictor {
   KdeRanker kde_;
   Pca pca_;
   GpClassifier gp_;
-  int positive_column_ = -1;  // column of knn_ votes for label 1
+  int positive_column_ = -1;     // column of knn_ votes for label 1
+  std::vector<int> positive_rows_;  // demonstration rows with label 1 (= kde_ reference order)
 };
 
 /// Checks that every entry of `X` is finite; INVALID_ARGUMENT "<what> row r column c (name) is v".

@@ -1,6 +1,7 @@
 #include "sim/internal/contact_callback.h"
 
 #include <algorithm>
+#include <mutex>
 #include <cstdint>
 
 #include "sim/internal/ode_object.h"
@@ -121,10 +122,34 @@ void ContactManager::HandlePair(dGeomID gripper_geom, dGeomID object_geom) {
   Emit(slot, X_CB_, T_BG_now, create_joints_);
 }
 
+namespace {
+
+// Debian's ODE 0.16 is built without ODE_EXT_mt_collisions: its trimesh (OPCODE) colliders keep
+// caches that are not safe to use from two threads at once (we saw "dIN_RANGE(index, 0,
+// getMeshTriangleCount())" assertions with two simulators on two threads). Trimesh narrowphases
+// are therefore serialised process-wide unless ODE says its collisions are thread-safe; the other
+// colliders (box, capsule, cylinder, convex, sphere) keep no shared state and run in parallel.
+// Serialising changes no result: each call still sees only its own geoms.
+bool TrimeshNeedsLock() {
+  static const bool needs = dCheckConfiguration("ODE_EXT_mt_collisions") == 0;
+  return needs;
+}
+std::mutex& TrimeshMutex() {
+  static std::mutex mu;
+  return mu;
+}
+
+}  // namespace
+
 void ContactManager::NarrowCallback(void* data, dGeomID o1, dGeomID o2) {
   auto* self = static_cast<ContactManager*>(data);
   if (IsObject(o1) == IsObject(o2)) return;
+  std::unique_lock<std::mutex> trimesh_lock(TrimeshMutex(), std::defer_lock);
+  if ((dGeomGetClass(o1) == dTriMeshClass || dGeomGetClass(o2) == dTriMeshClass) && TrimeshNeedsLock()) {
+    trimesh_lock.lock();
+  }
   const int n = dCollide(o1, o2, self->max_contacts_, self->buffer_.data(), sizeof(dContactGeom));
+  if (trimesh_lock.owns_lock()) trimesh_lock.unlock();
   Cache& cache = self->caches_[self->collecting_slot_];
   const Eigen::Isometry3d X_BC = self->X_CB_.inverse();
   for (int i = 0; i < n; ++i) {

@@ -26,6 +26,9 @@ TEST(CsvReaderTest, ParsesHeaderRowsQuotesAndCrLf) {
   EXPECT_EQ(t->lines[1], 4);  // the blank line 3 is skipped
   EXPECT_EQ(t->ColumnIndex("c"), 2);
   EXPECT_EQ(t->ColumnIndex("zz"), -1);
+  auto bom = ParseNumericCsv("\xEF\xBB\xBFtask_label,x\n1,2\n");
+  ASSERT_TRUE(bom.ok());
+  EXPECT_EQ(bom->columns[0], "task_label");
 }
 
 TEST(CsvReaderTest, BadCellsNameLineRowAndColumn) {

@@ -135,6 +135,23 @@ TEST(TaskPredictorTest, BatchEqualsRowByRowAndFilterOnlyScoresAccepted) {
   }
   EXPECT_GT(accepted, 0);
   EXPECT_LT(accepted, 30);
+  // max_scored: only the 4 best-ranked rows (KDE) get a GP score, with unchanged values.
+  PredictOptions top4;
+  top4.max_scored = 4;
+  auto top = predictor->Predict(queries.features, queries.metrics, top4);
+  ASSERT_TRUE(top.ok());
+  std::vector<int> order(30);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return batch->kde_log_likelihood[a] > batch->kde_log_likelihood[b]; });
+  for (int rank = 0; rank < 30; ++rank) {
+    const int q = order[rank];
+    if (rank < 4) {
+      EXPECT_NEAR(top->p_success[q], batch->p_success[q], 1e-12) << rank;
+    } else {
+      EXPECT_TRUE(std::isnan(top->p_success[q])) << rank;
+    }
+  }
   // No metrics: the GP stage is skipped, the rest is unchanged.
   auto no_metrics = predictor->Predict(queries.features, Eigen::MatrixXd());
   ASSERT_TRUE(no_metrics.ok());

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "models/task/model_card.h"
 #include "models/task/task_predictor.h"
 #include "tests/models/task_data.h"
 
@@ -56,6 +57,12 @@ TEST(TrainerTest, LearnsInformativeFeaturesMetricsAndReportsEvaluation) {
   EXPECT_EQ(m.training_metrics.at("num_demonstrations"), 200.0);
   EXPECT_EQ(m.training_metrics.at("gp_auc_mean"), rep.gp_auc_mean);
   EXPECT_EQ(m.training_options.at("seed"), "7");
+  // The model card names the task, the evaluation and the selected metrics.
+  const std::string card = ModelCardMarkdown(m, rep);
+  EXPECT_NE(card.find("# Task model: pouring"), std::string::npos);
+  EXPECT_NE(card.find("LMNN k-NN"), std::string::npos);
+  EXPECT_NE(card.find("| m1 |"), std::string::npos);
+  EXPECT_NE(card.find("AUC over 2 random 80/20 splits"), std::string::npos);
   // Histogram columns pass through standardization unchanged.
   EXPECT_EQ(m.feature_mean[12], 0.0);
   EXPECT_EQ(m.demonstrations(5, 12), data.features(5, 12));

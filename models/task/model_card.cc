@@ -1,0 +1,90 @@
+#include "models/task/model_card.h"
+
+#include <algorithm>
+#include <numeric>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+
+namespace graspd::models {
+namespace {
+
+std::string ConfusionTable(const ConfusionMatrix& cm) {
+  if (cm.classes.empty()) return "(not evaluated)\n";
+  std::string out = "| true \\ predicted |";
+  for (int c : cm.classes) absl::StrAppend(&out, " ", c, " |");
+  absl::StrAppend(&out, "\n|---|", std::string(cm.classes.size() * 4, '-'), "|\n");
+  for (std::size_t r = 0; r < cm.classes.size(); ++r) {
+    absl::StrAppend(&out, "| ", cm.classes[r], " |");
+    for (std::size_t c = 0; c < cm.classes.size(); ++c) {
+      absl::StrAppend(&out, " ", cm.counts(static_cast<int>(r), static_cast<int>(c)), " |");
+    }
+    absl::StrAppend(&out, "\n");
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& rep, int top_features) {
+  std::string out = absl::StrCat("# Task model: ", m.task, "\n\n");
+  absl::StrAppend(&out, "- gripper: `", m.gripper, "`\n- created: ", m.created_time, "\n- data hash: `", m.data_hash,
+                  "`\n- format version: ", m.format_version, "\n- demonstrations: ", m.demonstrations.rows(), " (",
+                  m.demonstration_labels.sum(), " task-compatible), ", m.feature_names.size(), " features\n");
+  absl::StrAppend(&out, "- k-NN filter k = ", m.knn_k, ", KDE k = ", m.kde_k, "\n- training options:");
+  for (const auto& [k, v] : m.training_options) absl::StrAppend(&out, " ", k, "=", v);
+  absl::StrAppend(&out, "\n\n## Task filter (paper 002 §3.2)\n\n");
+  if (!rep.knn.lmnn_accuracy.empty()) {
+    absl::StrAppend(&out, absl::StrFormat("%d random %.0f/%.0f splits, k = %d:\n\n| metric | accuracy (mean +- sd) |\n"
+                                          "|---|---|\n| LMNN k-NN | %.3f +- %.3f |\n| Euclidean k-NN | %.3f +- %.3f |\n\n",
+                                          static_cast<int>(rep.knn.lmnn_accuracy.size()), 70.0, 30.0, m.knn_k,
+                                          rep.knn.lmnn_mean, rep.knn.lmnn_sd, rep.knn.euclidean_mean,
+                                          rep.knn.euclidean_sd));
+    absl::StrAppend(&out, "LMNN k-NN confusion matrix, pooled over the test parts:\n\n",
+                    ConfusionTable(rep.knn.lmnn_confusion), "\n");
+  } else {
+    absl::StrAppend(&out, "(no evaluation splits)\n\n");
+  }
+  // Features by final LMNN weight.
+  std::vector<int> order(m.feature_names.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return m.metric_diagonal[a] > m.metric_diagonal[b]; });
+  absl::StrAppend(&out, "## Feature relevance (LMNN diagonal, Fig. 7)\n\n| feature | weight | mean over splits | sd |\n|---|---|---|---|\n");
+  const bool have_splits = rep.knn.weight_mean.size() == m.metric_diagonal.size();
+  for (int i = 0; i < std::min<int>(top_features, static_cast<int>(order.size())); ++i) {
+    const int d = order[i];
+    absl::StrAppend(&out, absl::StrFormat("| %s | %.4g | %s | %s |\n", m.feature_names[d], m.metric_diagonal[d],
+                                          have_splits ? absl::StrFormat("%.4g", rep.knn.weight_mean[d]) : "-",
+                                          have_splits ? absl::StrFormat("%.4g", rep.knn.weight_sd[d]) : "-"));
+  }
+  absl::StrAppend(&out, "\n", (m.metric_diagonal.array() > 0.0).count(), " of ", m.metric_diagonal.size(),
+                  " features active.\n\n## Success classifier (paper 003)\n\n");
+  if (!m.has_gp()) return out + "No GP (no metrics / success labels in the training data).\n";
+  absl::StrAppend(&out, "| metric | t | df | p | selected |\n|---|---|---|---|---|\n");
+  for (std::size_t j = 0; j < rep.metric_tests.size() && j < m.metric_names.size(); ++j) {
+    const bool sel = std::find(m.selected_metrics.begin(), m.selected_metrics.end(), static_cast<int>(j)) !=
+                     m.selected_metrics.end();
+    absl::StrAppend(&out, absl::StrFormat("| %s | %.3f | %.1f | %.3g | %s |\n", m.metric_names[j], rep.metric_tests[j].t,
+                                          rep.metric_tests[j].df, rep.metric_tests[j].p_value, sel ? "yes" : ""));
+  }
+  absl::StrAppend(&out, "\nPCA on the standardized selected metrics, ", m.pca_components.cols(),
+                  " components kept; explained variance ratios:");
+  for (Eigen::Index i = 0; i < rep.pca_explained_variance_ratio.size(); ++i) {
+    absl::StrAppend(&out, absl::StrFormat(" %.3f", rep.pca_explained_variance_ratio[i]));
+  }
+  absl::StrAppend(&out, "\n\nGP: ", m.gp_inputs.rows(), " training points, ARD length scales");
+  for (Eigen::Index i = 0; i < m.gp_length_scales.size(); ++i) {
+    absl::StrAppend(&out, absl::StrFormat(" %.4g", m.gp_length_scales[i]));
+  }
+  absl::StrAppend(&out, absl::StrFormat(", sigma_f %.4g, log q(y|X) %.4g\n\n", m.gp_signal_sd, rep.gp_log_marginal));
+  if (!rep.gp_auc.empty()) {
+    absl::StrAppend(&out, absl::StrFormat("AUC over %d random 80/20 splits: %.3f +- %.3f\n\nConfusion matrix (P >= 0.5), pooled:\n\n",
+                                          static_cast<int>(rep.gp_auc.size()), rep.gp_auc_mean, rep.gp_auc_sd),
+                    ConfusionTable(rep.gp_confusion));
+  }
+  return out;
+}
+
+}  // namespace graspd::models
