@@ -31,6 +31,16 @@
 //     G-depth z = L/2 - h. centre = p + c_mid closing + v_mid axis, the mid-points of the slab's
 //     extents along closing and axis.
 //   * R_CG = [closing, axis, approach] with axis = approach x closing (right-handed).
+//   * Tangent slices (a fraction `tangent_fraction` of the candidates). The cross-section planes
+//     above all contain n, so their approach is never along -n; on a flat object lying on a table
+//     (knife, pen) every such candidate closes vertically and meets the table. A tangent candidate
+//     uses the tangent plane at p (m = n), approach = -n (palm outside the seen surface), and the
+//     points the fingers would enclose: depth d = n.(p - q) in [-s/2, h] (h = the random
+//     fingertip depth) within R of p, projected onto the plane (coordinates t1.(q - p),
+//     t2.(q - p)); closing/axis/width as above from that projection, and
+//     position = centre + approach (h - L/2) with centre the mid-point of the extents on the
+//     tangent plane. On a sphere or a side of a cylinder deeper than h this is a chord; on a knife
+//     it is a top grasp across the blade.
 //   * Determinism: candidate i draws from std::mt19937_64 seeded with SplitMix64(seed, i), so it
 //     depends on (seed, i) only, and the loop can run in any order.
 
@@ -192,17 +202,30 @@ Outcome SynthesizeOne(const Context& ctx, std::uint64_t i, Scratch* sc, Grasp* g
   const std::size_t sample = std::uniform_int_distribution<std::size_t>(0, points.size() - 1)(rng);
   const double theta = std::uniform_real_distribution<double>(0.0, kPi)(rng);
   const double height = std::uniform_real_distribution<double>(ctx.h_lo, ctx.h_hi)(rng);
+  // Drawn last, so that candidate i of a cross-section-only run is unchanged.
+  const bool tangent = std::uniform_real_distribution<double>(0.0, 1.0)(rng) < ctx.options->tangent_fraction;
 
   const Eigen::Vector3d p = points[sample].cast<double>();
   const Eigen::Vector3d n = ctx.cloud->cloud.normals[sample].cast<double>().normalized();
   Eigen::Vector3d t1, t2;
   TangentBasis(n, &t1, &t2);
   const Eigen::Vector3d t = std::cos(theta) * t1 + std::sin(theta) * t2;
-  const Eigen::Vector3d m = n.cross(t);  // slicing-plane normal, unit since n is orthogonal to t
+  // Slicing-plane normal m and the plane's in-plane basis (e1, e2): (n, t) for a cross-section,
+  // (t1, t2) for the tangent plane.
+  const Eigen::Vector3d m = tangent ? n : n.cross(t);  // unit: n is orthogonal to t
+  const Eigen::Vector3d e1 = tangent ? t1 : n, e2 = tangent ? t2 : t;
 
-  // Slab in plane coordinates (a, b) = (n.(q - p), t.(q - p)), as sortable keys.
-  ctx.cloud->tree->Slab(points[sample], static_cast<float>(ctx.radius), m.cast<float>(), static_cast<float>(ctx.half_s),
-                        &sc->idx);
+  if (tangent) {
+    // What the fingers enclose: depth n.(p - q) in [-s/2, h].
+    const double lo = -ctx.half_s, hi = height;
+    const Eigen::Vector3d c = p - n * (0.5 * (lo + hi));
+    ctx.cloud->tree->Slab(c.cast<float>(), static_cast<float>(std::hypot(ctx.radius, 0.5 * (hi - lo))),
+                          n.cast<float>(), static_cast<float>(0.5 * (hi - lo)), &sc->idx);
+  } else {
+    // Slab in plane coordinates (a, b) = (n.(q - p), t.(q - p)), as sortable keys.
+    ctx.cloud->tree->Slab(points[sample], static_cast<float>(ctx.radius), m.cast<float>(),
+                          static_cast<float>(ctx.half_s), &sc->idx);
+  }
   if (info) {
     info->sample = static_cast<std::uint32_t>(sample);
     info->plane_normal = m;
@@ -213,8 +236,10 @@ Outcome SynthesizeOne(const Context& ctx, std::uint64_t i, Scratch* sc, Grasp* g
   sc->keys.clear();
   for (std::uint32_t j : sc->idx) {
     const Eigen::Vector3d d = points[j].cast<double>() - p;
-    sc->keys.push_back(PlaneKey(n.dot(d), t.dot(d)));
+    if (tangent && (d - m * m.dot(d)).squaredNorm() > ctx.radius * ctx.radius) continue;
+    sc->keys.push_back(PlaneKey(e1.dot(d), e2.dot(d)));
   }
+  if (sc->keys.size() < 3) return Outcome::kDegenerate;
   std::sort(sc->keys.begin(), sc->keys.end());
   ConvexHull(sc->keys, &sc->hull);
 
@@ -234,12 +259,14 @@ Outcome SynthesizeOne(const Context& ctx, std::uint64_t i, Scratch* sc, Grasp* g
   const double width = std::max(c_max - c_min + ctx.options->width_margin_m, spec.min_width_m);
   if (width > spec.max_width_m) return Outcome::kTooWide;
 
-  const Eigen::Vector3d closing = (c2.x() * n + c2.y() * t).normalized();
+  const Eigen::Vector3d closing = (c2.x() * e1 + c2.y() * e2).normalized();
   const Eigen::Vector3d centre =
-      p + 0.5 * (c_min + c_max) * closing + 0.5 * (v_min + v_max) * (v2.x() * n + v2.y() * t);
-  Eigen::Vector3d approach = m;
-  const double bulk = approach.dot(ctx.centroid - centre);
-  if (std::abs(bulk) >= ctx.voxel ? bulk < 0 : approach.dot(centre - ctx.viewpoint) < 0) approach = -approach;
+      p + 0.5 * (c_min + c_max) * closing + 0.5 * (v_min + v_max) * (v2.x() * e1 + v2.y() * e2);
+  Eigen::Vector3d approach = tangent ? Eigen::Vector3d(-n) : m;
+  if (!tangent) {
+    const double bulk = approach.dot(ctx.centroid - centre);
+    if (std::abs(bulk) >= ctx.voxel ? bulk < 0 : approach.dot(centre - ctx.viewpoint) < 0) approach = -approach;
+  }
   const Eigen::Vector3d axis = approach.cross(closing).normalized();
 
   g->id = static_cast<std::uint32_t>(i);

@@ -28,6 +28,9 @@ struct SynthesisOptions {
   double slice_thickness_m = 0.0;    ///< <= 0: 1.5 x voxel size (4.5 mm if the cloud was not downsampled)
   double width_margin_m = 0.01;      ///< added to the measured spread before closing
   int num_threads = 1;               ///< > 1 splits the candidates over that many threads (same output)
+  /// Share of candidates sliced by the tangent plane at the sample (approach = -normal; see
+  /// synthesizer.cc), the rest by cross-section planes that contain the normal. 0 = paper-only.
+  double tangent_fraction = 0.25;
 };
 
 /// What synthesis dropped (each sampled plane yields one candidate or one drop).
@@ -51,7 +54,7 @@ struct SliceInfo {
   enum class Outcome { kGrasp, kTooWide, kDegenerate };
   Outcome outcome = Outcome::kDegenerate;
   std::uint32_t sample = 0;                              ///< sampled point (index into cloud.cloud.points)
-  Eigen::Vector3d plane_normal = Eigen::Vector3d::Zero();  ///< m = n x t; the plane passes through the sample
+  Eigen::Vector3d plane_normal = Eigen::Vector3d::Zero();  ///< m = n x t (tangent slice: m = n); the plane passes through the sample
   std::size_t slab_points = 0;
   double height_m = 0.0;        ///< how far the fingertips reach past the slicing plane
   double spread_m = 0.0;        ///< slab extent along closing (width before the margin)

@@ -241,3 +241,49 @@ TEST(PipelineTest, BadInputsAreInvalidArgument) {
 
 }  // namespace
 }  // namespace grasp
+
+namespace grasp {
+namespace {
+
+// A knife-like bar (20 x 2 x 1 cm) lying on the table z = 0, seen from above: cross-section
+// slices all close vertically (through the table); tangent slices + the table retreat give top
+// grasps across the bar.
+TEST(PipelineTest, FlatBarOnATableGetsTopGraspsAcrossIt) {
+  const GripperSpec spec;
+  testutil::SurfaceOptions so;
+  so.num_points = 6000;
+  so.X_CO.translation() = Eigen::Vector3d(0, 0, 0.005);
+  so.visible_from = Eigen::Vector3d(0.1, -0.2, 0.5);
+  const PointCloud cloud = testutil::SampleBox(Eigen::Vector3d(0.20, 0.02, 0.01), so);
+  Scene scene;
+  scene.table = Plane{Eigen::Vector3d::UnitZ(), 0.0};
+  PlanOptions paper_only = DefaultOptions(3, 400);
+  paper_only.synthesis.tangent_fraction = 0.0;
+  absl::StatusOr<PlanResult> without = PlanGrasps(cloud, scene, spec, paper_only);
+  ASSERT_TRUE(without.ok());
+  PlanOptions o = DefaultOptions(3, 400);
+  absl::StatusOr<PlanResult> plan = PlanGrasps(cloud, scene, spec, o);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_GE(plan->grasps.size(), 20u);
+  EXPECT_GT(plan->grasps.size(), 4 * without->grasps.size());
+  std::size_t across = 0;
+  for (const PlannedGrasp& g : plan->grasps) {
+    const GripperBoxes boxes = MakeGripperBoxes(g.grasp, spec);
+    for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d local(((k & 1) ? 0.5 : -0.5) * part->size.x(), ((k & 2) ? 0.5 : -0.5) * part->size.y(),
+                                    ((k & 4) ? 0.5 : -0.5) * part->size.z());
+        EXPECT_GT((part->center + part->rotation * local).z(), 0.0) << "grasp " << g.grasp.id;
+      }
+    }
+    if (g.grasp.approach().z() < -0.95 && std::abs(g.grasp.closing().y()) > 0.95) {
+      ++across;
+      EXPECT_NEAR(g.grasp.width_m - o.synthesis.width_margin_m, 0.02, 0.004);
+    }
+  }
+  EXPECT_GE(across, plan->grasps.size() / 2);
+  ExpectCollisionFree(*plan, PreparedPoints(cloud, o), spec);
+}
+
+}  // namespace
+}  // namespace grasp

@@ -64,6 +64,7 @@ TEST(SynthesisTest, SphereWidthsEqualTheDiameter) {
   ASSERT_TRUE(cloud);
   const GripperSpec spec;
   SynthesisOptions so;
+  so.tangent_fraction = 0;  // paper §2.3 cross-section slices only (tangent slices: pipeline_test)
   so.num_candidates = 300;
   const auto grasps = SynthesizeGrasps(*cloud, spec, so);
   ASSERT_GT(grasps.size(), 250u);
@@ -82,6 +83,7 @@ TEST(SynthesisTest, CylinderWidthsEqualTheDiameterAcrossTheAxis) {
   ASSERT_TRUE(cloud);
   const GripperSpec spec;
   SynthesisOptions so;
+  so.tangent_fraction = 0;  // paper §2.3 cross-section slices only (tangent slices: pipeline_test)
   so.num_candidates = 400;
   const auto grasps = SynthesizeGrasps(*cloud, spec, so);
   ASSERT_GT(grasps.size(), 300u);
@@ -111,6 +113,7 @@ TEST(SynthesisTest, BoxWidthsEqualTheSideBetweenParallelFaces) {
   ASSERT_TRUE(cloud);
   const GripperSpec spec;
   SynthesisOptions so;
+  so.tangent_fraction = 0;  // paper §2.3 cross-section slices only (tangent slices: pipeline_test)
   so.num_candidates = 400;
   const auto grasps = SynthesizeGrasps(*cloud, spec, so);
   ASSERT_GT(grasps.size(), 200u);
@@ -134,6 +137,7 @@ TEST(SynthesisTest, ObjectsWiderThanTheGripperGiveNoCandidates) {
   const auto cloud = Prepare(testutil::SampleSphere(0.05, Dense()));  // 10 cm > 8.5 cm opening
   ASSERT_TRUE(cloud);
   SynthesisOptions so;
+  so.tangent_fraction = 0;  // paper §2.3 cross-section slices only (tangent slices: pipeline_test)
   so.num_candidates = 200;
   SynthesisStats stats;
   const auto grasps = SynthesizeGrasps(*cloud, GripperSpec{}, so, &stats);
@@ -154,6 +158,7 @@ TEST(SynthesisTest, SameSeedSameGraspsDifferentSeedDifferentGrasps) {
   const auto cloud = Prepare(testutil::SampleCylinder(0.03, 0.12, true, Dense()));
   ASSERT_TRUE(cloud);
   SynthesisOptions so;
+  so.tangent_fraction = 0;  // paper §2.3 cross-section slices only (tangent slices: pipeline_test)
   so.num_candidates = 200;
   so.seed = 42;
   const auto a = SynthesizeGrasps(*cloud, GripperSpec{}, so);
@@ -194,6 +199,7 @@ TEST(SynthesisTest, PlanesVaryWithTheSeed) {
   const auto cloud = Prepare(testutil::SampleCylinder(0.03, 0.06, true, Dense()));
   ASSERT_TRUE(cloud);
   SynthesisOptions so;
+  so.tangent_fraction = 0;  // paper §2.3 cross-section slices only (tangent slices: pipeline_test)
   so.num_candidates = 300;
   const auto grasps = SynthesizeGrasps(*cloud, GripperSpec{}, so);
   std::size_t vertical_approach = 0, horizontal_approach = 0;
@@ -212,6 +218,7 @@ TEST(SynthesisTest, PartialViewAndEmptyInputs) {
   const auto cloud = Prepare(testutil::SampleCup(testutil::CupShape{0.03, 0.09, 0.004, true}, o));
   ASSERT_TRUE(cloud);
   SynthesisOptions so;
+  so.tangent_fraction = 0;  // paper §2.3 cross-section slices only (tangent slices: pipeline_test)
   so.num_candidates = 100;
   const auto grasps = SynthesizeGrasps(*cloud, GripperSpec{}, so);
   EXPECT_GT(grasps.size(), 20u);
