@@ -291,7 +291,7 @@ TEST(ModelRepositoryTest, RealCloudTrainSaveLoadScore) {
   auto plan_with_seed = [&](std::uint64_t seed) {
     grasp::PlanOptions o;
     o.synthesis.seed = o.preprocess.seed = o.features.seed = seed;
-    o.synthesis.num_candidates = 300;
+    o.synthesis.num_candidates = 1000;
     o.max_grasps = 0;
     auto plan = grasp::PlanGrasps(*cloud, grasp::Scene{}, spec, o);
     EXPECT_TRUE(plan.ok()) << plan.status();
@@ -299,7 +299,7 @@ TEST(ModelRepositoryTest, RealCloudTrainSaveLoadScore) {
   };
   const grasp::PlanResult train_plan = plan_with_seed(1);
   const Eigen::Index n = train_plan.features.rows();
-  ASSERT_GT(n, 60);
+  ASSERT_GT(n, 100);
   const int position = grasp::layout::kGraspPosition;  // major-axis coordinate, 0..1
   const auto& metric_names = grasp::QualityMetricNames();
   const int energy = static_cast<int>(std::find(metric_names.begin(), metric_names.end(), "grasp_energy") -
