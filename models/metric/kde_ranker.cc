@@ -53,7 +53,7 @@ absl::StatusOr<KdeRanker> KdeRanker::Fit(const Eigen::MatrixXd& positives,
   absl::StatusOr<KdeRanker> built = Build(positives, metric_diagonal, options.k);
   if (!built.ok()) return built.status();
   KdeRanker r = *std::move(built);
-  const Eigen::MatrixXd& Z = r.index_.embedded_references();
+  const RowMatrixXd& Z = r.index_.embedded_references();
   const int A = static_cast<int>(Z.cols());
 
   // Rule bandwidths from the sample sd of each embedded dimension.
@@ -128,8 +128,8 @@ absl::StatusOr<KdeRanker> KdeRanker::FromParameters(const Eigen::MatrixXd& posit
   return r;
 }
 
-Eigen::VectorXd KdeRanker::LogLikelihoodFromNeighbours(const Eigen::MatrixXd& Zq,
-                                                       const Eigen::MatrixXd& Zref,
+Eigen::VectorXd KdeRanker::LogLikelihoodFromNeighbours(const RowMatrixXd& Zq,
+                                                       const RowMatrixXd& Zref,
                                                        const Eigen::MatrixXi& neighbours,
                                                        const Eigen::VectorXd& h) {
   const int m = static_cast<int>(Zq.rows());
@@ -158,7 +158,7 @@ Eigen::VectorXd KdeRanker::LogLikelihood(const Eigen::MatrixXd& Q) const {
 }
 
 Eigen::VectorXd KdeRanker::LogLikelihoodFromTable(const Eigen::MatrixXd& Q, const NeighbourTable& nb) const {
-  return LogLikelihoodFromNeighbours(index_.Embed(Q), index_.embedded_references(), nb.index, h_active_);
+  return LogLikelihoodFromNeighbours(RowMatrixXd(index_.Embed(Q)), index_.embedded_references(), nb.index, h_active_);
 }
 
 }  // namespace graspd::models

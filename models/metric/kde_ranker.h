@@ -76,8 +76,8 @@ class KdeRanker {
 
  private:
   // log p for embedded queries given their neighbour table, with active-space bandwidths h.
-  static Eigen::VectorXd LogLikelihoodFromNeighbours(const Eigen::MatrixXd& Zq,
-                                                     const Eigen::MatrixXd& Zref,
+  static Eigen::VectorXd LogLikelihoodFromNeighbours(const RowMatrixXd& Zq,
+                                                     const RowMatrixXd& Zref,
                                                      const Eigen::MatrixXi& neighbours,
                                                      const Eigen::VectorXd& h);
   static absl::StatusOr<KdeRanker> Build(const Eigen::MatrixXd& positives,

@@ -118,7 +118,7 @@ void MetricNeighbourIndex::SearchWithSubset(const Eigen::MatrixXd& Q, int k, con
   // Position of each reference in `subset`, or -1.
   std::vector<int> subset_pos(static_cast<std::size_t>(n), -1);
   for (int p = 0; p < s; ++p) subset_pos[subset[p]] = p;
-  constexpr int kBlock = 256;  // query rows per product: bounds the distance block to n x 256
+  constexpr int kBlock = 64;  // query rows per product: the n x 64 distance block stays in L2
   Eigen::MatrixXf D2t;  // n x block: column r = squared distances of query r (contiguous)
   SortedTopK top_all(kk), top_subset(ks);
   const auto identity = [](int i) { return i; };
@@ -133,11 +133,25 @@ void MetricNeighbourIndex::SearchWithSubset(const Eigen::MatrixXd& Q, int k, con
       const float* col = D2t.data() + static_cast<std::size_t>(r) * n;
       top_all.Clear();
       top_subset.Clear();
-      for (int j = 0; j < n; ++j) {
+      const auto visit = [&](int j) {
         const float v = col[j];
         if (v < top_all.worst()) top_all.Insert(v, j);
         if (v < top_subset.worst() && subset_pos[j] >= 0) top_subset.Insert(v, subset_pos[j]);
+      };
+      // Chunks of 16 whose minimum cannot enter either list are skipped (most of them once
+      // both lists are full); the chunk minimum is a branch-free reduction.
+      constexpr int kChunk = 16;
+      int j = 0;
+      for (; j + kChunk <= n; j += kChunk) {
+        // Pairwise tree (depth 4, independent lanes) instead of a 15-long dependency chain.
+        float m8[8];
+        for (int t = 0; t < 8; ++t) m8[t] = std::min(col[j + t], col[j + t + 8]);
+        for (int t = 0; t < 4; ++t) m8[t] = std::min(m8[t], m8[t + 4]);
+        const float lo = std::min(std::min(m8[0], m8[2]), std::min(m8[1], m8[3]));
+        if (!(lo < std::max(top_all.worst(), top_subset.worst()))) continue;
+        for (int t = 0; t < kChunk; ++t) visit(j + t);
       }
+      for (; j < n; ++j) visit(j);
       const Eigen::RowVectorXd zq = Zq.row(b0 + r);
       if (kk > 0) FillExact(zq, top_all.neighbours(), identity, b0 + r, all);
       if (ks > 0) FillExact(zq, top_subset.neighbours(), subset_row, b0 + r, in_subset);

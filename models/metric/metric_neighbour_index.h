@@ -20,6 +20,9 @@
 
 namespace graspd::models {
 
+/// Row-major double matrix: one embedded point per contiguous row (neighbour lookups read rows).
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 /// Neighbours of a batch of queries: row q holds the k nearest references, ascending.
 struct NeighbourTable {
   Eigen::MatrixXi index;            ///< queries x k reference row indices
@@ -53,7 +56,7 @@ class MetricNeighbourIndex {
   const std::vector<int>& active_dimensions() const { return active_; }
   const Eigen::VectorXd& metric_diagonal() const { return metric_diagonal_; }
   /// Reference rows embedded: size() x active_dimensions().size().
-  const Eigen::MatrixXd& embedded_references() const { return Zd_; }
+  const RowMatrixXd& embedded_references() const { return Zd_; }
 
  private:
   // Fills row q of *table from candidate neighbours `nb` (indices via `to_reference`), with
@@ -65,7 +68,7 @@ class MetricNeighbourIndex {
   Eigen::VectorXd metric_diagonal_;
   std::vector<int> active_;   // dimensions with m_d > 0
   Eigen::VectorXd sqrt_m_;    // sqrt(m_d) over active dims
-  Eigen::MatrixXd Zd_;        // references embedded, double
+  RowMatrixXd Zd_;            // references embedded, double, row-major
   PackedReferences packed_;   // same, float, packed for the distance kernel
 };
 
