@@ -15,6 +15,7 @@
 #include "client/commands.h"
 #include "client/gen_data_command.h"
 #include "client/sim_command.h"
+#include "client/train_command.h"
 
 int main(int argc, char** argv) {
   using namespace graspd::client;
@@ -116,8 +117,33 @@ int main(int argc, char** argv) {
   bool gen_quiet = false;
   gen_data->add_flag("--quiet", gen_quiet, "no progress bar");
 
+  TrainArgs train_args;
+  CLI::App* train = app.add_subcommand("train", "train a task model from a CSV table (local)");
+  train->add_option("--csv", train_args.csv_path, "training table")->required()->check(CLI::ExistingFile);
+  train->add_option("--label", train_args.label_column, "task label column (0/1)")->capture_default_str();
+  train->add_option("--task", train_args.task, "task name of the model")->required();
+  train->add_option("--out", train_args.out_root, "model repository root: writes ROOT/TASK/VERSION/")->required();
+  train->add_option("--version", train_args.version, "model version directory")->capture_default_str();
+  train->add_option("--success", train_args.success_column, "shake-test success column (0/1; absent = no GP)")
+      ->capture_default_str();
+  train->add_option("--metric-prefix", train_args.metric_prefix, "prefix of the GP's metric columns")
+      ->capture_default_str();
+  train->add_option("--ignore", train_args.ignore, "comma-separated columns to ignore");
+  train->add_option("--gripper", train_args.gripper, "gripper the data was recorded with")->capture_default_str();
+  train->add_option("--seed", train_args.seed, "seed of every random choice")->capture_default_str();
+  train->add_option("--splits", train_args.splits, "LMNN vs Euclidean evaluation splits")->capture_default_str();
+  bool train_quiet = false;
+  train->add_flag("--quiet", train_quiet, "no progress indicator");
+  PredictArgs predict_args;
+  CLI::App* predict = app.add_subcommand("predict", "predict with a task model on a CSV table (local)");
+  predict->add_option("--model", predict_args.model_path, "model directory (with model.pb) or file")->required();
+  predict->add_option("--csv", predict_args.csv_path, "table with the model's feature columns")->required()
+      ->check(CLI::ExistingFile);
+  predict->add_option("--metric-prefix", predict_args.metric_prefix, "prefix of metric columns")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   gen_args.progress = !gen_quiet;
+  train_args.progress = !train_quiet;
   if (*sim && timeout->count() == 0) options.timeout_ms = 300'000;
   if (score_voxel >= 0) score_args.voxel_m = score_voxel;
   if (eval_voxel >= 0) eval_args.voxel_m = eval_voxel;
@@ -128,5 +154,7 @@ int main(int argc, char** argv) {
   if (*evaluate) return RunEvaluate(options, eval_args, std::cout, std::cerr);
   if (*sim) return RunSim(options, sim_args, std::cout, std::cerr);
   if (*gen_data) return RunGenData(gen_args, std::cout, std::cerr);
+  if (*train) return RunTrain(train_args, std::cout, std::cerr);
+  if (*predict) return RunPredict(predict_args, std::cout, std::cerr);
   return kLocalError;
 }

@@ -16,6 +16,7 @@
 
 #include "server/grasp_server.h"
 #include "server/logging.h"
+#include "server/model_repository.h"
 #include "server/server_config.h"
 #include "server/shutdown_signal.h"
 
@@ -70,15 +71,29 @@ int RunServerMain(int argc, char** argv, ServerKind kind) {
     return 1;
   }
   std::error_code ec;
+  std::shared_ptr<const ModelRegistry> registry;
   if (sim_only) {
     // no task models: GripperSim only
   } else if (!std::filesystem::is_directory(options.models_dir, ec)) {
     spdlog::warn("models directory '{}' does not exist; serving without task models", options.models_dir);
   } else {
-    spdlog::info("models directory '{}': task model loading is not implemented yet; no task models loaded",
-                 options.models_dir);
+    // Every task is loaded (and checked against the feature extractor) before serving; a bad
+    // model is logged and reported FAILED by ListTasks, the others serve.
+    auto repository = ModelRepository::Open(ModelRepositoryOptions::ForFeatureExtractor(options.models_dir));
+    if (!repository.ok()) {
+      spdlog::critical("models directory '{}': {}", options.models_dir, repository.status().ToString());
+      return 1;
+    }
+    for (const TaskInfo& info : (*repository)->ListTasks()) {
+      if (info.state == TaskModelState::kServing) {
+        spdlog::info("task '{}' version {} serving ({})", info.task, info.version, info.model_path);
+      } else {
+        spdlog::error("task '{}' not served: {}", info.task, info.status_message);
+      }
+    }
+    registry = std::shared_ptr<const ModelRegistry>(std::move(*repository));
   }
-  auto server = graspd::server::GraspServer::Start(options);
+  auto server = graspd::server::GraspServer::Start(options, registry);
   if (!server.ok()) {
     spdlog::critical("{}", server.status().ToString());
     return 1;

@@ -92,7 +92,8 @@ class CsvFiles {
       out.open(dir / "train" / absl::StrCat(TaskStr(t), ".csv"));
       std::string h;
       for (const auto& f : features) absl::StrAppend(&h, h.empty() ? "" : ",", f);
-      out << h << ",label\n";
+      for (const auto& m : metrics) absl::StrAppend(&h, ",m_", m);
+      out << h << ",label,success\n";
     }
     success_.open(dir / "train" / "success.csv");
     std::string h;
@@ -117,7 +118,9 @@ class CsvFiles {
     for (Eigen::Index i = 0; i < r.metrics.size(); ++i) absl::StrAppend(&metrics, i ? "," : "", Num(r.metrics[i]));
     all_ << line << "," << features << "," << metrics << "\n";
     for (int t = 0; t < kNumTasks; ++t) {
-      if (r.labels[t] >= 0) per_task_[t] << features << "," << r.labels[t] << "\n";
+      if (r.labels[t] >= 0) {
+        per_task_[t] << features << "," << metrics << "," << r.labels[t] << "," << (r.success ? 1 : 0) << "\n";
+      }
     }
     success_ << metrics << "," << (r.success ? 1 : 0) << "\n";
   }

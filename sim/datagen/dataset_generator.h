@@ -16,8 +16,10 @@
 //                            label_<task> column per task (1 / 0 / empty when the task does not
 //                            apply to the object), success_rate, success, then the features
 //                            ("f_<name>") and metrics ("m_<name>")
-//   train/<task>.csv         features + `label` for the rows where the task applies (input of
-//                            `graspctl train --csv ... --label label`)
+//   train/<task>.csv         the rows where the task applies: features (named as
+//                            grasp::FeatureNames()), metrics ("m_<name>"), `label` (the task
+//                            label) and `success` — the input of
+//                            `graspctl train --csv train/<task>.csv --label label --task <task>`
 //   train/success.csv        metrics + `success` (the GP's training set)
 //   clouds/o<k>_v<j>.pcd     the rendered clouds (table included, as a sensor sees it)
 //   meshes/o<k>.ply          the labelled meshes (face labels, class and colours in the header)

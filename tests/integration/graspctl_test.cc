@@ -2,6 +2,7 @@
 // --json (parsed back with JsonStringToMessage), the table, evaluate, and error exit codes.
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include <google/protobuf/util/json_util.h>
@@ -9,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "grasp/v1/gripper_sim.pb.h"
+#include "server/model_repository.h"
 #include "tests/integration/test_server.h"
 
 namespace graspd::testing {
@@ -216,6 +218,82 @@ TEST_F(GraspctlTest, SimOnAMeshFilePrintsATable) {
   const CommandResult too_wide = Graspctl(Target(), "sim --mesh " + path + " --grasp 0,0,0,0,0,0,1,0.3");
   EXPECT_EQ(too_wide.exit_code, 1);
   EXPECT_THAT(too_wide.err, HasSubstr("INVALID_ARGUMENT"));
+}
+
+// The issue-3/4 workflow with the shipped tools: gen-data -> train -> predict -> graspd serves
+// the model -> ScoreGrasps with the task returns every score.
+TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
+  const std::string dir = ::testing::TempDir() + "/graspd_e2e";
+  std::filesystem::remove_all(dir);
+  const std::string none = "127.0.0.1:1";  // local commands ignore --target
+  const CommandResult gen = Graspctl(none, "gen-data --out " + dir + "/ds --seed 2 --classes mug,bottle --objects 1 "
+                                           "--views 1 --grasps 10 --trials 2 --candidates 200 --quiet");
+  ASSERT_EQ(gen.exit_code, 0) << gen.err;
+  const CommandResult train = Graspctl(none, "train --csv " + dir + "/ds/train/handover.csv --label label --task "
+                                             "handover --out " + dir + "/zoo --splits 3 --quiet");
+  ASSERT_EQ(train.exit_code, 0) << train.err << train.out;
+  EXPECT_THAT(train.out, HasSubstr("5-NN accuracy over 3 random 70/30 splits"));
+  for (const char* f : {"model.pb", "report.json", "MODEL_CARD.md", "weights.png", "confusion.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/zoo/handover/1/" + f)) << f;
+  }
+  const CommandResult predict =
+      Graspctl(none, "predict --model " + dir + "/zoo/handover/1 --csv " + dir + "/ds/train/handover.csv");
+  ASSERT_EQ(predict.exit_code, 0) << predict.err;
+  std::stringstream lines(predict.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "predicted,p_success,variance,knn_vote,kde_loglik");
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    EXPECT_TRUE(line[0] == '0' || line[0] == '1') << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 4) << line;
+  }
+  EXPECT_EQ(rows, static_cast<int>(std::count(std::istreambuf_iterator<char>(std::ifstream(dir + "/ds/train/handover.csv").rdbuf()),
+                                             std::istreambuf_iterator<char>(), '\n')) - 1);
+
+  auto repository = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(dir + "/zoo"));
+  ASSERT_TRUE(repository.ok()) << repository.status();
+  TestServer t = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*repository)));
+  grasp::v1::ScoreGraspsRequest request;
+  absl::StatusOr<grasp::PointCloud> cloud = grasp::ReadCloudFile(dir + "/ds/clouds/o0_v0.pcd");
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  grasp::PointCloud finite;
+  finite.viewpoint = cloud->viewpoint;
+  for (const auto& p : cloud->points) {
+    if (p.allFinite()) finite.points.push_back(p);
+  }
+  *request.mutable_cloud() = PackedCloud(finite);
+  request.set_task("handover");
+  request.set_max_grasps(5);
+  request.mutable_preprocessing()->set_remove_table_plane(true);
+  grasp::v1::ScoreGraspsResponse response;
+  auto context = Context();
+  ASSERT_TRUE(t.planner->ScoreGrasps(context.get(), request, &response).ok());
+  ASSERT_GT(response.grasps_size(), 0) << response.empty_reason();
+  EXPECT_EQ(response.task_model_version(), "1");
+  EXPECT_EQ(response.absent_scores_size(), 0);
+  for (const auto& g : response.grasps()) {
+    EXPECT_TRUE(g.scores().has_knn_vote());
+    EXPECT_TRUE(g.scores().has_kde_log_likelihood());
+    EXPECT_TRUE(g.scores().has_p_success());
+    EXPECT_GE(g.scores().p_success(), 0.0);
+    EXPECT_LE(g.scores().p_success(), 1.0);
+  }
+}
+
+TEST(GraspctlTrainTest, BadTablesNameTheRowAndColumn) {
+  const std::string dir = ::testing::TempDir() + "/graspd_badcsv";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/bad.csv") << "a,b,label\n1,2,0\n3,abc,1\n";
+  const CommandResult bad = Graspctl("127.0.0.1:1", "train --csv " + dir + "/bad.csv --task t --out " + dir + "/zoo --quiet");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("line 3"));
+  EXPECT_THAT(bad.err, HasSubstr("'b'"));
+  std::ofstream(dir + "/one.csv") << "a,b,label\n1,2,1\n3,4,1\n5,6,1\n";
+  const CommandResult one = Graspctl("127.0.0.1:1", "train --csv " + dir + "/one.csv --task t --out " + dir + "/zoo --quiet");
+  EXPECT_EQ(one.exit_code, 2);
+  EXPECT_FALSE(one.err.empty());
 }
 
 }  // namespace

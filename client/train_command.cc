@@ -1,0 +1,257 @@
+#include "client/train_command.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "client/commands.h"
+#include "client/report_plots.h"
+#include "grasp/features/feature_extractor.h"
+#include "models/io/csv_reader.h"
+#include "models/task/model_card.h"
+#include "models/task/task_predictor.h"
+#include "models/task/trainer.h"
+#include "server/task_model_file.h"
+
+namespace graspd::client {
+namespace {
+
+bool IsHistogramFeature(const std::string& name) {
+  for (const grasp::FeatureGroup& g : grasp::FeatureGroups()) {
+    if (g.is_histogram && absl::StartsWith(name, g.name + "/")) return true;
+  }
+  return false;
+}
+
+nlohmann::json ConfusionJson(const models::ConfusionMatrix& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < m.counts.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index c = 0; c < m.counts.cols(); ++c) row.push_back(m.counts(r, c));
+    rows.push_back(row);
+  }
+  return {{"classes", m.classes}, {"counts", rows}, {"accuracy", m.counts.size() ? m.Accuracy() : 0.0}};
+}
+
+nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::TrainingReport& r) {
+  nlohmann::json weights = nlohmann::json::object();
+  for (Eigen::Index d = 0; d < r.feature_weights.size(); ++d) {
+    weights[d < static_cast<Eigen::Index>(model.feature_names.size()) ? model.feature_names[d]
+                                                                      : absl::StrCat("feature_", d)] =
+        r.feature_weights[d];
+  }
+  nlohmann::json roc = nlohmann::json::array();
+  for (const models::RocPoint& p : r.gp_roc) roc.push_back({p.false_positive_rate, p.true_positive_rate});
+  nlohmann::json selected = nlohmann::json::array();
+  for (int j : r.selected_metrics) {
+    selected.push_back(j >= 0 && j < static_cast<int>(model.metric_names.size()) ? model.metric_names[j]
+                                                                                   : absl::StrCat(j));
+  }
+  nlohmann::json out = {
+      {"task", model.task},
+      {"data_hash", model.data_hash},
+      {"created_time", model.created_time},
+      {"knn",
+       {{"lmnn_accuracy_mean", r.knn.lmnn_mean},
+        {"lmnn_accuracy_sd", r.knn.lmnn_sd},
+        {"euclidean_accuracy_mean", r.knn.euclidean_mean},
+        {"euclidean_accuracy_sd", r.knn.euclidean_sd},
+        {"splits", r.knn.lmnn_accuracy.size()},
+        {"lmnn_confusion", ConfusionJson(r.knn.lmnn_confusion)},
+        {"euclidean_confusion", ConfusionJson(r.knn.euclidean_confusion)}}},
+      {"lmnn_feature_weights", weights},
+      {"has_gp", r.has_gp},
+      {"seconds", r.seconds}};
+  if (r.has_gp) {
+    out["gp"] = {{"auc_mean", r.gp_auc_mean},
+                 {"auc_sd", r.gp_auc_sd},
+                 {"auc_per_split", r.gp_auc},
+                 {"roc_fpr_tpr", roc},
+                 {"confusion", ConfusionJson(r.gp_confusion)},
+                 {"selected_metrics", selected},
+                 {"log_marginal_likelihood", r.gp_log_marginal}};
+  }
+  return out;
+}
+
+// Training has no progress hook; a bar that fills with elapsed time against a rough estimate
+// keeps the terminal alive and says how long it has run.
+class Spinner {
+ public:
+  Spinner(bool on, std::ostream& err) : on_(on), err_(err) {
+    if (on_) thread_ = std::thread([this] { Run(); });
+  }
+  ~Spinner() { Stop(); }
+  void Stop() {
+    if (!on_) return;
+    done_ = true;
+    if (thread_.joinable()) thread_.join();
+    err_ << "\n";
+    on_ = false;
+  }
+
+ private:
+  void Run() {
+    const auto start = std::chrono::steady_clock::now();
+    static const char kFrames[] = "|/-\\";
+    for (int i = 0; !done_; ++i) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      err_ << "\r" << kFrames[i % 4] << absl::StrFormat(" training (LMNN, k-NN splits, GP) %.1f s", s) << std::flush;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  }
+  bool on_;
+  std::ostream& err_;
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+}  // namespace
+
+int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
+  if (args.task.empty()) {
+    err << "graspctl train: --task is required (the model's task name)\n";
+    return kLocalError;
+  }
+  absl::StatusOr<models::NumericTable> table = models::ReadNumericCsv(args.csv_path);
+  if (!table.ok()) {
+    err << "graspctl train: " << table.status().message() << "\n";
+    return kLocalError;
+  }
+  models::CsvTrainingColumns columns;
+  columns.task_label_column = args.label_column;
+  if (table->ColumnIndex(args.success_column) >= 0) columns.success_column = args.success_column;
+  else columns.success_column.clear();
+  for (absl::string_view c : absl::StrSplit(args.ignore, ',', absl::SkipEmpty())) columns.ignore_columns.emplace_back(c);
+  for (const std::string& c : table->columns) {
+    if (!args.metric_prefix.empty() && absl::StartsWith(c, args.metric_prefix)) columns.metric_columns.push_back(c);
+    else if (IsHistogramFeature(c)) columns.histogram_columns.push_back(c);
+  }
+  if (columns.success_column.empty()) columns.metric_columns.clear();  // no success labels: no GP
+  absl::StatusOr<models::TrainingSet> data = models::TrainingSetFromTable(*table, columns, args.csv_path);
+  if (!data.ok()) {
+    err << "graspctl train: " << data.status().message() << "\n";
+    return kLocalError;
+  }
+  for (std::string& m : data->metric_names) {
+    if (absl::StartsWith(m, args.metric_prefix)) m = m.substr(args.metric_prefix.size());
+  }
+  models::TrainOptions options;
+  options.task = args.task;
+  options.gripper = args.gripper;
+  options.seed = args.seed;
+  options.evaluation_splits = args.splits;
+  Spinner spinner(args.progress, err);
+  absl::StatusOr<models::TrainResult> result = models::Train(*data, options);
+  spinner.Stop();
+  if (!result.ok()) {
+    err << "graspctl train: " << result.status().message() << "\n";
+    return kLocalError;
+  }
+  const std::filesystem::path dir = std::filesystem::path(args.out_root) / args.task / args.version;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    err << "graspctl train: cannot create '" << dir.string() << "': " << ec.message() << "\n";
+    return kLocalError;
+  }
+  if (absl::Status s = server::SaveTaskModel(result->model, (dir / "model.pb").string()); !s.ok()) {
+    err << "graspctl train: " << s.message() << "\n";
+    return kLocalError;
+  }
+  const models::TrainingReport& report = result->report;
+  std::ofstream((dir / "report.json")) << ReportJson(result->model, report).dump(2) << "\n";
+  std::ofstream((dir / "MODEL_CARD.md")) << models::ModelCardMarkdown(result->model, report);
+  std::vector<absl::Status> plots;
+  plots.push_back(PlotWeights(report.feature_weights, result->model.feature_names, 25,
+                              absl::StrCat(args.task, ": LMNN feature weights"), (dir / "weights.png").string()));
+  if (report.knn.lmnn_confusion.counts.size() > 0) {
+    plots.push_back(PlotConfusion(report.knn.lmnn_confusion, absl::StrCat(args.task, ": LMNN 5-NN, pooled test splits"),
+                                  (dir / "confusion.png").string()));
+  }
+  if (report.has_gp && !report.gp_roc.empty()) {
+    plots.push_back(PlotRoc(report.gp_roc, report.gp_auc_mean, absl::StrCat(args.task, ": GP P(success)"),
+                            (dir / "roc.png").string()));
+  }
+  for (const absl::Status& s : plots) {
+    if (!s.ok()) err << "graspctl train: plot: " << s.message() << "\n";
+  }
+  out << "wrote " << dir.string() << "/model.pb (" << data->features.rows() << " demonstrations, "
+      << data->features.cols() << " features" << (report.has_gp ? absl::StrCat(", GP on ", data->metrics.rows(), " rows") : ", no GP")
+      << ")\n";
+  if (!report.knn.lmnn_accuracy.empty()) {
+    out << absl::StrFormat("  5-NN accuracy over %d random 70/30 splits: LMNN %.3f +- %.3f, Euclidean %.3f +- %.3f\n",
+                           report.knn.lmnn_accuracy.size(), report.knn.lmnn_mean, report.knn.lmnn_sd,
+                           report.knn.euclidean_mean, report.knn.euclidean_sd);
+  }
+  if (report.has_gp) out << absl::StrFormat("  GP AUC %.3f +- %.3f\n", report.gp_auc_mean, report.gp_auc_sd);
+  return kOk;
+}
+
+int RunPredict(const PredictArgs& args, std::ostream& out, std::ostream& err) {
+  std::string path = args.model_path;
+  if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "model.pb").string();
+  absl::StatusOr<models::TrainedTaskModel> model = server::LoadTaskModel(path);
+  if (!model.ok()) {
+    err << "graspctl predict: " << model.status().message() << "\n";
+    return kLocalError;
+  }
+  absl::StatusOr<models::TaskPredictor> predictor = models::TaskPredictor::Create(*model);
+  if (!predictor.ok()) {
+    err << "graspctl predict: " << predictor.status().message() << "\n";
+    return kLocalError;
+  }
+  absl::StatusOr<models::NumericTable> table = models::ReadNumericCsv(args.csv_path);
+  if (!table.ok()) {
+    err << "graspctl predict: " << table.status().message() << "\n";
+    return kLocalError;
+  }
+  auto take = [&](const std::vector<std::string>& names, bool metrics, Eigen::MatrixXd* m) -> bool {
+    m->resize(table->values.rows(), static_cast<Eigen::Index>(names.size()));
+    for (std::size_t j = 0; j < names.size(); ++j) {
+      int c = table->ColumnIndex(names[j]);
+      if (c < 0 && metrics) c = table->ColumnIndex(args.metric_prefix + names[j]);
+      if (c < 0) {
+        err << "graspctl predict: " << args.csv_path << " has no column '" << names[j] << "' (the model's "
+            << (metrics ? "metric" : "feature") << " " << j << ")\n";
+        return false;
+      }
+      m->col(static_cast<Eigen::Index>(j)) = table->values.col(c);
+    }
+    return true;
+  };
+  Eigen::MatrixXd features, metrics;
+  if (!take(model->feature_names, false, &features)) return kLocalError;
+  bool have_metrics = !model->metric_names.empty();
+  for (const std::string& n : model->metric_names) {
+    have_metrics = have_metrics && (table->ColumnIndex(n) >= 0 || table->ColumnIndex(args.metric_prefix + n) >= 0);
+  }
+  if (have_metrics && !take(model->metric_names, true, &metrics)) return kLocalError;
+  models::PredictOptions options;
+  options.score_rejected = true;
+  absl::StatusOr<models::TaskPredictionBatch> batch = predictor->Predict(features, metrics, options);
+  if (!batch.ok()) {
+    err << "graspctl predict: " << batch.status().message() << "\n";
+    return kLocalError;
+  }
+  auto num = [](double v) { return std::isfinite(v) ? absl::StrFormat("%.9g", v) : std::string(); };
+  out << "predicted,p_success,variance,knn_vote,kde_loglik\n";
+  for (Eigen::Index i = 0; i < features.rows(); ++i) {
+    out << batch->knn_label[i] << "," << (batch->has_gp ? num(batch->p_success[i]) : "") << ","
+        << (batch->has_gp ? num(batch->latent_variance[i]) : "") << "," << num(batch->knn_vote[i]) << ","
+        << num(batch->kde_log_likelihood[i]) << "\n";
+  }
+  return kOk;
+}
+
+}  // namespace graspd::client

@@ -1,0 +1,43 @@
+#pragma once
+// graspctl train / predict (local, no server): task models from CSV tables.
+//   graspctl train --csv FILE --label COLUMN --task T --out ROOT [--success COLUMN] [--metric-prefix m_]
+//                  [--ignore a,b] [--version V] [--seed S] [--splits N]
+//     writes ROOT/T/V/{model.pb, report.json, MODEL_CARD.md, roc.png, confusion.png, weights.png}.
+//     Columns: `label` (0/1 task label), `success` (0/1 shake-test label, optional: no GP without
+//     it), metric columns (named "<prefix><metric>", the GP's inputs), ignored columns; every other
+//     column is a feature. Histogram features (not standardized, paper 002 §3.2) are recognised
+//     by the grasp feature layout's names.
+//   graspctl predict --model DIR --csv FILE
+//     DIR holds model.pb (or is the file). Columns are taken by the model's feature names (and
+//     metric names, with or without the prefix); prints CSV: predicted,p_success,variance,knn_vote,kde_loglik.
+
+#include <cstdint>
+#include <ostream>
+#include <string>
+
+namespace graspd::client {
+
+struct TrainArgs {
+  std::string csv_path;
+  std::string label_column = "label";
+  std::string success_column = "success";
+  std::string metric_prefix = "m_";
+  std::string ignore;        ///< comma-separated columns
+  std::string task;
+  std::string out_root;
+  std::string version = "1";
+  std::string gripper = "parallel_jaw_85";
+  std::uint64_t seed = 1;
+  int splits = 20;           ///< LMNN vs Euclidean random 70/30 splits (paper 002 §3.2 uses 100)
+  bool progress = true;
+};
+int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err);
+
+struct PredictArgs {
+  std::string model_path;
+  std::string csv_path;
+  std::string metric_prefix = "m_";
+};
+int RunPredict(const PredictArgs& args, std::ostream& out, std::ostream& err);
+
+}  // namespace graspd::client
