@@ -77,6 +77,9 @@ int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& 
   request.set_return_features(args.features);
   request.set_return_metrics(args.metrics);
   FillPreprocessing(args.remove_plane, args.voxel_m, request.mutable_preprocessing());
+  if (args.order == "kde") request.set_order(grasp::v1::GRASP_ORDER_KDE);
+  if (args.order == "p") request.set_order(grasp::v1::GRASP_ORDER_P_SUCCESS);
+  if (args.order == "combined") request.set_order(grasp::v1::GRASP_ORDER_COMBINED);
 
   auto stub = grasp::v1::GraspPlanner::NewStub(MakeChannel(options));
   grpc::ClientContext context;

@@ -46,6 +46,7 @@ struct ScoreArgs {
   std::optional<double> voxel_m;
   bool features = false, metrics = false;
   bool json = false;
+  std::string order;             ///< "", kde, p, combined (task-aware answers)
 };
 int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& out, std::ostream& err);
 

@@ -76,6 +76,33 @@ std::string EmptyReason(const grasp::PlanResult& plan, std::size_t rejected_by_t
                       task, "'");
 }
 
+double PSuccessOrLowest(const TaskScores& s) { return s.p_success ? *s.p_success : -1.0; }
+
+// Sorts `order` (indices of accepted grasps) as grasp.v1.GraspOrder says (see its comments).
+void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& scores, std::vector<std::size_t>* order) {
+  auto by_kde = [&](std::size_t a, std::size_t b) { return scores[a].rank_key > scores[b].rank_key; };
+  auto by_p = [&](std::size_t a, std::size_t b) {
+    const double pa = PSuccessOrLowest(scores[a]), pb = PSuccessOrLowest(scores[b]);
+    return pa != pb ? pa > pb : by_kde(a, b);
+  };
+  switch (how) {
+    case grasp::v1::GRASP_ORDER_P_SUCCESS: std::stable_sort(order->begin(), order->end(), by_p); return;
+    case grasp::v1::GRASP_ORDER_COMBINED: {
+      std::vector<std::size_t> kde = *order, p = *order;
+      std::stable_sort(kde.begin(), kde.end(), by_kde);
+      std::stable_sort(p.begin(), p.end(), by_p);
+      std::vector<double> borda(scores.size(), 0.0);
+      for (std::size_t r = 0; r < kde.size(); ++r) borda[kde[r]] += 0.5 * static_cast<double>(r);
+      for (std::size_t r = 0; r < p.size(); ++r) borda[p[r]] += 0.5 * static_cast<double>(r);
+      std::stable_sort(order->begin(), order->end(), [&](std::size_t a, std::size_t b) {
+        return borda[a] != borda[b] ? borda[a] < borda[b] : by_kde(a, b);
+      });
+      return;
+    }
+    default: std::stable_sort(order->begin(), order->end(), by_kde); return;
+  }
+}
+
 }  // namespace
 
 absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const ValidatedScoreRequest& v,
@@ -113,8 +140,7 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
         ++rejected_by_task;
       }
     }
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return task_scores[a].rank_key > task_scores[b].rank_key; });
+    OrderAccepted(request.order(), task_scores, &order);
     response->mutable_timings()->set_task_scoring_ms(MsSince(scoring_start));
   } else {
     order.resize(plan->grasps.size());

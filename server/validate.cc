@@ -342,6 +342,10 @@ absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::Scor
     return absl::ResourceExhaustedError(absl::StrCat("max_grasps ", request.max_grasps(),
                                                      " exceeds the server cap max_grasps ", options.limits.max_grasps));
   }
+  if (!grasp::v1::GraspOrder_IsValid(request.order())) {
+    return absl::InvalidArgumentError(absl::StrCat("order ", static_cast<int>(request.order()),
+                                                   " is not a grasp.v1.GraspOrder value"));
+  }
   auto layout = CheckRequestCloud(request.cloud(), request.has_cloud(), options.limits.max_points);
   if (!layout.ok()) return layout.status();
   out.layout = *layout;

@@ -280,6 +280,27 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
     EXPECT_GE(g.scores().p_success(), 0.0);
     EXPECT_LE(g.scores().p_success(), 1.0);
   }
+  for (int i = 1; i < response.grasps_size(); ++i) {  // default order: KDE
+    EXPECT_GE(response.grasps(i - 1).scores().kde_log_likelihood(), response.grasps(i).scores().kde_log_likelihood());
+  }
+  request.set_order(grasp::v1::GRASP_ORDER_P_SUCCESS);
+  grasp::v1::ScoreGraspsResponse by_p;
+  auto context2 = Context();
+  ASSERT_TRUE(t.planner->ScoreGrasps(context2.get(), request, &by_p).ok());
+  for (int i = 1; i < by_p.grasps_size(); ++i) {
+    EXPECT_GE(by_p.grasps(i - 1).scores().p_success(), by_p.grasps(i).scores().p_success());
+  }
+  request.set_order(grasp::v1::GRASP_ORDER_COMBINED);
+  grasp::v1::ScoreGraspsResponse combined;
+  auto context3 = Context();
+  ASSERT_TRUE(t.planner->ScoreGrasps(context3.get(), request, &combined).ok());
+  EXPECT_EQ(combined.grasps_size(), response.grasps_size());
+  request.set_order(static_cast<grasp::v1::GraspOrder>(17));
+  grasp::v1::ScoreGraspsResponse bad;
+  auto context4 = Context();
+  const grpc::Status status = t.planner->ScoreGrasps(context4.get(), request, &bad);
+  EXPECT_EQ(status.error_code(), grpc::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("order 17"));
 }
 
 TEST(GraspctlTrainTest, BadTablesNameTheRowAndColumn) {
