@@ -23,6 +23,11 @@ endif()
 if(GRASPD_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen turns its "glibc malloc is 16-byte aligned" shortcut off under __SANITIZE_ADDRESS__ and
+  # then frees through handmade_aligned_free, while Debian's (non-ASan) PCL allocates Eigen
+  # buffers with plain malloc: a VectorXf filled by PCL and freed by us is a heap-buffer-overflow.
+  # Keep our Eigen allocation ABI the same as the libraries'.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 elseif(GRASPD_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)

@@ -134,6 +134,7 @@ int main(int argc, char** argv) {
   train->add_option("--gripper", train_args.gripper, "gripper the data was recorded with")->capture_default_str();
   train->add_option("--seed", train_args.seed, "seed of every random choice")->capture_default_str();
   train->add_option("--splits", train_args.splits, "LMNN vs Euclidean evaluation splits")->capture_default_str();
+  train->add_option("--created-time", train_args.created_time, "RFC 3339 time stored in the model (default now)");
   bool train_quiet = false;
   train->add_flag("--quiet", train_quiet, "no progress indicator");
   PredictArgs predict_args;

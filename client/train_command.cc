@@ -151,6 +151,7 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   options.gripper = args.gripper;
   options.seed = args.seed;
   options.evaluation_splits = args.splits;
+  options.created_time = args.created_time;
   Spinner spinner(args.progress, err);
   absl::StatusOr<models::TrainResult> result = models::Train(*data, options);
   spinner.Stop();

@@ -29,6 +29,7 @@ struct TrainArgs {
   std::string gripper = "parallel_jaw_85";
   std::uint64_t seed = 1;
   int splits = 20;           ///< LMNN vs Euclidean random 70/30 splits (paper 002 §3.2 uses 100)
+  std::string created_time;  ///< RFC 3339 stored in the model; empty = now (fix it for bit-identical files)
   bool progress = true;
 };
 int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err);
