@@ -23,9 +23,14 @@ done
 echo "== graspd (pid $pid) serving on $addr; log: $log"
 echo "== graspctl tasks"
 ./build/bin/graspctl --target "$addr" tasks
-task="$(./build/bin/graspctl --target "$addr" tasks --names 2>/dev/null | head -n1 || true)"
-echo "== graspctl score --cloud tests/data/krylon.pcd --top 5 ${task:+--task $task}"
-./build/bin/graspctl --target "$addr" score ${task:+--task "$task"} --cloud tests/data/krylon.pcd --top 5 --seed 1
+# A task-aware answer when the shipped models are loaded: pouring on the bundled mug-on-a-table
+# cloud (else the first serving task; else task-agnostic).
+names="$(./build/bin/graspctl --target "$addr" tasks --names 2>/dev/null || true)"
+task=""
+if echo "$names" | grep -qx pouring; then task=pouring; else task="$(echo "$names" | head -n1)"; fi
+echo "== graspctl score --cloud tests/data/table_mug.pcd --remove-plane --top 5 --seed 1 ${task:+--task $task}"
+./build/bin/graspctl --target "$addr" score ${task:+--task "$task"} --cloud tests/data/table_mug.pcd --remove-plane \
+  --top 5 --seed 1
 if [ "${1:-}" = "--stop" ]; then
   kill -TERM "$pid"; wait "$pid"; echo "== graspd stopped (exit $?)"
 else
