@@ -70,8 +70,7 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
         {"lmnn_confusion", ConfusionJson(r.knn.lmnn_confusion)},
         {"euclidean_confusion", ConfusionJson(r.knn.euclidean_confusion)}}},
       {"lmnn_feature_weights", weights},
-      {"has_gp", r.has_gp},
-      {"seconds", r.seconds}};
+      {"has_gp", r.has_gp}};  // no wall time here: the report is part of the reproducible model directory
   if (r.has_gp) {
     out["gp"] = {{"auc_mean", r.gp_auc_mean},
                  {"auc_sd", r.gp_auc_sd},
@@ -196,6 +195,7 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
                            report.knn.euclidean_mean, report.knn.euclidean_sd);
   }
   if (report.has_gp) out << absl::StrFormat("  GP AUC %.3f +- %.3f\n", report.gp_auc_mean, report.gp_auc_sd);
+  out << absl::StrFormat("  trained in %.1f s\n", report.seconds);
   return kOk;
 }
 

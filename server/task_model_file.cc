@@ -7,6 +7,9 @@
 #include <sstream>
 #include <system_error>
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
 #include "absl/strings/str_cat.h"
 
 namespace graspd::server {
@@ -187,9 +190,17 @@ absl::Status SaveTaskModel(const models::TrainedTaskModel& model, const std::str
           absl::StrCat(path, ": cannot create directory ", target.parent_path().string(), ": ", ec.message()));
     }
   }
+  // Deterministic serialization (map fields in key order), so the same model gives the same
+  // bytes and scripts/make-models.sh regenerates models/zoo bit for bit.
   std::string bytes;
-  if (!TaskModelToProto(model).SerializeToString(&bytes)) {
-    return absl::InternalError(absl::StrCat(path, ": cannot serialize the model"));
+  {
+    const grasp::v1::TaskModel proto = TaskModelToProto(model);
+    google::protobuf::io::StringOutputStream stream(&bytes);
+    google::protobuf::io::CodedOutputStream coded(&stream);
+    coded.SetSerializationDeterministic(true);
+    if (!proto.SerializeToCodedStream(&coded)) {
+      return absl::InternalError(absl::StrCat(path, ": cannot serialize the model"));
+    }
   }
   const std::string tmp = path + ".tmp";
   {
