@@ -11,6 +11,6 @@ case "$preset" in
   release) dir=build ;;
   *) dir="build-$preset" ;;
 esac
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=0:abort_on_error=1}"
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 ctest --test-dir "$dir" --output-on-failure -j "${GRASPD_TEST_JOBS:-2}"

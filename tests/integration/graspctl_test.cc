@@ -33,7 +33,10 @@ std::string ReadFile(const std::string& path) {
 
 // Runs graspctl with `args` (no shell quoting needed: the arguments are plain paths/words).
 CommandResult Graspctl(const std::string& target, const std::string& args) {
-  const std::string err_path = ::testing::TempDir() + "/graspctl-stderr.txt";
+  // One stderr file per call and process: ctest runs test cases of this binary in parallel.
+  static int calls = 0;
+  const std::string err_path = ::testing::TempDir() + "/graspctl-stderr-" + std::to_string(getpid()) + "-" +
+                               std::to_string(++calls) + ".txt";
   const std::string command = BinPath("graspctl") + " --target " + target + " " + args + " 2>" + err_path;
   CommandResult run;
   FILE* pipe = popen(command.c_str(), "r");
