@@ -126,12 +126,13 @@ void CheckAndScore(const PreparedCloud& cloud, const CollisionChecker& checker, 
       /*min_per_thread=*/32);
 }
 
-absl::Status Describe(const PreparedCloud& cloud, const std::vector<Grasp>& grasps, const GripperSpec& spec,
-                      const PlanOptions& options, const StopCheck& stop, Eigen::MatrixXd* features,
+absl::Status Describe(const PreparedCloud& cloud, const ObjectCells& cells, const std::vector<Grasp>& grasps,
+                      const GripperSpec& spec, const PlanOptions& options, const StopCheck& stop,
+                      Eigen::MatrixXd* features,
                       Eigen::MatrixXd* metrics, StageTimings* timings) {
   if (options.compute_features && !grasps.empty()) {
     const Clock::time_point t = Clock::now();
-    absl::StatusOr<Eigen::MatrixXd> f = ComputeFeatures(cloud, grasps, spec, options.features);
+    absl::StatusOr<Eigen::MatrixXd> f = ComputeFeatures(cloud, grasps, spec, options.features, &cells);
     if (!f.ok()) return f.status();
     *features = *std::move(f);
     timings->features_ms = MsSince(t);
@@ -139,7 +140,7 @@ absl::Status Describe(const PreparedCloud& cloud, const std::vector<Grasp>& gras
   }
   if (options.compute_metrics && !grasps.empty()) {
     const Clock::time_point t = Clock::now();
-    absl::StatusOr<Eigen::MatrixXd> m = ComputeQualityMetrics(cloud, grasps, spec, options.metrics);
+    absl::StatusOr<Eigen::MatrixXd> m = ComputeQualityMetrics(cloud, grasps, spec, options.metrics, &cells);
     if (!m.ok()) return m.status();
     *metrics = *std::move(m);
     timings->metrics_ms = MsSince(t);
@@ -212,7 +213,7 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
     described.push_back(planned.grasp);
     result.grasps.push_back(std::move(planned));
   }
-  if (absl::Status s = Describe(pc, described, spec, options, stop, &result.features, &result.metrics,
+  if (absl::Status s = Describe(pc, cells, described, spec, options, stop, &result.features, &result.metrics,
                                 &result.timings);
       !s.ok()) {
     return s;
@@ -249,7 +250,7 @@ absl::StatusOr<EvaluateResult> EvaluateGrasps(const PointCloud& cloud, const Sce
   result.timings.collision_ms = MsSince(t);
   if (absl::Status s = Stop(stop); !s.ok()) return s;
 
-  if (absl::Status s = Describe(pc, grasps, spec, options, stop, &result.features, &result.metrics, &result.timings);
+  if (absl::Status s = Describe(pc, cells, grasps, spec, options, stop, &result.features, &result.metrics, &result.timings);
       !s.ok()) {
     return s;
   }

@@ -5,6 +5,7 @@
 
 #include "grasp/features/feature_extractor.h"
 
+#include <optional>
 #include <algorithm>
 #include <cmath>
 
@@ -99,7 +100,8 @@ absl::Status FeatureOptions::Validate() const {
 }
 
 absl::StatusOr<Eigen::MatrixXd> ComputeFeatures(const PreparedCloud& prepared, const std::vector<Grasp>& grasps,
-                                                const GripperSpec& spec, const FeatureOptions& options) {
+                                                const GripperSpec& spec, const FeatureOptions& options,
+                                                const ObjectCells* given_cells) {
   if (auto s = options.Validate(); !s.ok()) return s;
   if (auto s = ValidateGripperSpec(spec); !s.ok()) return s;
   for (std::size_t g = 0; g < grasps.size(); ++g) {
@@ -117,7 +119,9 @@ absl::StatusOr<Eigen::MatrixXd> ComputeFeatures(const PreparedCloud& prepared, c
   const ObjectFrame& frame = prepared.frame;
 
   // ---- Global descriptors, once per call.
-  const ObjectCells cells = BuildObjectCells(prepared);
+  std::optional<ObjectCells> own_cells;
+  if (given_cells == nullptr) own_cells = BuildObjectCells(prepared);
+  const ObjectCells& cells = given_cells != nullptr ? *given_cells : *own_cells;
   const ShapePrimitiveFit shape = FitShapePrimitives(cells, frame);
   const Eigen::Vector2d elongatedness = Elongatedness(frame);
   const Opening opening = DetectOpening(cells, frame, options.seed);

@@ -41,11 +41,16 @@ struct FeatureOptions {
 const std::vector<std::string>& FeatureNames();
 const std::vector<FeatureGroup>& FeatureGroups();
 
+struct ObjectCells;
+
 /// One row per grasp, FeatureNames().size() columns. Pure function of its inputs.
+/// `cells`: BuildObjectCells(cloud) when the caller already has it (the request path builds it
+/// once for every stage); null = built here. Same result either way.
 absl::StatusOr<Eigen::MatrixXd> ComputeFeatures(const PreparedCloud& cloud,
                                                 const std::vector<Grasp>& grasps,
                                                 const GripperSpec& spec,
-                                                const FeatureOptions& options);
+                                                const FeatureOptions& options,
+                                                const ObjectCells* cells = nullptr);
 
 /// Builds a `num_words` x 33 FPFH codebook by seeded k-means (k-means++ initialisation, Lloyd
 /// iterations) over the FPFH descriptors of up to `max_descriptors_per_cloud` points per cloud

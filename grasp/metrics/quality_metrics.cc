@@ -3,6 +3,7 @@
 
 #include "grasp/metrics/quality_metrics.h"
 
+#include <optional>
 #include <algorithm>
 #include <cmath>
 
@@ -120,7 +121,8 @@ const std::vector<std::string>& QualityMetricNames() {
 }
 
 absl::StatusOr<Eigen::MatrixXd> ComputeQualityMetrics(const PreparedCloud& prepared, const std::vector<Grasp>& grasps,
-                                                      const GripperSpec& spec, const MetricOptions& options) {
+                                                      const GripperSpec& spec, const MetricOptions& options,
+                                                      const ObjectCells* given_cells) {
   if (auto s = options.Validate(); !s.ok()) return s;
   if (auto s = ValidateGripperSpec(spec); !s.ok()) return s;
   for (std::size_t g = 0; g < grasps.size(); ++g) {
@@ -147,7 +149,9 @@ absl::StatusOr<Eigen::MatrixXd> ComputeQualityMetrics(const PreparedCloud& prepa
   const double total_voxels = static_cast<double>(cloud.size());
   const double w_max = spec.max_width_m, w_min = spec.min_width_m, l_f = spec.finger_length_m;
 
-  const ObjectCells cells = BuildObjectCells(prepared);  // for the closing-region queries
+  std::optional<ObjectCells> own_cells;  // for the closing-region queries
+  if (given_cells == nullptr) own_cells = BuildObjectCells(prepared);
+  const ObjectCells& cells = given_cells != nullptr ? *given_cells : *own_cells;
   std::vector<std::uint32_t> region;
   RegionScratch scratch;
   EnergyScratch energy_scratch;

@@ -93,9 +93,13 @@ const std::vector<std::string>& QualityMetricNames();
 
 /// One row per grasp, 12 columns. Epsilon and wrench-space volume are 0 when
 /// !options.compute_hull_metrics, when a pad has no contact, or when the wrenches span < 6 dims.
+struct ObjectCells;
+
+/// `cells`: BuildObjectCells(cloud) when the caller already has it; null = built here.
 absl::StatusOr<Eigen::MatrixXd> ComputeQualityMetrics(const PreparedCloud& cloud,
                                                       const std::vector<Grasp>& grasps,
                                                       const GripperSpec& spec,
-                                                      const MetricOptions& options);
+                                                      const MetricOptions& options,
+                                                      const ObjectCells* cells = nullptr);
 
 }  // namespace grasp
