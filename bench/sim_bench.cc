@@ -9,11 +9,16 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "sim/mesh_primitives.h"
+#include "sim/objects/procedural_objects.h"
 #include "sim/prepared_object.h"
 #include "sim/shake_simulator.h"
 
@@ -146,7 +151,114 @@ void BM_PrepareObject(benchmark::State& state) {
 }
 BENCHMARK(BM_PrepareObject)->DenseRange(1, 4)->Unit(benchmark::kMillisecond);
 
+// ---- Outcome table (sim_bench --outcomes): what a physics change does to hold/slip results ----
+
+struct OutcomeCase {
+  std::string name;
+  SimObject object;
+  grasp::Grasp grasp;
+  double open_clearance_m = 0.01;
+};
+
+grasp::Grasp TopDown(const Eigen::Vector3d& p, double width) {
+  grasp::Grasp g;
+  g.rotation.col(0) = Eigen::Vector3d::UnitY();
+  g.rotation.col(1) = Eigen::Vector3d(0, 0, -1).cross(Eigen::Vector3d::UnitY());
+  g.rotation.col(2) = Eigen::Vector3d(0, 0, -1);
+  g.position = p;
+  g.width_m = width;
+  return g;
+}
+
+grasp::Grasp Side(double half_depth, double width) {
+  grasp::Grasp g = SideGrasp(0);
+  g.position = {-(half_depth - 0.015), 0.0, 0.0};
+  g.width_m = width;
+  return g;
+}
+
+std::vector<OutcomeCase> OutcomeCases() {
+  std::vector<OutcomeCase> cases;
+  cases.push_back({"box 5x5x12 centred", SimObject::Box({0.05, 0.05, 0.12}), Side(0.025, 0.05)});
+  cases.push_back({"cylinder r3 h12 centred", SimObject::Cylinder(0.03, 0.12), Side(0.03, 0.06)});
+  SimObject bar = SimObject::Box({0.30, 0.03, 0.03});
+  bar.density_kg_m3 = 1000.0;
+  for (int cm : {0, 2, 4, 6, 8, 10, 12, 14}) {
+    cases.push_back({"bar 30 cm, x=" + std::to_string(cm) + " cm", bar, TopDown({0.01 * cm, 0.0, 0.004}, 0.03)});
+  }
+  cases.push_back({"mesh cylinder 2k tris", SimObject::Mesh(BenchMesh()), Side(0.03, 0.06)});
+  MugParams mp;
+  mp.radius_bottom_m = 0.034;
+  mp.radius_top_m = 0.036;
+  Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
+  X_CO.translation() = Eigen::Vector3d(0.0, 0.0, -0.5 * mp.height_m);
+  absl::StatusOr<SimObject> mug = ToSimObject(MakeMug(mp), X_CO);
+  if (mug.ok()) cases.push_back({"mesh mug (side, opposite handle)", *mug, Side(0.035, 0.07)});
+  return cases;
+}
+
+// Physics variants from the command line: --iterations=N --contacts=K --sor=W.
+int RunOutcomeTable(int argc, char** argv) {
+  ShakeOptions options;
+  options.num_trials = 10;
+  options.seed = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::sscanf(argv[i], "--iterations=%d", &options.physics.solver_iterations) == 1) continue;
+    if (std::sscanf(argv[i], "--contacts=%d", &options.physics.max_contacts_per_finger) == 1) continue;
+    if (std::sscanf(argv[i], "--sor=%lf", &options.physics.sor_relaxation) == 1) continue;
+    if (std::sscanf(argv[i], "--trials=%d", &options.num_trials) == 1) continue;
+  }
+  std::printf("| grasp | held | outcomes | mean final drift (mm) | mean max rot (deg) | contacts/step | CPU ms/trial |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  const grasp::GripperSpec spec;
+  double total_cpu = 0.0;
+  for (const OutcomeCase& c : OutcomeCases()) {
+    ShakeOptions o = options;
+    o.protocol.open_clearance_m = c.open_clearance_m;
+    const std::clock_t t0 = std::clock();
+    absl::StatusOr<ShakeResult> r = RunShakeTest(c.object, c.grasp, spec, o);
+    const double cpu_ms = 1e3 * static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC;
+    total_cpu += cpu_ms;
+    if (!r.ok()) {
+      std::printf("| %s | error: %s |\n", c.name.c_str(), std::string(r.status().message()).c_str());
+      continue;
+    }
+    int counts[7] = {};
+    double drift = 0.0, rot = 0.0;
+    long contacts = 0, steps = 0;
+    for (const TrialResult& t : r->trials) {
+      ++counts[static_cast<int>(t.outcome)];
+      drift += t.final_drift_m;
+      rot += t.max_rotation_rad;
+      contacts += t.stats.contacts;
+      steps += t.stats.steps;
+    }
+    std::string outcomes;
+    for (int k = 0; k < 7; ++k) {
+      if (counts[k] == 0) continue;
+      if (!outcomes.empty()) outcomes += ", ";
+      outcomes += std::string(TrialOutcomeName(static_cast<TrialOutcome>(k))) + " " + std::to_string(counts[k]);
+    }
+    const double n = static_cast<double>(r->trials.size());
+    std::printf("| %s | %d/%zu | %s | %.1f | %.1f | %.1f | %.0f |\n", c.name.c_str(), r->num_held, r->trials.size(),
+                outcomes.c_str(), 1e3 * drift / n, rot / n * 180.0 / M_PI,
+                steps > 0 ? static_cast<double>(contacts) / steps : 0.0, cpu_ms / n);
+    std::fflush(stdout);
+  }
+  std::printf("total CPU %.1f s\n", total_cpu / 1e3);
+  return 0;
+}
+
 }  // namespace
 }  // namespace graspd::sim
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--outcomes") == 0) return graspd::sim::RunOutcomeTable(argc, argv);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
