@@ -1,37 +1,11 @@
 #include "models/eval/knn_comparison.h"
 
-#include <cmath>
-
 #include "absl/strings/str_cat.h"
+#include "models/eval/split_rows.h"
 #include "models/metric/knn_classifier.h"
 #include "models/metric/standardizer.h"
 
 namespace graspd::models {
-namespace {
-
-Eigen::MatrixXd Rows(const Eigen::MatrixXd& X, const std::vector<int>& idx) {
-  Eigen::MatrixXd out(static_cast<int>(idx.size()), X.cols());
-  for (std::size_t i = 0; i < idx.size(); ++i) out.row(static_cast<int>(i)) = X.row(idx[i]);
-  return out;
-}
-
-Eigen::VectorXi Entries(const Eigen::VectorXi& v, const std::vector<int>& idx) {
-  Eigen::VectorXi out(static_cast<int>(idx.size()));
-  for (std::size_t i = 0; i < idx.size(); ++i) out[static_cast<int>(i)] = v[idx[i]];
-  return out;
-}
-
-void MeanSd(const std::vector<double>& v, double* mean, double* sd) {
-  const double n = static_cast<double>(v.size());
-  double s = 0.0;
-  for (double x : v) s += x;
-  *mean = s / n;
-  double q = 0.0;
-  for (double x : v) q += (x - *mean) * (x - *mean);
-  *sd = v.size() > 1 ? std::sqrt(q / (n - 1.0)) : 0.0;
-}
-
-}  // namespace
 
 absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd& X,
                                                           const Eigen::VectorXi& labels,
@@ -42,26 +16,39 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
   }
   absl::StatusOr<std::vector<TrainTestSplit>> splits = RepeatedRandomSplits(labels, options.splits);
   if (!splits.ok()) return splits.status();
+  return CompareKnnOnSplits(X, labels, *splits, options.lmnn, options.k, options.histogram_mask);
+}
+
+absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
+                                                 const std::vector<TrainTestSplit>& splits,
+                                                 const LmnnOptions& lmnn, int k,
+                                                 const std::vector<bool>& histogram_mask) {
+  if (labels.size() != X.rows()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("CompareKnnOnSplits: ", X.rows(), " rows, ", labels.size(), " labels"));
+  }
+  if (absl::Status s = ValidateSplits(splits, static_cast<int>(X.rows())); !s.ok()) return s;
   const int D = static_cast<int>(X.cols());
   KnnComparison out;
-  Eigen::MatrixXd weights(D, static_cast<int>(splits->size()));
+  Eigen::MatrixXd weights(D, static_cast<int>(splits.size()));
   std::vector<int> pooled_truth, pooled_lmnn, pooled_euclidean;
-  for (std::size_t s = 0; s < splits->size(); ++s) {
-    const TrainTestSplit& split = (*splits)[s];
-    const Eigen::MatrixXd Xtr_raw = Rows(X, split.train);
-    const Eigen::VectorXi ytr = Entries(labels, split.train);
-    const Eigen::VectorXi yte = Entries(labels, split.test);
-    absl::StatusOr<Standardizer> standardizer = Standardizer::Fit(Xtr_raw, options.histogram_mask);
+  for (std::size_t s = 0; s < splits.size(); ++s) {
+    const TrainTestSplit& split = splits[s];
+    const Eigen::MatrixXd Xtr_raw = SelectRows(X, split.train);
+    const Eigen::VectorXi ytr = SelectEntries(labels, split.train);
+    const Eigen::VectorXi yte = SelectEntries(labels, split.test);
+    // Standardizer on the training part only (§3.2: non-histogram features to unit variance).
+    absl::StatusOr<Standardizer> standardizer = Standardizer::Fit(Xtr_raw, histogram_mask);
     if (!standardizer.ok()) return standardizer.status();
     const Eigen::MatrixXd Xtr = standardizer->Transform(Xtr_raw);
-    const Eigen::MatrixXd Xte = standardizer->Transform(Rows(X, split.test));
-    LmnnOptions lmnn_options = options.lmnn;
-    lmnn_options.seed = options.lmnn.seed + s;
-    absl::StatusOr<LmnnResult> lmnn = FitLmnnDiagonal(Xtr, ytr, lmnn_options);
-    if (!lmnn.ok()) return lmnn.status();
-    weights.col(static_cast<int>(s)) = lmnn->diagonal;
-    absl::StatusOr<KnnClassifier> learned = KnnClassifier::Create(Xtr, ytr, lmnn->diagonal, options.k);
-    absl::StatusOr<KnnClassifier> euclid = KnnClassifier::Create(Xtr, ytr, Eigen::VectorXd::Ones(D), options.k);
+    const Eigen::MatrixXd Xte = standardizer->Transform(SelectRows(X, split.test));
+    LmnnOptions lmnn_options = lmnn;
+    lmnn_options.seed = lmnn.seed + s;
+    absl::StatusOr<LmnnResult> fit = FitLmnnDiagonal(Xtr, ytr, lmnn_options);
+    if (!fit.ok()) return fit.status();
+    weights.col(static_cast<int>(s)) = fit->diagonal;
+    absl::StatusOr<KnnClassifier> learned = KnnClassifier::Create(Xtr, ytr, fit->diagonal, k);
+    absl::StatusOr<KnnClassifier> euclid = KnnClassifier::Create(Xtr, ytr, Eigen::VectorXd::Ones(D), k);
     if (!learned.ok()) return learned.status();
     if (!euclid.ok()) return euclid.status();
     const Eigen::VectorXi pl = learned->Predict(Xte).labels;
@@ -82,8 +69,13 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
   if (!euclid_cm.ok()) return euclid_cm.status();
   out.lmnn_confusion = *std::move(lmnn_cm);
   out.euclidean_confusion = *std::move(euclid_cm);
-  MeanSd(out.lmnn_accuracy, &out.lmnn_mean, &out.lmnn_sd);
-  MeanSd(out.euclidean_accuracy, &out.euclidean_mean, &out.euclidean_sd);
+  const MeanSd lmnn_stats = MeanAndSd(out.lmnn_accuracy);
+  const MeanSd euclid_stats = MeanAndSd(out.euclidean_accuracy);
+  out.lmnn_mean = lmnn_stats.mean;
+  out.lmnn_sd = lmnn_stats.sd;
+  out.euclidean_mean = euclid_stats.mean;
+  out.euclidean_sd = euclid_stats.sd;
+  // Fig. 7: mean and sample sd of each feature's LMNN weight across splits.
   out.weight_mean = weights.rowwise().mean();
   const int S = static_cast<int>(weights.cols());
   out.weight_sd = S > 1 ? ((weights.colwise() - out.weight_mean).array().square().rowwise().sum() / (S - 1.0)).sqrt().matrix()

@@ -5,6 +5,9 @@
 // index), and both k-NN classifiers (learned diagonal / all ones) label the test part.
 // Reported: per-split accuracies, their mean and sd, the mean and sd of each feature's LMNN
 // weight across splits (Fig. 7), and confusion matrices pooled over all test parts.
+// CompareLmnnWithEuclideanKnn draws the splits by row (RepeatedRandomSplits, as §3.2);
+// CompareKnnOnSplits runs the same per-split procedure on given splits (e.g. held out by object
+// instance, RepeatedGroupSplits in heldout_evaluation.h).
 
 #include <vector>
 
@@ -35,8 +38,20 @@ struct KnnComparison {
   ConfusionMatrix euclidean_confusion;  ///< same for Euclidean k-NN
 };
 
+/// Random 70/30 splits by row (options.splits), then CompareKnnOnSplits.
+/// @return INVALID_ARGUMENT for size mismatch or bad split options; LMNN / k-NN errors as is.
 absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd& X,
                                                           const Eigen::VectorXi& labels,
                                                           const KnnComparisonOptions& options = {});
+
+/// The per-split procedure above on given splits; split s fits LMNN with seed lmnn.seed + s.
+/// @param X raw feature rows (n x D), @param labels n class labels,
+/// @param histogram_mask empty or D flags (true = not standardized).
+/// @return INVALID_ARGUMENT for size mismatch, no splits, an empty part or an index outside
+///         [0, n); LMNN / k-NN errors as is.
+absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
+                                                 const std::vector<TrainTestSplit>& splits,
+                                                 const LmnnOptions& lmnn, int k,
+                                                 const std::vector<bool>& histogram_mask);
 
 }  // namespace graspd::models
