@@ -80,6 +80,7 @@ int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& 
   if (args.order == "kde") request.set_order(grasp::v1::GRASP_ORDER_KDE);
   if (args.order == "p") request.set_order(grasp::v1::GRASP_ORDER_P_SUCCESS);
   if (args.order == "combined") request.set_order(grasp::v1::GRASP_ORDER_COMBINED);
+  request.set_explain_features(args.explain);
 
   auto stub = grasp::v1::GraspPlanner::NewStub(MakeChannel(options));
   grpc::ClientContext context;
@@ -101,7 +102,9 @@ int RunEvaluate(const ClientOptions& options, const EvaluateArgs& args, std::ost
   grasp::v1::EvaluateGraspsRequest request;
   *request.mutable_cloud() = std::move(cloud->proto);
   *request.mutable_grasps() = parsed->grasps();
+  for (grasp::v1::Grasp& g : *request.mutable_grasps()) g.clear_explanation();
   request.set_task(args.task);
+  request.set_explain_features(args.explain);
   request.set_gripper(args.gripper);
   request.set_return_features(args.features);
   request.set_return_metrics(args.metrics);

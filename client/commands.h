@@ -47,6 +47,7 @@ struct ScoreArgs {
   bool features = false, metrics = false;
   bool json = false;
   std::string order;             ///< "", kde, p, combined (task-aware answers)
+  int explain = 0;               ///< explain_features (needs a task)
 };
 int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& out, std::ostream& err);
 
@@ -62,6 +63,7 @@ struct EvaluateArgs {
   std::optional<double> voxel_m;
   bool features = false, metrics = false;
   bool json = false;
+  int explain = 0;               ///< explain_features (needs a task)
 };
 int RunEvaluate(const ClientOptions& options, const EvaluateArgs& args, std::ostream& out, std::ostream& err);
 

@@ -55,6 +55,9 @@ int main(int argc, char** argv) {
   score->add_flag("--json", score_args.json, "print the ScoreGraspsResponse as proto3 JSON");
   score->add_option("--order", score_args.order, "task-aware order: kde (default), p (P(success)), combined")
       ->check(CLI::IsMember({"kde", "p", "combined"}));
+  score->add_option("--explain", score_args.explain,
+                    "with --task: list the N features that separate each grasp from its nearest demonstration")
+      ->check(CLI::NonNegativeNumber);
 
   EvaluateArgs eval_args;
   double eval_voxel = -1;
@@ -64,6 +67,8 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   evaluate->add_option("--task", eval_args.task, "task model; empty = geometric score only");
+  evaluate->add_option("--explain", eval_args.explain, "with --task: explain each grasp with N features")
+      ->check(CLI::NonNegativeNumber);
   evaluate->add_option("--gripper", eval_args.gripper, "gripper name (empty = server default)");
   evaluate->add_option("--frame-id", eval_args.frame_id, "frame name of the cloud (default 'cloud')");
   evaluate->add_flag("--remove-plane", eval_args.remove_plane, "remove the largest plane (table) first");

@@ -80,6 +80,18 @@ absl::StatusOr<std::string> ToJson(const google::protobuf::Message& message) {
   return json;
 }
 
+// "why: nearest demonstration #12 at 0.84; feature (weight) grasp vs demo -> contribution".
+static void PrintExplanation(const grasp::v1::Grasp& g, std::ostream& out) {
+  if (!g.has_explanation()) return;
+  const grasp::v1::GraspExplanation& e = g.explanation();
+  out << absl::StrFormat("         why: nearest positive demonstration #%d at distance %.3f (learned metric)\n",
+                         e.nearest_demonstration(), e.distance());
+  for (const grasp::v1::FeatureContribution& f : e.features()) {
+    out << absl::StrFormat("           %-36s weight %6.3f  grasp %8.3f  demo %8.3f  contribution %+8.3f\n",
+                           f.feature(), f.lmnn_weight(), f.value(), f.demonstration_value(), f.contribution());
+  }
+}
+
 void PrintScoreTable(const grasp::v1::ScoreGraspsResponse& r, std::ostream& out) {
   out << "frame: " << r.frame_id() << "   task: " << (r.task().empty() ? "(none: geometric order)" : r.task())
       << (r.task_model_version().empty() ? "" : " v" + r.task_model_version()) << "   seed: " << r.seed() << "\n";
@@ -101,7 +113,10 @@ void PrintScoreTable(const grasp::v1::ScoreGraspsResponse& r, std::ostream& out)
     return;
   }
   PrintGraspHeader(out, "rank");
-  for (int i = 0; i < r.grasps_size(); ++i) PrintGraspRow(absl::StrCat(i + 1), r.grasps(i), out);
+  for (int i = 0; i < r.grasps_size(); ++i) {
+    PrintGraspRow(absl::StrCat(i + 1), r.grasps(i), out);
+    PrintExplanation(r.grasps(i), out);
+  }
 }
 
 void PrintEvaluateTable(const grasp::v1::EvaluateGraspsResponse& r, std::ostream& out) {
@@ -112,6 +127,7 @@ void PrintEvaluateTable(const grasp::v1::EvaluateGraspsResponse& r, std::ostream
   PrintGraspHeader(out, "#");
   for (int i = 0; i < r.results_size(); ++i) {
     PrintGraspRow(absl::StrCat(i), r.results(i).grasp(), out);
+    PrintExplanation(r.results(i).grasp(), out);
     out << "         collision: " << grasp::v1::CollisionStatus_Name(r.results(i).collision()) << "\n";
   }
 }

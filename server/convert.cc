@@ -1,5 +1,6 @@
 #include "server/convert.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -262,6 +263,19 @@ grasp::v1::CollisionStatus ToProto(grasp::RejectReason reason) {
     case grasp::RejectReason::kEmptyClosingRegion: return grasp::v1::EMPTY_CLOSING_REGION;
   }
   return grasp::v1::COLLISION_STATUS_UNSPECIFIED;
+}
+
+void ToProto(const models::GraspExplanation& explanation, grasp::v1::GraspExplanation* out) {
+  out->set_nearest_demonstration(static_cast<std::uint32_t>(std::max(explanation.nearest_demonstration, 0)));
+  out->set_distance(explanation.distance);
+  for (const models::FeatureContribution& f : explanation.features) {
+    grasp::v1::FeatureContribution* c = out->add_features();
+    c->set_feature(f.name);
+    c->set_lmnn_weight(f.weight);
+    c->set_value(f.value);
+    c->set_demonstration_value(f.demonstration_value);
+    c->set_contribution(f.contribution);
+  }
 }
 
 }  // namespace graspd::server

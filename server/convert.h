@@ -49,6 +49,7 @@ void ToProto(const grasp::PreprocessStats& stats, double voxel_size_m, std::size
 void ToProto(const grasp::ObjectFrame& frame, grasp::v1::ObjectFrame* out);
 void ToProto(const grasp::StageTimings& timings, grasp::v1::StageTimings* out);
 void ToProto(const TaskInfo& info, grasp::v1::TaskInfo* out);
+void ToProto(const models::GraspExplanation& explanation, grasp::v1::GraspExplanation* out);
 void ScoresToProto(double geometric_score, const TaskScores* task_scores, grasp::v1::GraspScores* out);
 grasp::v1::CollisionStatus ToProto(grasp::RejectReason reason);
 

@@ -16,7 +16,9 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
 #include "grasp/pipeline.h"
+#include "models/task/explanation.h"
 
 namespace graspd::server {
 
@@ -57,6 +59,14 @@ class TaskModel {
   virtual absl::StatusOr<std::vector<TaskScores>> Score(const grasp::PlanResult& plan) const = 0;
   /// Same for EvaluateGrasps (rows of result.features / result.metrics).
   virtual absl::StatusOr<std::vector<TaskScores>> Score(const grasp::EvaluateResult& result) const = 0;
+  /// Explanations (models/task/explanation.h) of the feature rows `rows` of `features`, with
+  /// `top_features` contributions each. Default: UNIMPLEMENTED (a model without demonstrations).
+  virtual absl::StatusOr<std::vector<models::GraspExplanation>> Explain(const Eigen::MatrixXd& features,
+                                                                        const std::vector<int>& rows,
+                                                                        int top_features) const {
+    (void)features, (void)rows, (void)top_features;
+    return absl::UnimplementedError(absl::StrCat("task model '", info().task, "' cannot explain its scores"));
+  }
 };
 
 class ModelRegistry {

@@ -137,6 +137,20 @@ absl::StatusOr<std::vector<TaskScores>> RepositoryTaskModel::Score(const grasp::
   return ScoreRows(result.features, result.metrics, rows);
 }
 
+absl::StatusOr<std::vector<models::GraspExplanation>> RepositoryTaskModel::Explain(const Eigen::MatrixXd& features,
+                                                                                 const std::vector<int>& rows,
+                                                                                 int top_features) const {
+  Eigen::MatrixXd selected(static_cast<Eigen::Index>(rows.size()), features.cols());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i] < 0 || rows[i] >= features.rows()) {
+      return absl::InternalError(absl::StrCat("task '", info_.task, "': explanation of feature row ", rows[i], " of ",
+                                              features.rows()));
+    }
+    selected.row(static_cast<Eigen::Index>(i)) = features.row(rows[i]);
+  }
+  return models::ExplainGrasps(predictor_, selected, top_features);
+}
+
 // ---- loading ----
 
 absl::StatusOr<std::shared_ptr<const RepositoryTaskModel>> LoadRepositoryTaskModel(

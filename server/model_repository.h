@@ -60,6 +60,10 @@ class RepositoryTaskModel final : public TaskModel {
   /// FAILED_PRECONDITION when the plan has grasps but no feature matrix.
   absl::StatusOr<std::vector<TaskScores>> Score(const grasp::PlanResult& plan) const override;
   absl::StatusOr<std::vector<TaskScores>> Score(const grasp::EvaluateResult& result) const override;
+  /// models::ExplainGrasps on the given feature rows.
+  absl::StatusOr<std::vector<models::GraspExplanation>> Explain(const Eigen::MatrixXd& features,
+                                                                const std::vector<int>& rows,
+                                                                int top_features) const override;
 
   const models::TaskPredictor& predictor() const { return predictor_; }
   /// words x 33 FPFH codebook the model's features were computed with; 0 rows = the default

@@ -103,6 +103,19 @@ void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& sco
   }
 }
 
+// Fills grasps[i].explanation from the model's explanation of feature row rows[i].
+absl::Status Explain(const TaskModel& model, const Eigen::MatrixXd& features, const std::vector<int>& rows,
+                     int top_features, google::protobuf::RepeatedPtrField<grasp::v1::Grasp>* grasps) {
+  absl::StatusOr<std::vector<models::GraspExplanation>> explanations = model.Explain(features, rows, top_features);
+  if (!explanations.ok()) return explanations.status();
+  if (explanations->size() != static_cast<std::size_t>(grasps->size())) {
+    return absl::InternalError(absl::StrCat("task model returned ", explanations->size(), " explanations for ",
+                                            grasps->size(), " grasps"));
+  }
+  for (int i = 0; i < grasps->size(); ++i) ToProto((*explanations)[static_cast<std::size_t>(i)], grasps->Mutable(i)->mutable_explanation());
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const ValidatedScoreRequest& v,
@@ -158,6 +171,14 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
     ScoresToProto(planned.geometric_score, ts, g->mutable_scores());
     if (request.return_features()) CopyRow(plan->features, planned.row, g->mutable_features());
     if (request.return_metrics()) CopyRow(plan->metrics, planned.row, g->mutable_metrics());
+  }
+  if (v.model && v.explain_features > 0 && !order.empty()) {
+    std::vector<int> rows;
+    for (std::size_t i : order) rows.push_back(plan->grasps[i].row);
+    if (absl::Status s = Explain(*v.model, plan->features, rows, v.explain_features, response->mutable_grasps());
+        !s.ok()) {
+      return s;
+    }
   }
 
   response->set_frame_id(request.cloud().frame_id());
@@ -227,6 +248,16 @@ absl::Status RunEvaluateGrasps(const grasp::v1::EvaluateGraspsRequest& request, 
     ScoresToProto(result->geometric_scores[i], ts, out->mutable_grasp()->mutable_scores());
     if (request.return_features()) CopyRow(result->features, static_cast<int>(i), out->mutable_grasp()->mutable_features());
     if (request.return_metrics()) CopyRow(result->metrics, static_cast<int>(i), out->mutable_grasp()->mutable_metrics());
+  }
+  if (v.model && v.explain_features > 0 && result->features.rows() == static_cast<Eigen::Index>(v.grasps.size())) {
+    std::vector<int> rows(v.grasps.size());
+    std::iota(rows.begin(), rows.end(), 0);
+    const absl::StatusOr<std::vector<models::GraspExplanation>> explanations =
+        v.model->Explain(result->features, rows, v.explain_features);
+    if (!explanations.ok()) return explanations.status();
+    for (std::size_t i = 0; i < explanations->size(); ++i) {
+      ToProto((*explanations)[i], response->mutable_results(static_cast<int>(i))->mutable_grasp()->mutable_explanation());
+    }
   }
   response->set_frame_id(request.cloud().frame_id());
   ToProto(v.gripper, response->mutable_gripper());

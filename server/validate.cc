@@ -284,6 +284,20 @@ absl::StatusOr<CloudLayout> CheckRequestCloud(const grasp::v1::PointCloud& cloud
   return CheckCloudLayout(cloud, max_points);
 }
 
+// explain_features: 0 = off; 1..kMaxExplainFeatures with a task.
+absl::StatusOr<int> CheckExplainFeatures(std::int32_t explain_features, const std::string& task) {
+  constexpr int kMaxExplainFeatures = 1000;
+  if (explain_features < 0 || explain_features > kMaxExplainFeatures) {
+    return absl::InvalidArgumentError(absl::StrCat("explain_features must be in [0, ", kMaxExplainFeatures,
+                                                   "], got ", explain_features));
+  }
+  if (explain_features > 0 && task.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat("explain_features = ", explain_features,
+                                                   " needs a task: explanations come from a task model"));
+  }
+  return static_cast<int>(explain_features);
+}
+
 }  // namespace
 
 absl::StatusOr<grasp::GripperSpec> ResolveGripper(const std::string& name, const ServerOptions& options) {
@@ -356,6 +370,9 @@ absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::Scor
   auto model = ResolveTask(request.task(), registry);
   if (!model.ok()) return model.status();
   out.model = *model;
+  auto explain = CheckExplainFeatures(request.explain_features(), request.task());
+  if (!explain.ok()) return explain.status();
+  out.explain_features = *explain;
 
   if (absl::Status s = CheckWorkspace(request.workspace(), request.has_workspace(), &out.plan.preprocess.workspace);
       !s.ok()) {
@@ -405,6 +422,9 @@ absl::StatusOr<ValidatedEvaluateRequest> ValidateEvaluateRequest(const grasp::v1
   auto model = ResolveTask(request.task(), registry);
   if (!model.ok()) return model.status();
   out.model = *model;
+  auto explain = CheckExplainFeatures(request.explain_features(), request.task());
+  if (!explain.ok()) return explain.status();
+  out.explain_features = *explain;
   if (absl::Status s = CheckWorkspace(request.workspace(), request.has_workspace(), &out.plan.preprocess.workspace);
       !s.ok()) {
     return s;

@@ -52,6 +52,7 @@ struct ValidatedScoreRequest {
   grasp::GripperSpec gripper;
   std::shared_ptr<const TaskModel> model;   ///< null for a task-agnostic request
   int max_grasps = 0;                       ///< grasps to return (>= 1)
+  int explain_features = 0;                 ///< > 0: explain each returned grasp (needs a model)
 };
 
 absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::ScoreGraspsRequest& request,
@@ -66,6 +67,7 @@ struct ValidatedEvaluateRequest {
   grasp::GripperSpec gripper;
   std::shared_ptr<const TaskModel> model;
   std::vector<grasp::Grasp> grasps;
+  int explain_features = 0;                 ///< as in ValidatedScoreRequest
 };
 
 absl::StatusOr<ValidatedEvaluateRequest> ValidateEvaluateRequest(const grasp::v1::EvaluateGraspsRequest& request,

@@ -1,7 +1,10 @@
 // The task models shipped in models/zoo/ (scripts/make-models.sh) load with the running feature
 // extractor and give task-aware answers on the bundled real clouds.
 
+#include <cmath>
 #include <set>
+#include <tuple>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -45,6 +48,85 @@ TEST(ShippedModelsTest, EveryTaskServesAndScoresTheRealMug) {
     EXPECT_GE(g.scores().knn_vote(), 0.5);  // accepted by the 5-NN filter
     EXPECT_TRUE(g.scores().has_kde_log_likelihood());
     EXPECT_TRUE(g.scores().has_p_success());
+    EXPECT_FALSE(g.has_explanation());  // not asked for
+  }
+}
+
+// Per-grasp explanations (issue 5): ScoreGrasps and EvaluateGrasps with explain_features name
+// the nearest positive demonstration and the features that separate the grasp from it.
+TEST(ShippedModelsTest, ExplanationsNameTheNearestDemonstrationAndTheLeadingFeatures) {
+  auto repository = server::ModelRepository::Open(
+      server::ModelRepositoryOptions::ForFeatureExtractor(std::string(GRASPD_SOURCE_DIR) + "/models/zoo"));
+  ASSERT_TRUE(repository.ok()) << repository.status();
+  const std::shared_ptr<const server::RepositoryTaskModel> model = (*repository)->FindModel("handover");
+  ASSERT_NE(model, nullptr);
+  const models::TrainedTaskModel& m = model->predictor().model();
+  TestServer t = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*repository)));
+
+  grasp::v1::ScoreGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(LoadCoreCloud("table_mug.pcd"));
+  request.set_task("handover");
+  request.set_max_grasps(4);
+  request.set_seed(3);
+  request.set_explain_features(3);
+  request.mutable_preprocessing()->set_remove_table_plane(true);
+  grasp::v1::ScoreGraspsResponse response;
+  auto context = Context();
+  ASSERT_TRUE(t.planner->ScoreGrasps(context.get(), request, &response).ok());
+  ASSERT_GT(response.grasps_size(), 0) << response.empty_reason();
+  for (const auto& g : response.grasps()) {
+    ASSERT_TRUE(g.has_explanation());
+    const grasp::v1::GraspExplanation& e = g.explanation();
+    ASSERT_LT(e.nearest_demonstration(), m.demonstrations.rows());
+    EXPECT_EQ(m.demonstration_labels[e.nearest_demonstration()], 1);
+    EXPECT_GE(e.distance(), 0.0);
+    ASSERT_EQ(e.features_size(), 3);
+    double squared = 0.0;
+    for (int j = 0; j < e.features_size(); ++j) {
+      const grasp::v1::FeatureContribution& f = e.features(j);
+      EXPECT_THAT(m.feature_names, ::testing::Contains(f.feature()));
+      EXPECT_NEAR(f.contribution(), f.lmnn_weight() * (f.value() - f.demonstration_value()), 1e-9);
+      if (j > 0) EXPECT_GE(std::abs(e.features(j - 1).contribution()), std::abs(f.contribution()));
+      squared += f.contribution() * (f.value() - f.demonstration_value());
+    }
+    EXPECT_LE(squared, e.distance() * e.distance() * (1 + 1e-9) + 1e-12);  // a part of D_M^2
+  }
+
+  // EvaluateGrasps on the returned poses gives the same explanations.
+  grasp::v1::EvaluateGraspsRequest evaluate;
+  *evaluate.mutable_cloud() = request.cloud();
+  evaluate.set_task("handover");
+  evaluate.set_explain_features(3);
+  *evaluate.mutable_preprocessing() = request.preprocessing();
+  evaluate.set_seed(3);
+  for (const auto& g : response.grasps()) {
+    grasp::v1::Grasp* in = evaluate.add_grasps();
+    in->set_id(g.id());
+    *in->mutable_position() = g.position();
+    *in->mutable_orientation() = g.orientation();
+    in->set_width_m(g.width_m());
+  }
+  grasp::v1::EvaluateGraspsResponse evaluated;
+  auto evaluate_context = Context();
+  ASSERT_TRUE(t.planner->EvaluateGrasps(evaluate_context.get(), evaluate, &evaluated).ok());
+  ASSERT_EQ(evaluated.results_size(), response.grasps_size());
+  for (int i = 0; i < evaluated.results_size(); ++i) {
+    const auto& e = evaluated.results(i).grasp().explanation();
+    EXPECT_EQ(e.nearest_demonstration(), response.grasps(i).explanation().nearest_demonstration());
+    EXPECT_NEAR(e.distance(), response.grasps(i).explanation().distance(), 1e-6);
+  }
+
+  // Bad values: negative, too large, or without a task.
+  for (const auto& [task, n, needle] : std::vector<std::tuple<std::string, int, std::string>>{
+           {"handover", -1, "-1"}, {"handover", 5000, "5000"}, {"", 2, "needs a task"}}) {
+    grasp::v1::ScoreGraspsRequest bad = request;
+    bad.set_task(task);
+    bad.set_explain_features(n);
+    grasp::v1::ScoreGraspsResponse ignored;
+    auto bad_context = Context();
+    const grpc::Status status = t.planner->ScoreGrasps(bad_context.get(), bad, &ignored);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << n;
+    EXPECT_THAT(status.error_message(), ::testing::HasSubstr(needle));
   }
 }
 
