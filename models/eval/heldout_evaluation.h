@@ -18,7 +18,15 @@
 //    objects instead of rows.
 //    Within one split all variants share the standardization, the t-test and the GP subset, so
 //    they differ only in the selection and the number of components.
-// Same inputs + options (seeds) -> identical numbers (fit_seconds aside).
+// Seeds: split s fits LMNN with lmnn.seed + s and the GP with gp.seed + s; the GP subset is
+// drawn from a stream derived from gp.seed and s. Same inputs + options -> identical numbers
+// (fit_seconds aside).
+// Cost (2-core machine, shared): k-NN ~1 s per split at 700 x 104 and ~4 s at 3000 x 104 (LMNN
+// dominates); GP ~0.3-1 s per variant and split (1,000 GP points x 12 metrics ~1 s), so the
+// default 15 variants x 10 splits take ~2 min.
+// Class floors: a task with a rare class (e.g. 5 positives) needs splits.min_class_fraction
+// lowered to at most its minority fraction, as Train() does; the GP needs both classes in every
+// held-out part (INVALID_ARGUMENT otherwise).
 
 #include <vector>
 
