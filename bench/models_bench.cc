@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include "models/gp/gp_classifier.h"
+#include "models/linalg/packed_distances.h"
 #include "models/metric/kde_ranker.h"
 #include "models/metric/knn_classifier.h"
 #include "models/metric/lmnn.h"
@@ -220,6 +221,27 @@ void BM_TaskPredictorFilterAndRank(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * m.features.rows());
 }
 BENCHMARK(BM_TaskPredictorFilterAndRank)->Unit(benchmark::kMillisecond);
+
+// The float distance kernels alone (store mode: the full 2,000 x 1,000 matrix, 104 dims).
+// Argument: 0 = AVX-512, 1 = AVX2, 2 = portable (Eigen); a kernel the CPU lacks falls back.
+void BM_DistanceKernel(benchmark::State& state) {
+  const DistanceKernel kernels[] = {DistanceKernel::kAvx512, DistanceKernel::kAvx2, DistanceKernel::kPortable};
+  std::mt19937_64 rng(11);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  Eigen::MatrixXf X(2000, 104), Q(1000, 104);
+  for (int i = 0; i < X.size(); ++i) X.data()[i] = normal(rng);
+  for (int i = 0; i < Q.size(); ++i) Q.data()[i] = normal(rng);
+  const PackedReferences refs(X, kernels[state.range(0)]);
+  Eigen::MatrixXf D2t;
+  for (auto _ : state) {
+    refs.SquaredDistances(Q, &D2t);
+    benchmark::DoNotOptimize(D2t.data());
+  }
+  state.counters["kernel"] = static_cast<double>(refs.kernel());
+  state.counters["GFLOPs"] = benchmark::Counter(2.0 * 2000 * 1000 * 104 * static_cast<double>(state.iterations()),
+                                                benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DistanceKernel)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 // Whole trainer on 500 demonstrations x 104 + 1,000 metric rows x 12 with 10 LMNN/Euclidean
 // splits and 2 GP evaluation splits (what `graspctl train` runs, scaled down).

@@ -1,17 +1,24 @@
 #pragma once
-// Squared Euclidean distances between a fixed reference set and blocks of queries, in single
+// Squared Euclidean distances between a fixed reference set and batches of queries, in single
 // precision, for the k-NN filter and KDE neighbour searches (MetricNeighbourIndex):
-//   D2t(i, r) = |x_i|^2 + |q_r|^2 - 2 x_i . q_r          (references x rows, queries columns)
-// The reference rows are packed once into panels of 16 rows (panel p holds rows 16p..16p+15,
-// dimension-major: panel[d * 16 + t] = x_{16p + t, d}, zero padded), so the inner product
-// runs over contiguous memory.
-// Two evaluations of the same algebra:
-//   - an AVX2 + FMA micro-kernel (16 references x 6 queries of accumulators), compiled with a
-//     function target attribute and chosen at run time only when the CPU supports both (no
-//     -march flag: the rest of the library, and Eigen's templates, stay baseline x86-64);
-//   - otherwise Eigen's GEMM on the unpacked matrix.
-// Results agree to float rounding (~1e-6 relative of |x|^2 + |q|^2); callers that need exact
-// values recompute them in double for the selected neighbours.
+//   d2(i, r) = |x_i|^2 + |q_r|^2 - 2 x_i . q_r          (reference i, query r), clamped at 0
+// The reference rows are packed once into panels of W rows (panel p holds rows W p .. W p + W-1,
+// dimension-major: panel[d * W + t] = x_{W p + t, d}, zero padded), so the inner product runs
+// over contiguous memory.
+// Three evaluations of the same algebra, chosen at construction (kAuto: the widest the CPU runs):
+//   - kAvx512: 48 references x 8 queries of accumulators (AVX-512F);
+//   - kAvx2:   16 references x 6 queries (AVX2 + FMA);
+//   - kPortable: Eigen's GEMM on the unpacked matrix, in blocks of queries.
+// The SIMD kernels are compiled with function target attributes and run only when the CPU
+// supports them (no -march flag: the rest of the library, and Eigen's templates, stay
+// baseline x86-64).
+//
+// Rounding (all paths): with a = dimension(), u = 2^-24 and x, q the float inputs,
+//   |d2_float - |x - q|^2| <= (2 gamma_a + 5 u) (|x|^2 + |q|^2),   gamma_a = a u / (1 - a u)
+// (Higham, Accuracy and Stability of Numerical Algorithms, §3.1: each dot product and squared
+// norm errs by <= gamma_a times the sum of |terms|; the sums x2 + q2 - 2 acc add a few u).
+// ErrorBoundFactor() returns a safe constant c for |error| <= c (|x|^2 + |q|^2) that also
+// covers rounding the double inputs to float (see MetricNeighbourIndex).
 //
 // Copyable value type.
 
@@ -21,26 +28,36 @@
 
 namespace graspd::models {
 
+enum class DistanceKernel { kAuto, kAvx512, kAvx2, kPortable };
+
 class PackedReferences {
  public:
   PackedReferences() = default;
-  /// @param allow_simd false forces the Eigen path (tests compare the two).
-  explicit PackedReferences(const Eigen::MatrixXf& X, bool allow_simd = true);
+  /// @param kernel requested evaluation; one the CPU lacks falls back to the next narrower
+  ///        (kAvx512 -> kAvx2 -> kPortable). kernel() tells which one runs.
+  explicit PackedReferences(const Eigen::MatrixXf& X, DistanceKernel kernel = DistanceKernel::kAuto);
 
   /// D2t (size() x Q.rows()) for the queries Q (m x dimension()), clamped at 0.
   void SquaredDistances(const Eigen::MatrixXf& Q, Eigen::MatrixXf* D2t) const;
 
   int size() const { return static_cast<int>(X_.rows()); }
   int dimension() const { return static_cast<int>(X_.cols()); }
-  /// True when this machine supports the AVX2 + FMA kernel.
+  DistanceKernel kernel() const { return kernel_; }
+  /// c with |d2_float - |x - q|^2| <= c (|x|^2 + |q|^2) for a = dimension(), including the
+  /// rounding of double inputs to float (margin factor 2 over the analysis above).
+  double ErrorBoundFactor() const;
+
   static bool CpuSupportsAvx2();
-  /// True when SquaredDistances uses it (CPU support, allow_simd, dimension() > 0).
-  bool uses_simd() const { return !panels_.empty(); }
+  static bool CpuSupportsAvx512();
 
  private:
-  Eigen::MatrixXf X_;         // unpacked (fallback path)
-  Eigen::VectorXf x2_;        // |x_i|^2
-  std::vector<float> panels_; // ceil(n / 16) panels of dimension() x 16
+  int panel_width() const;
+  int query_panel_width() const;
+
+  DistanceKernel kernel_ = DistanceKernel::kPortable;
+  Eigen::MatrixXf X_;         // unpacked (portable path)
+  Eigen::VectorXf x2_;        // |x_i|^2, padded to whole panels with 0
+  std::vector<float> panels_; // ceil(n / W) panels of dimension() x W
 };
 
 }  // namespace graspd::models

@@ -31,6 +31,24 @@ Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> PairwiseSquaredDistances(
   return D2.cwiseMax(Scalar(0));
 }
 
+/// |a - b|^2 over n doubles, summed in a fixed order (four interleaved partial sums, then
+/// ((s0 + s1) + (s2 + s3)) + tail), so every caller gets bit-identical values for the same
+/// inputs whatever their addresses. The exact distance of the neighbour searches.
+inline double SquaredDistance(const double* a, const double* b, int n) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  int d = 0;
+  for (; d + 4 <= n; d += 4) {
+    const double e0 = a[d] - b[d], e1 = a[d + 1] - b[d + 1], e2 = a[d + 2] - b[d + 2], e3 = a[d + 3] - b[d + 3];
+    s0 += e0 * e0;
+    s1 += e1 * e1;
+    s2 += e2 * e2;
+    s3 += e3 * e3;
+  }
+  double s = (s0 + s1) + (s2 + s3);
+  for (; d < n; ++d) s += (a[d] - b[d]) * (a[d] - b[d]);
+  return s;
+}
+
 /// One neighbour: column index into the reference set and its squared distance.
 struct Neighbour {
   int index = -1;

@@ -158,7 +158,11 @@ Eigen::VectorXd KdeRanker::LogLikelihood(const Eigen::MatrixXd& Q) const {
 }
 
 Eigen::VectorXd KdeRanker::LogLikelihoodFromTable(const Eigen::MatrixXd& Q, const NeighbourTable& nb) const {
-  return LogLikelihoodFromNeighbours(RowMatrixXd(index_.Embed(Q)), index_.embedded_references(), nb.index, h_active_);
+  return LogLikelihoodFromEmbedded(index_.Embed(Q), nb);
+}
+
+Eigen::VectorXd KdeRanker::LogLikelihoodFromEmbedded(const RowMatrixXd& Zq, const NeighbourTable& nb) const {
+  return LogLikelihoodFromNeighbours(Zq, index_.embedded_references(), nb.index, h_active_);
 }
 
 }  // namespace graspd::models

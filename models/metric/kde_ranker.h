@@ -66,6 +66,9 @@ class KdeRanker {
   /// Same, given the k() nearest references of every row of Q in this ranker's reference
   /// order (positions in `positives`), e.g. from a shared MetricNeighbourIndex::SearchWithSubset.
   Eigen::VectorXd LogLikelihoodFromTable(const Eigen::MatrixXd& Q, const NeighbourTable& nb) const;
+  /// Same, for queries already embedded in this ranker's metric (index().Embed(Q), or the
+  /// embedding of any index with the same metric diagonal).
+  Eigen::VectorXd LogLikelihoodFromEmbedded(const RowMatrixXd& Zq, const NeighbourTable& nb) const;
 
   /// h_d per original dimension in embedded units (0 for inactive dimensions).
   const Eigen::VectorXd& bandwidths() const { return bandwidths_; }

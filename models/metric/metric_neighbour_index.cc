@@ -2,46 +2,76 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "models/linalg/column_scan.h"
 #include "models/linalg/pairwise_distances.h"
 
 namespace graspd::models {
 namespace {
 
-// The k smallest values seen so far, ascending; worst() is +inf until k are held (k = 0: -inf,
-// nothing is ever inserted).
-class SortedTopK {
- public:
-  explicit SortedTopK(int k) : k_(k), items_(static_cast<std::size_t>(k)) {}
-  void Clear() {
-    size_ = 0;
-    worst_ = k_ > 0 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
-  }
-  float worst() const { return worst_; }
-  // @pre v < worst()
-  void Insert(float v, int index) {
-    int pos = size_ < k_ ? size_++ : k_ - 1;
-    while (pos > 0 && items_[pos - 1].squared_distance > v) {
-      items_[pos] = items_[pos - 1];
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr int kLanes = kScanLanes;
+// Query rows per distance block (n x kQueryBlock floats stay in L2 for n in the thousands).
+constexpr int kQueryBlock = 48;
+
+// The smallest float >= bound (+inf for bounds beyond float range).
+float UpperFloat(double bound) {
+  if (!(bound < static_cast<double>(std::numeric_limits<float>::max()))) return kInf;
+  const float f = static_cast<float>(bound);
+  return static_cast<double>(f) >= bound ? f : std::nextafter(f, kInf);
+}
+
+// T' = the k-th smallest lane minimum (+inf when k > kLanes). The finite lane minima are
+// distinct entries of the column, so T' >= T, the column's k-th smallest entry.
+float KthLaneMinimum(const float* lane_min, int k) {
+  if (k > kLanes) return kInf;
+  float best[kLanes];  // the k smallest so far, ascending (insertion: few inserts after the first k)
+  int size = 0;
+  for (int l = 0; l < kLanes; ++l) {
+    const float v = lane_min[l];
+    if (size == k && !(v < best[k - 1])) continue;
+    int pos = size < k ? size++ : k - 1;
+    while (pos > 0 && best[pos - 1] > v) {
+      best[pos] = best[pos - 1];
       --pos;
     }
-    items_[pos] = {index, v};
-    if (size_ == k_) worst_ = static_cast<float>(items_[k_ - 1].squared_distance);
+    best[pos] = v;
   }
-  std::vector<Neighbour> neighbours() const { return {items_.begin(), items_.begin() + size_}; }
+  return best[k - 1];
+}
 
- private:
-  int k_, size_ = 0;
-  float worst_ = 0.0f;
-  std::vector<Neighbour> items_;
-};
+// Exact distances in double for the candidates (indices through to_reference), sorted by
+// (distance, index); the first k go to row q of *table.
+template <typename ToReference>
+void FillExact(const double* zq, const RowMatrixXd& Zd, std::vector<Neighbour>* candidates,
+               ToReference to_reference, int q, NeighbourTable* table) {
+  const int a = static_cast<int>(Zd.cols());
+  // The rows are scattered over the references: request them all before the first is used.
+  for (const Neighbour& c : *candidates) {
+    const char* row = reinterpret_cast<const char*>(Zd.data() + static_cast<std::ptrdiff_t>(to_reference(c.index)) * a);
+    for (int byte = 0; byte < a * static_cast<int>(sizeof(double)); byte += 64) __builtin_prefetch(row + byte);
+  }
+  for (Neighbour& c : *candidates) {
+    c.squared_distance = SquaredDistance(zq, Zd.data() + static_cast<std::ptrdiff_t>(to_reference(c.index)) * a, a);
+  }
+  std::sort(candidates->begin(), candidates->end(), [](const Neighbour& x, const Neighbour& y) {
+    return x.squared_distance < y.squared_distance || (x.squared_distance == y.squared_distance && x.index < y.index);
+  });
+  // At least k candidates: they include the k smallest float distances.
+  for (int c = 0; c < table->k(); ++c) {
+    table->index(q, c) = (*candidates)[c].index;
+    table->squared_distance(q, c) = (*candidates)[c].squared_distance;
+  }
+}
 
 }  // namespace
 
-absl::StatusOr<MetricNeighbourIndex> MetricNeighbourIndex::Create(
-    const Eigen::MatrixXd& X, const Eigen::VectorXd& metric_diagonal) {
+absl::StatusOr<MetricNeighbourIndex> MetricNeighbourIndex::Create(const Eigen::MatrixXd& X,
+                                                                  const Eigen::VectorXd& metric_diagonal,
+                                                                  DistanceKernel kernel) {
   if (X.rows() < 1 || X.cols() != metric_diagonal.size()) {
     return absl::InvalidArgumentError(
         absl::StrCat("MetricNeighbourIndex: references are ", X.rows(), " x ", X.cols(),
@@ -66,34 +96,17 @@ absl::StatusOr<MetricNeighbourIndex> MetricNeighbourIndex::Create(
   idx.sqrt_m_.resize(a);
   for (int c = 0; c < a; ++c) idx.sqrt_m_[c] = std::sqrt(metric_diagonal[idx.active_[c]]);
   idx.Zd_ = idx.Embed(X);
-  idx.packed_ = PackedReferences(idx.Zd_.cast<float>());
+  idx.max_ref_norm2_ = idx.Zd_.rowwise().squaredNorm().maxCoeff();
+  idx.packed_ = PackedReferences(idx.Zd_.cast<float>(), kernel);
   return idx;
 }
 
-Eigen::MatrixXd MetricNeighbourIndex::Embed(const Eigen::MatrixXd& Q) const {
+RowMatrixXd MetricNeighbourIndex::Embed(const Eigen::MatrixXd& Q) const {
   const int a = static_cast<int>(active_.size());
-  Eigen::MatrixXd Z(Q.rows(), a);
+  RowMatrixXd Z(Q.rows(), a);
   // z_qc = sqrt(m_{d(c)}) q_{d(c)} over active dimensions c
   for (int c = 0; c < a; ++c) Z.col(c) = sqrt_m_[c] * Q.col(active_[c]);
   return Z;
-}
-
-template <typename ToReference>
-void MetricNeighbourIndex::FillExact(const Eigen::RowVectorXd& zq, const std::vector<Neighbour>& nb,
-                                     ToReference to_reference, int q, NeighbourTable* table) const {
-  // Exact distances in double for the selected references, re-sorted (ties -> lower index).
-  std::vector<Neighbour> exact(nb.size());
-  for (std::size_t c = 0; c < nb.size(); ++c) {
-    exact[c] = {nb[c].index, (zq - Zd_.row(to_reference(nb[c].index))).squaredNorm()};
-  }
-  std::sort(exact.begin(), exact.end(), [](const Neighbour& x, const Neighbour& y) {
-    return x.squared_distance < y.squared_distance ||
-           (x.squared_distance == y.squared_distance && x.index < y.index);
-  });
-  for (std::size_t c = 0; c < exact.size(); ++c) {
-    table->index(q, static_cast<int>(c)) = exact[c].index;
-    table->squared_distance(q, static_cast<int>(c)) = exact[c].squared_distance;
-  }
 }
 
 NeighbourTable MetricNeighbourIndex::Search(const Eigen::MatrixXd& Q, int k) const {
@@ -104,7 +117,13 @@ NeighbourTable MetricNeighbourIndex::Search(const Eigen::MatrixXd& Q, int k) con
 
 void MetricNeighbourIndex::SearchWithSubset(const Eigen::MatrixXd& Q, int k, const std::vector<int>& subset,
                                             int k_subset, NeighbourTable* all, NeighbourTable* in_subset) const {
-  const int m = static_cast<int>(Q.rows());
+  SearchEmbeddedWithSubset(Embed(Q), k, subset, k_subset, all, in_subset);
+}
+
+void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k, const std::vector<int>& subset,
+                                                    int k_subset, NeighbourTable* all,
+                                                    NeighbourTable* in_subset) const {
+  const int m = static_cast<int>(Zq.rows());
   const int n = size();
   const int s = static_cast<int>(subset.size());
   const int kk = std::max(0, std::min(k, n));
@@ -114,47 +133,48 @@ void MetricNeighbourIndex::SearchWithSubset(const Eigen::MatrixXd& Q, int k, con
   in_subset->index.resize(m, ks);
   in_subset->squared_distance.resize(m, ks);
   if (m == 0 || (kk == 0 && ks == 0)) return;
-  const Eigen::MatrixXd Zq = Embed(Q);
-  // Position of each reference in `subset`, or -1.
+  // Position of each reference in `subset` (or -1), and membership as an additive penalty
+  // (0 inside, +inf outside) for LaneMinima.
   std::vector<int> subset_pos(static_cast<std::size_t>(n), -1);
-  for (int p = 0; p < s; ++p) subset_pos[subset[p]] = p;
-  constexpr int kBlock = 64;  // query rows per product: the n x 64 distance block stays in L2
-  Eigen::MatrixXf D2t;  // n x block: column r = squared distances of query r (contiguous)
-  SortedTopK top_all(kk), top_subset(ks);
+  std::vector<float> penalty;
+  if (ks > 0) penalty.assign(static_cast<std::size_t>(n), kInf);
+  for (int p = 0; p < s; ++p) {
+    subset_pos[subset[p]] = p;
+    if (ks > 0) penalty[subset[p]] = 0.0f;
+  }
+  // margin_q = 2 e_q, e_q = c (|z_q|^2 + max_x |z_x|^2): the float error bound (header).
+  const Eigen::VectorXd margin =
+      2.0 * packed_.ErrorBoundFactor() * (Zq.rowwise().squaredNorm().array() + max_ref_norm2_).matrix();
   const auto identity = [](int i) { return i; };
   const auto subset_row = [&subset](int p) { return subset[p]; };
-  for (int b0 = 0; b0 < m; b0 += kBlock) {
-    const int bm = std::min(kBlock, m - b0);
-    const Eigen::MatrixXf Zb = Zq.middleRows(b0, bm).cast<float>();
-    // D2^T = 1 |z_q|^2^T + |z_x|^2 1^T - 2 Zx Zq^T  (one product for both searches)
-    packed_.SquaredDistances(Zb, &D2t);
+  Eigen::MatrixXf D2t;  // n x block: column r = float squared distances of query b0 + r
+  float lane_all[kLanes], lane_subset[kLanes];
+  std::vector<Neighbour> cand_all, cand_subset;
+  std::vector<int> hits;
+  const bool simd_scan = packed_.kernel() == DistanceKernel::kAvx512;
+  for (int b0 = 0; b0 < m; b0 += kQueryBlock) {
+    const int bm = std::min(kQueryBlock, m - b0);
+    packed_.SquaredDistances(Zq.middleRows(b0, bm).cast<float>(), &D2t);
     for (int r = 0; r < bm; ++r) {
-      // One scan selects both lists (strict <, ascending j: ties keep the lower index).
-      const float* col = D2t.data() + static_cast<std::size_t>(r) * n;
-      top_all.Clear();
-      top_subset.Clear();
-      const auto visit = [&](int j) {
-        const float v = col[j];
-        if (v < top_all.worst()) top_all.Insert(v, j);
-        if (v < top_subset.worst() && subset_pos[j] >= 0) top_subset.Insert(v, subset_pos[j]);
-      };
-      // Chunks of 16 whose minimum cannot enter either list are skipped (most of them once
-      // both lists are full); the chunk minimum is a branch-free reduction.
-      constexpr int kChunk = 16;
-      int j = 0;
-      for (; j + kChunk <= n; j += kChunk) {
-        // Pairwise tree (depth 4, independent lanes) instead of a 15-long dependency chain.
-        float m8[8];
-        for (int t = 0; t < 8; ++t) m8[t] = std::min(col[j + t], col[j + t + 8]);
-        for (int t = 0; t < 4; ++t) m8[t] = std::min(m8[t], m8[t + 4]);
-        const float lo = std::min(std::min(m8[0], m8[2]), std::min(m8[1], m8[3]));
-        if (!(lo < std::max(top_all.worst(), top_subset.worst()))) continue;
-        for (int t = 0; t < kChunk; ++t) visit(j + t);
+      const int q = b0 + r;
+      const float* col = D2t.data() + static_cast<std::ptrdiff_t>(r) * n;
+      // Bounds B = T' + 2 e_q >= T + 2 e_q (T' from the lane minima): every reference whose
+      // float distance is <= B is a candidate; they include every exact k-nearest (header).
+      float bound_all = -kInf, bound_subset = -kInf;
+      LaneMinima(col, ks > 0 ? penalty.data() : nullptr, n, lane_all, lane_subset, simd_scan);
+      if (kk > 0) bound_all = UpperFloat(static_cast<double>(KthLaneMinimum(lane_all, kk)) + margin[q]);
+      if (ks > 0) bound_subset = UpperFloat(static_cast<double>(KthLaneMinimum(lane_subset, ks)) + margin[q]);
+      cand_all.clear();
+      cand_subset.clear();
+      hits.clear();
+      IndicesAtMost(col, n, std::max(bound_all, bound_subset), &hits, simd_scan);
+      for (int j : hits) {
+        if (col[j] <= bound_all) cand_all.push_back({j, col[j]});
+        if (ks > 0 && col[j] + penalty[j] <= bound_subset) cand_subset.push_back({subset_pos[j], col[j]});
       }
-      for (; j < n; ++j) visit(j);
-      const Eigen::RowVectorXd zq = Zq.row(b0 + r);
-      if (kk > 0) FillExact(zq, top_all.neighbours(), identity, b0 + r, all);
-      if (ks > 0) FillExact(zq, top_subset.neighbours(), subset_row, b0 + r, in_subset);
+      const double* zq = Zq.data() + static_cast<std::ptrdiff_t>(q) * Zq.cols();
+      if (kk > 0) FillExact(zq, Zd_, &cand_all, identity, q, all);
+      if (ks > 0) FillExact(zq, Zd_, &cand_subset, subset_row, q, in_subset);
     }
   }
 }

@@ -3,10 +3,20 @@
 //   D_M(q, x) = sum_d m_d (q_d - x_d)^2 = |z(q) - z(x)|^2,  z(x)_d = sqrt(m_d) x_d.
 // Only the active dimensions (m_d > 0) are stored: a dimension LMNN drove to zero adds
 // nothing to any distance, so dropping it is exact and saves work.
-// Queries are batched: the squared distances of a block of queries to every reference row
-// come from one matrix product (|z_q|^2 + |z_x|^2 - 2 z_q . z_x; PackedReferences, AVX2 when
-// the CPU has it), evaluated in single precision (relative error ~1e-6 of |z|^2; it only affects the order of near-ties) — the
-// values returned are recomputed exactly in double for the selected neighbours.
+// Queries are batched: the squared distances of a block of 48 queries to every reference
+// come from one blocked matrix product in single precision (|z_q|^2 + |z_x|^2 - 2 z_q . z_x;
+// PackedReferences, AVX-512 or AVX2 when the CPU has it). Per query, two vectorized passes
+// over its column of float distances select the candidates (column_scan.h):
+//   1. lane minima: l_j = min over i = j (mod 64) of d_i; T' = k-th smallest l_j. The l_j are
+//      k distinct entries, so T' >= T, the k-th smallest float distance;
+//   2. candidates = { i : d_i <= T' + 2 e_q } (usually about k of them).
+// Exact despite float: e_q = c (|z_q|^2 + max_x |z_x|^2) bounds the float error of every
+// distance of query q (PackedReferences::ErrorBoundFactor). k references have true distance
+// <= T + e_q, so the k-th true distance is <= T + e_q, and the float value of each true
+// k-nearest is <= T + 2 e_q <= T' + 2 e_q: all of them are candidates. The candidates are
+// recomputed in double (SquaredDistance, a fixed summation order) and the k smallest by
+// (double distance, index) returned: the same neighbours, order and values as a brute-force
+// double search. (k > 64: T' = +inf and every reference is a candidate.)
 //
 // Copyable value type.
 
@@ -35,8 +45,10 @@ class MetricNeighbourIndex {
   MetricNeighbourIndex() = default;
 
   /// @param X reference rows (n x D), @param metric_diagonal m (D, all >= 0, finite).
+  /// @param kernel distance kernel (kAuto: the fastest the CPU runs; tests force the others).
   static absl::StatusOr<MetricNeighbourIndex> Create(const Eigen::MatrixXd& X,
-                                                     const Eigen::VectorXd& metric_diagonal);
+                                                     const Eigen::VectorXd& metric_diagonal,
+                                                     DistanceKernel kernel = DistanceKernel::kAuto);
 
   /// The min(k, size()) nearest references of every row of Q (m x D). @pre Q.cols() == dimension().
   NeighbourTable Search(const Eigen::MatrixXd& Q, int k) const;
@@ -48,8 +60,13 @@ class MetricNeighbourIndex {
   void SearchWithSubset(const Eigen::MatrixXd& Q, int k, const std::vector<int>& subset, int k_subset,
                         NeighbourTable* all, NeighbourTable* in_subset) const;
 
-  /// z(Q) restricted to the active dimensions (m x active), double.
-  Eigen::MatrixXd Embed(const Eigen::MatrixXd& Q) const;
+  /// SearchWithSubset on queries already embedded (Zq = Embed(Q)); an index with the same
+  /// metric diagonal embeds identically, so one embedding can serve several indexes.
+  void SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k, const std::vector<int>& subset, int k_subset,
+                                NeighbourTable* all, NeighbourTable* in_subset) const;
+
+  /// z(Q) restricted to the active dimensions (m x active), double, one query per row.
+  RowMatrixXd Embed(const Eigen::MatrixXd& Q) const;
 
   int size() const { return static_cast<int>(Zd_.rows()); }
   int dimension() const { return static_cast<int>(metric_diagonal_.size()); }
@@ -57,18 +74,14 @@ class MetricNeighbourIndex {
   const Eigen::VectorXd& metric_diagonal() const { return metric_diagonal_; }
   /// Reference rows embedded: size() x active_dimensions().size().
   const RowMatrixXd& embedded_references() const { return Zd_; }
+  DistanceKernel kernel() const { return packed_.kernel(); }
 
  private:
-  // Fills row q of *table from candidate neighbours `nb` (indices via `to_reference`), with
-  // exact double distances, sorted by (distance, index).
-  template <typename ToReference>
-  void FillExact(const Eigen::RowVectorXd& zq, const std::vector<Neighbour>& nb, ToReference to_reference,
-                 int q, NeighbourTable* table) const;
-
   Eigen::VectorXd metric_diagonal_;
   std::vector<int> active_;   // dimensions with m_d > 0
   Eigen::VectorXd sqrt_m_;    // sqrt(m_d) over active dims
   RowMatrixXd Zd_;            // references embedded, double, row-major
+  double max_ref_norm2_ = 0.0;  // max_x |z_x|^2
   PackedReferences packed_;   // same, float, packed for the distance kernel
 };
 

@@ -227,14 +227,16 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
   }
   // Step 6: z = standardized features; k-NN vote in D_M (Eq. 2).
   const Eigen::MatrixXd Z = standardizer_.Transform(features);
-  // One distance GEMM serves both the k-NN filter (all demonstrations) and the KDE (positives).
+  // One embedding and one distance pass serve both the k-NN filter (all demonstrations) and
+  // the KDE (positives): both use the LMNN diagonal, so they embed identically.
+  const RowMatrixXd Zq = knn_.index().Embed(Z);
   NeighbourTable all, positives;
-  knn_.index().SearchWithSubset(Z, knn_.k(), positive_rows_, kde_.k(), &all, &positives);
+  knn_.index().SearchEmbeddedWithSubset(Zq, knn_.k(), positive_rows_, kde_.k(), &all, &positives);
   const KnnPrediction knn = knn_.PredictFromNeighbours(all);
   out.knn_label = knn.labels;
   out.knn_vote = knn.votes.col(positive_column_);
   // Step 7: Eq. 1 over the kde_k nearest positives.
-  out.kde_log_likelihood = kde_.LogLikelihoodFromTable(Z, positives);
+  out.kde_log_likelihood = kde_.LogLikelihoodFromEmbedded(Zq, positives);
   // Step 8: GP on PCA(selected metrics).
   out.has_gp = use_metrics;
   out.p_success = out.latent_mean = out.latent_variance = Eigen::VectorXd::Constant(m, nan);

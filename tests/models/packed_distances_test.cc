@@ -16,9 +16,9 @@ TEST(PackedReferencesTest, BothPathsMatchBruteForceOnRaggedSizes) {
     Eigen::MatrixXf X(n, a), Q(m, a);
     for (int i = 0; i < X.size(); ++i) X.data()[i] = normal(rng);
     for (int i = 0; i < Q.size(); ++i) Q.data()[i] = normal(rng);
-    for (bool simd : {true, false}) {
-      const PackedReferences refs(X, simd);
-      EXPECT_EQ(refs.uses_simd(), simd && PackedReferences::CpuSupportsAvx2());
+    for (DistanceKernel kernel : {DistanceKernel::kAvx512, DistanceKernel::kAvx2, DistanceKernel::kPortable}) {
+      const PackedReferences refs(X, kernel);
+      const int simd = static_cast<int>(refs.kernel());
       Eigen::MatrixXf D2t;
       refs.SquaredDistances(Q, &D2t);
       ASSERT_EQ(D2t.rows(), n);

@@ -1,0 +1,65 @@
+#include "models/linalg/column_scan.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "models/linalg/packed_distances.h"
+
+namespace graspd::models {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// Minimum of 16 floats as a pairwise tree (independent lanes, vectorizable), not a chain.
+float Min16(const float* x) {
+  float m8[8];
+  for (int t = 0; t < 8; ++t) m8[t] = x[t] < x[t + 8] ? x[t] : x[t + 8];
+  for (int t = 0; t < 4; ++t) m8[t] = m8[t] < m8[t + 4] ? m8[t] : m8[t + 4];
+  return std::min(std::min(m8[0], m8[2]), std::min(m8[1], m8[3]));
+}
+
+}  // namespace
+
+void LaneMinima(const float* col, const float* penalty, int n, float* lane_all, float* lane_subset, bool avx512) {
+  if (avx512 && PackedReferences::CpuSupportsAvx512()) {
+    column_scan_internal::LaneMinimaAvx512(col, penalty, n, lane_all, lane_subset);
+    return;
+  }
+  constexpr int L = kScanLanes;
+  std::fill(lane_all, lane_all + L, kInf);
+  if (penalty != nullptr) std::fill(lane_subset, lane_subset + L, kInf);
+  int i = 0;
+  // Branch-free with fixed trip counts, so the compiler vectorizes the inner loops.
+  for (; i + L <= n; i += L) {
+    for (int l = 0; l < L; ++l) lane_all[l] = col[i + l] < lane_all[l] ? col[i + l] : lane_all[l];
+    if (penalty == nullptr) continue;
+    for (int l = 0; l < L; ++l) {
+      const float v = col[i + l] + penalty[i + l];
+      lane_subset[l] = v < lane_subset[l] ? v : lane_subset[l];
+    }
+  }
+  for (int l = 0; i < n; ++i, ++l) {
+    lane_all[l] = std::min(lane_all[l], col[i]);
+    if (penalty != nullptr) lane_subset[l] = std::min(lane_subset[l], col[i] + penalty[i]);
+  }
+}
+
+void IndicesAtMost(const float* col, int n, float bound, std::vector<int>* out, bool avx512) {
+  if (avx512 && PackedReferences::CpuSupportsAvx512()) {
+    column_scan_internal::IndicesAtMostAvx512(col, n, bound, out);
+    return;
+  }
+  // Chunks of 16 whose minimum exceeds the bound (almost all of them) are skipped.
+  int j0 = 0;
+  for (; j0 + 16 <= n; j0 += 16) {
+    if (!(Min16(col + j0) <= bound)) continue;
+    for (int j = j0; j < j0 + 16; ++j) {
+      if (col[j] <= bound) out->push_back(j);
+    }
+  }
+  for (int j = j0; j < n; ++j) {
+    if (col[j] <= bound) out->push_back(j);
+  }
+}
+
+}  // namespace graspd::models

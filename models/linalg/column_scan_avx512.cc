@@ -1,0 +1,68 @@
+// AVX-512F versions of the column passes (column_scan.h): 64 lanes = four vector registers.
+#include <algorithm>
+#include <limits>
+
+#include "models/linalg/column_scan.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+
+namespace graspd::models::column_scan_internal {
+
+__attribute__((target("avx512f"))) void LaneMinimaAvx512(const float* col, const float* penalty, int n,
+                                                         float* lane_all, float* lane_subset) {
+  static_assert(kScanLanes == 64, "four 16-float registers");
+  const __m512 inf = _mm512_set1_ps(std::numeric_limits<float>::infinity());
+  __m512 a0 = inf, a1 = inf, a2 = inf, a3 = inf, s0 = inf, s1 = inf, s2 = inf, s3 = inf;
+  int i = 0;
+  for (; i + 64 <= n; i += 64) {
+    const __m512 c0 = _mm512_loadu_ps(col + i), c1 = _mm512_loadu_ps(col + i + 16);
+    const __m512 c2 = _mm512_loadu_ps(col + i + 32), c3 = _mm512_loadu_ps(col + i + 48);
+    a0 = _mm512_min_ps(a0, c0);
+    a1 = _mm512_min_ps(a1, c1);
+    a2 = _mm512_min_ps(a2, c2);
+    a3 = _mm512_min_ps(a3, c3);
+    if (penalty != nullptr) {
+      s0 = _mm512_min_ps(s0, _mm512_add_ps(c0, _mm512_loadu_ps(penalty + i)));
+      s1 = _mm512_min_ps(s1, _mm512_add_ps(c1, _mm512_loadu_ps(penalty + i + 16)));
+      s2 = _mm512_min_ps(s2, _mm512_add_ps(c2, _mm512_loadu_ps(penalty + i + 32)));
+      s3 = _mm512_min_ps(s3, _mm512_add_ps(c3, _mm512_loadu_ps(penalty + i + 48)));
+    }
+  }
+  _mm512_storeu_ps(lane_all, a0);
+  _mm512_storeu_ps(lane_all + 16, a1);
+  _mm512_storeu_ps(lane_all + 32, a2);
+  _mm512_storeu_ps(lane_all + 48, a3);
+  if (penalty != nullptr) {
+    _mm512_storeu_ps(lane_subset, s0);
+    _mm512_storeu_ps(lane_subset + 16, s1);
+    _mm512_storeu_ps(lane_subset + 32, s2);
+    _mm512_storeu_ps(lane_subset + 48, s3);
+  }
+  for (int l = 0; i < n; ++i, ++l) {
+    lane_all[l] = std::min(lane_all[l], col[i]);
+    if (penalty != nullptr) lane_subset[l] = std::min(lane_subset[l], col[i] + penalty[i]);
+  }
+}
+
+__attribute__((target("avx512f"))) void IndicesAtMostAvx512(const float* col, int n, float bound,
+                                                            std::vector<int>* out) {
+  const __m512 b = _mm512_set1_ps(bound);
+  int j0 = 0;
+  for (; j0 + 16 <= n; j0 += 16) {
+    unsigned mask = _mm512_cmp_ps_mask(_mm512_loadu_ps(col + j0), b, _CMP_LE_OQ);
+    for (; mask != 0; mask &= mask - 1) out->push_back(j0 + __builtin_ctz(mask));
+  }
+  for (int j = j0; j < n; ++j) {
+    if (col[j] <= bound) out->push_back(j);
+  }
+}
+
+}  // namespace graspd::models::column_scan_internal
+
+#else
+namespace graspd::models::column_scan_internal {
+void LaneMinimaAvx512(const float*, const float*, int, float*, float*) {}  // never selected
+void IndicesAtMostAvx512(const float*, int, float, std::vector<int>*) {}
+}  // namespace graspd::models::column_scan_internal
+#endif
