@@ -1,11 +1,15 @@
 // Shake-test throughput: trials per second for a primitive, a ~2k-triangle mesh and a 10k-point
 // cloud (convex hull, convex pieces, voxel spheres), 4 s simulated at a 1 ms step (default
 // protocol), grasps that hold (so every trial runs the full 4 s). One trial per iteration;
-// items/s = trials/s. Second argument: 0 = default physics (50 QuickStep iterations, 4 contacts
-// per finger), 1 = fast physics (20 iterations, 3 contacts; weaker friction convergence, see
+// items/s = trials/s. Second argument: 0 = default physics (50 QuickStep iterations from the lift
+// on, 20 during approach and close, 4 contacts per finger merged within 4 mm), 1 = fast physics
+// (20 iterations throughout, 3 contacts; weaker friction convergence, see
 // PhysicsParams::solver_iterations).
 //
 //   sim_bench --benchmark_format=json --benchmark_out=bench/results/sim_bench.json
+//   sim_bench --outcomes [--iterations=N --closing_iterations=N --merge=M ...]
+//     prints a hold/slip table over a fixed set of grasps (box, cylinder, bar and meshes at
+//     several offsets, mug) for comparing physics settings; see RunOutcomeTable.
 
 #include <benchmark/benchmark.h>
 
@@ -88,6 +92,7 @@ void BM_ShakeTrial(benchmark::State& state) {
   const grasp::Grasp grasp = SideGrasp(kind);
   int index = 0, held = 0;
   double simulated = 0.0;
+  long contacts = 0, steps = 0;
   for (auto _ : state) {
     absl::StatusOr<TrialResult> r = sim.RunTrial(*object, grasp, spec, options, index++ % options.max_trials);
     if (!r.ok()) {
@@ -96,11 +101,14 @@ void BM_ShakeTrial(benchmark::State& state) {
     }
     held += r->success ? 1 : 0;
     simulated += r->simulated_time_s;
+    contacts += r->stats.contacts;
+    steps += r->stats.steps;
   }
   state.SetLabel(std::string(KindName(kind)) + (fast ? "/fast_physics" : "/default_physics"));
   state.SetItemsProcessed(state.iterations());
   state.counters["held_fraction"] = static_cast<double>(held) / state.iterations();
   state.counters["simulated_s_per_trial"] = simulated / state.iterations();
+  state.counters["contacts_per_step"] = steps > 0 ? static_cast<double>(contacts) / steps : 0.0;
   state.counters["trials_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ShakeTrial)
@@ -187,6 +195,20 @@ std::vector<OutcomeCase> OutcomeCases() {
     cases.push_back({"bar 30 cm, x=" + std::to_string(cm) + " cm", bar, TopDown({0.01 * cm, 0.0, 0.004}, 0.03)});
   }
   cases.push_back({"mesh cylinder 2k tris", SimObject::Mesh(BenchMesh()), Side(0.03, 0.06)});
+  // The bar as a 12-triangle mesh, and a lying 30 cm rod (r 1.5 cm, 2k triangles) off-centre:
+  // mesh contacts on a face and along a line.
+  SimObject bar_mesh = SimObject::Mesh(MakeBoxMesh({0.30, 0.03, 0.03}));
+  bar_mesh.density_kg_m3 = 1000.0;
+  TriangleMesh rod = MakeCylinderMesh(0.015, 0.30, 100, 9);
+  for (Eigen::Vector3d& v : rod.vertices) v = Eigen::Vector3d(v.z(), v.y(), -v.x());  // axis z -> x
+  SimObject rod_mesh = SimObject::Mesh(rod);
+  rod_mesh.density_kg_m3 = 1000.0;
+  for (int cm : {0, 4, 6, 8, 10}) {
+    cases.push_back({"mesh bar, x=" + std::to_string(cm) + " cm", bar_mesh, TopDown({0.01 * cm, 0.0, 0.004}, 0.03)});
+  }
+  for (int cm : {0, 4, 6, 8, 10}) {
+    cases.push_back({"mesh rod, x=" + std::to_string(cm) + " cm", rod_mesh, TopDown({0.01 * cm, 0.0, 0.004}, 0.03)});
+  }
   MugParams mp;
   mp.radius_bottom_m = 0.034;
   mp.radius_top_m = 0.036;
@@ -197,22 +219,32 @@ std::vector<OutcomeCase> OutcomeCases() {
   return cases;
 }
 
-// Physics variants from the command line: --iterations=N --contacts=K --sor=W.
+// Physics variants from the command line: --iterations=N --closing_iterations=N --contacts=K
+// --merge=M --sor=W --patch=R
+// --finger_mass=KG --reuse=M --trials=N; --only=SUBSTRING selects cases by name.
 int RunOutcomeTable(int argc, char** argv) {
   ShakeOptions options;
   options.num_trials = 10;
   options.seed = 1;
+  std::string only;
   for (int i = 1; i < argc; ++i) {
+    if (std::strncmp(argv[i], "--only=", 7) == 0) only = argv[i] + 7;
     if (std::sscanf(argv[i], "--iterations=%d", &options.physics.solver_iterations) == 1) continue;
     if (std::sscanf(argv[i], "--contacts=%d", &options.physics.max_contacts_per_finger) == 1) continue;
     if (std::sscanf(argv[i], "--sor=%lf", &options.physics.sor_relaxation) == 1) continue;
     if (std::sscanf(argv[i], "--trials=%d", &options.num_trials) == 1) continue;
+    if (std::sscanf(argv[i], "--patch=%lf", &options.physics.soft_finger_patch_radius_m) == 1) continue;
+    if (std::sscanf(argv[i], "--finger_mass=%lf", &options.physics.finger_mass_kg) == 1) continue;
+    if (std::sscanf(argv[i], "--closing_iterations=%d", &options.physics.closing_solver_iterations) == 1) continue;
+    if (std::sscanf(argv[i], "--merge=%lf", &options.physics.contact_merge_distance_m) == 1) continue;
+    if (std::sscanf(argv[i], "--reuse=%lf", &options.physics.contact_reuse_tolerance_m) == 1) continue;
   }
   std::printf("| grasp | held | outcomes | mean final drift (mm) | mean max rot (deg) | contacts/step | CPU ms/trial |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   const grasp::GripperSpec spec;
   double total_cpu = 0.0;
   for (const OutcomeCase& c : OutcomeCases()) {
+    if (!only.empty() && c.name.find(only) == std::string::npos) continue;
     ShakeOptions o = options;
     o.protocol.open_clearance_m = c.open_clearance_m;
     const std::clock_t t0 = std::clock();

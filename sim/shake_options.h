@@ -86,6 +86,12 @@ struct PhysicsParams {
   /// friction: with 20-25 an off-centre grasp on a 30 cm bar already slips at 4-6 cm from the
   /// centre, with 50 at 10 cm (sim_bench reports both settings).
   int solver_iterations = 50;
+  /// QuickStep iterations during approach and close (0 = solver_iterations). Friction carries no
+  /// load there: the object is weightless and the palm stands still until the lift, so only the
+  /// squeeze has to settle. 20 left every outcome of `sim_bench --outcomes` unchanged (22 grasps
+  /// x 10 trials; bench/README.md) and saves ~8 % of a held trial. The lift, shake and settle,
+  /// which decide the outcome, always run solver_iterations.
+  int closing_solver_iterations = 20;
   double sor_relaxation = 1.3;  ///< QuickStep over-relaxation W (ODE default 1.3)
   double erp = 0.2;
   double cfm = 1e-6;
@@ -95,6 +101,12 @@ struct PhysicsParams {
   double contact_soft_cfm = 1e-5;
   int max_contacts_per_pair = 8;   ///< what one dCollide call may return
   int max_contacts_per_finger = 4;  ///< patch kept per gripper geom (farthest-point reduction)
+  /// Contacts closer than this to one already kept for the same gripper geom are dropped (the
+  /// farthest-point reduction stops there). A trimesh returns near-duplicates along the facets
+  /// under a pad (up to 4 contacts within 2 mm on a 2k-triangle cylinder); 4 mm is a fifth of the
+  /// pad width, while primitives' patch corners lie >= 2 cm apart and are never merged. It cuts
+  /// a 2k-triangle mesh's contacts by ~40 % with the same outcomes (bench/README.md).
+  double contact_merge_distance_m = 0.004;
   double finger_mass_kg = 0.05;
   /// Soft-finger model: each contact also resists twist about its normal up to
   /// (2/3) mu a f_n, the torque of a uniform circular patch of radius a (ODE spinning friction,

@@ -130,13 +130,17 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
   const PalmTrajectory trajectory(X_CG, protocol, spec.pre_grasp_distance_m);
 
   Configure(physics, protocol.gravity_C);
+  // Approach and close: cheaper solve (PhysicsParams::closing_solver_iterations); the loop
+  // switches to solver_iterations when the lift starts.
+  if (physics.closing_solver_iterations > 0) dWorldSetQuickStepNumIterations(world, physics.closing_solver_iterations);
   dBodyID body = internal::CreateObjectBody(world, object, X_CB, pert.mass_kg / object.mass.mass_kg);
   dBodySetGravityMode(body, 0);  // the object floats in place until the lift starts
   dGeomID object_geom = geometry.CreateGeoms(space, body);
   auto rig = std::make_unique<GripperRig>(world, space, spec, trajectory.Pose(0.0), opening, physics.finger_mass_kg);
 
   ContactManager contacts_mgr(world, contacts, rig->geoms(), object_geom, body, physics.max_contacts_per_pair,
-                              physics.max_contacts_per_finger, physics.contact_reuse_tolerance_m);
+                              physics.max_contacts_per_finger, physics.contact_merge_distance_m,
+                              physics.contact_reuse_tolerance_m);
   contacts_mgr.set_surface(internal::MakeSurface(pert.friction, physics.contact_soft_erp, physics.contact_soft_cfm,
                                                  physics.soft_finger_patch_radius_m));
 
@@ -179,7 +183,10 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
     } else {
       rig->Close(protocol.close_speed_mps, grip_force, physics.finger_coupling_gain_per_s);
     }
-    if (k == k_lift) dBodySetGravityMode(body, 1);
+    if (k == k_lift) {
+      dBodySetGravityMode(body, 1);
+      dWorldSetQuickStepNumIterations(world, physics.solver_iterations);  // friction is loaded from here on
+    }
 
     // --- collide and step ---
     contacts_mgr.Collide(space, /*create_joints=*/!approaching);

@@ -55,7 +55,7 @@ dSurfaceParameters MakeSurface(double mu, double soft_erp, double soft_cfm, doub
 
 ContactManager::ContactManager(dWorldID world, dJointGroupID group, std::array<dGeomID, 3> gripper_geoms,
                                dGeomID object_top, dBodyID object_body, int max_contacts_per_pair,
-                               int max_contacts_per_geom, double reuse_tolerance_m)
+                               int max_contacts_per_geom, double merge_distance_m, double reuse_tolerance_m)
     : world_(world),
       group_(group),
       gripper_geoms_(gripper_geoms),
@@ -63,6 +63,7 @@ ContactManager::ContactManager(dWorldID world, dJointGroupID group, std::array<d
       object_body_(object_body),
       max_contacts_(std::clamp(max_contacts_per_pair, 1, 64)),
       max_per_geom_(std::max(1, max_contacts_per_geom)),
+      merge_distance_(std::max(0.0, merge_distance_m)),
       tolerance_(reuse_tolerance_m) {
   for (int i = 0; i < 3; ++i) caches_[i].radius = BoundingRadius(gripper_geoms_[i]);
 }
@@ -116,7 +117,7 @@ void ContactManager::HandlePair(dGeomID gripper_geom, dGeomID object_geom) {
     NarrowCallback(this, gripper_geom, object_geom);
   }
   collecting_slot_ = -1;
-  ReduceContacts(&cache.contacts, max_per_geom_);
+  ReduceContacts(&cache.contacts, max_per_geom_, merge_distance_);
   cache.T_BG = T_BG_now;
   cache.valid = true;
   Emit(slot, X_CB_, T_BG_now, create_joints_);
@@ -164,9 +165,9 @@ void ContactManager::NarrowCallback(void* data, dGeomID o1, dGeomID o2) {
   }
 }
 
-void ContactManager::ReduceContacts(std::vector<CachedContact>* contacts, int keep) {
+void ContactManager::ReduceContacts(std::vector<CachedContact>* contacts, int keep, double merge_distance_m) {
   std::vector<CachedContact>& all = *contacts;
-  if (static_cast<int>(all.size()) <= keep) return;
+  if (all.empty() || (static_cast<int>(all.size()) <= keep && merge_distance_m <= 0.0)) return;
   // Farthest-point sampling from the deepest contact; ties go to the lower index (deterministic).
   std::size_t first = 0;
   for (std::size_t i = 1; i < all.size(); ++i) {
@@ -176,17 +177,22 @@ void ContactManager::ReduceContacts(std::vector<CachedContact>* contacts, int ke
   // d2[i] = squared distance of contact i to the nearest kept contact
   std::vector<double> d2(all.size());
   for (std::size_t i = 0; i < all.size(); ++i) d2[i] = (all[i].p_B - all[first].p_B).squaredNorm();
+  const double merge2 = merge_distance_m * merge_distance_m;
   while (static_cast<int>(kept.size()) < keep) {
     std::size_t best = 0;
     for (std::size_t i = 1; i < all.size(); ++i) {
       if (d2[i] > d2[best]) best = i;
     }
-    if (d2[best] <= 0.0) break;  // the rest coincide with kept contacts
+    // The rest coincide with (d2 = 0) or lie within the merge distance of kept contacts.
+    if (d2[best] <= 0.0 || d2[best] <= merge2) break;
     kept.push_back(all[best]);
     for (std::size_t i = 0; i < all.size(); ++i) {
       d2[i] = std::min(d2[i], (all[i].p_B - all[best].p_B).squaredNorm());
     }
   }
+  // Nothing dropped: keep the collider's order (the order of the contact joints, hence of
+  // QuickStep's rows, so results without near-duplicates do not depend on merge_distance_m).
+  if (kept.size() == all.size()) return;
   all = std::move(kept);
 }
 

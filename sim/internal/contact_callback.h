@@ -20,7 +20,10 @@
 // `max_contacts_per_geom` contacts: the deepest one, then repeatedly the contact farthest from
 // those kept (farthest-point sampling), which keeps the corners of the contact patch and so its
 // ability to resist torque, the reason for a patch at all (ode-shake-test.md: two point contacts
-// cannot resist twist about the grasp axis).
+// cannot resist twist about the grasp axis). The sampling stops early when the farthest remaining
+// contact lies within `merge_distance_m` of a kept one: such near-duplicates (a trimesh returns
+// several per facet under a pad) add constraint rows, and QuickStep's cost is proportional to the
+// rows, but barely move the patch's extent.
 
 #include <array>
 #include <vector>
@@ -47,9 +50,10 @@ class ContactManager {
   /// `gripper_geoms`: palm, left finger, right finger (roles from dGeomGetData).
   /// `object_top`: the object's geom or nested space; `object_body` its body.
   /// `max_contacts_per_pair` bounds what one dCollide returns; `max_contacts_per_geom` is the
-  /// size of the patch kept per gripper geom after reduction (ReduceContacts).
+  /// size of the patch kept per gripper geom after reduction (ReduceContacts), which also drops
+  /// contacts within `merge_distance_m` of a kept one.
   ContactManager(dWorldID world, dJointGroupID group, std::array<dGeomID, 3> gripper_geoms, dGeomID object_top,
-                 dBodyID object_body, int max_contacts_per_pair, int max_contacts_per_geom,
+                 dBodyID object_body, int max_contacts_per_pair, int max_contacts_per_geom, double merge_distance_m,
                  double reuse_tolerance_m);
 
   void set_surface(const dSurfaceParameters& s) { surface_ = s; }
@@ -80,7 +84,7 @@ class ContactManager {
     double radius = 0.0;    // bounding radius of the gripper geom about its own origin
   };
 
-  static void ReduceContacts(std::vector<CachedContact>* contacts, int keep);
+  static void ReduceContacts(std::vector<CachedContact>* contacts, int keep, double merge_distance_m);
   static void TopCallback(void* data, dGeomID o1, dGeomID o2);
   static void NarrowCallback(void* data, dGeomID o1, dGeomID o2);
   void HandlePair(dGeomID gripper_geom, dGeomID object_geom);
@@ -93,6 +97,7 @@ class ContactManager {
   dBodyID object_body_;
   int max_contacts_;
   int max_per_geom_;
+  double merge_distance_;
   double tolerance_;
   dSurfaceParameters surface_{};
 

@@ -116,6 +116,50 @@ TEST(ShakeSimulatorTest, GraspAtTheTipOfALongBarFails) {
   EXPECT_EQ(centre.num_held, 5);
 }
 
+TEST(ShakeSimulatorTest, OffCentreGraspOnTheBarSlipsBetweenSixAndTenCentimetres) {
+  // Where an off-centre grasp starts to slip is set by how far QuickStep converges friction
+  // (bench/README.md, issue 4): with 50 iterations it holds at 6 cm and slips at 10 cm; with 20-30
+  // iterations it already slips at 6 cm, with 100-200 it still holds at 10 cm. Pins the default.
+  const ShakeResult at6 = RunOk(LongBar(), TopDownGrasp({0.06, 0.0, 0.004}, {0, 1, 0}, 0.03), TestOptions(10));
+  EXPECT_GE(at6.num_held, 8);
+  const ShakeResult at10 = RunOk(LongBar(), TopDownGrasp({0.10, 0.0, 0.004}, {0, 1, 0}, 0.03), TestOptions(10));
+  EXPECT_LE(at10.num_held, 2);
+}
+
+TEST(ShakeSimulatorTest, ContactMergingLeavesPrimitivePatchesAlone) {
+  // Box-face patch corners lie >= 2 cm apart: merging at 4 mm drops none of them, so the result
+  // is bit-identical to no merging at all (ReduceContacts keeps the collider's order then).
+  ShakeOptions merged = TestOptions(3), unmerged = TestOptions(3);
+  ASSERT_GT(merged.physics.contact_merge_distance_m, 0.0);
+  unmerged.physics.contact_merge_distance_m = 0.0;
+  const SimObject box = SimObject::Box({0.05, 0.05, 0.12});
+  ExpectIdentical(RunOk(box, CentredSideGrasp(0.025, 0.05), merged), RunOk(box, CentredSideGrasp(0.025, 0.05), unmerged));
+}
+
+TEST(ShakeSimulatorTest, ContactMergingCutsMeshContactsWithTheSameOutcomes) {
+  // A lying 30 cm rod, r = 1.5 cm, as a 2k-triangle mesh, grasped top-down off-centre: the pad
+  // touches it along a line of facets, where the trimesh collider returns near-duplicates.
+  TriangleMesh rod = MakeCylinderMesh(0.015, 0.30, 100, 9);
+  for (Eigen::Vector3d& v : rod.vertices) v = Eigen::Vector3d(v.z(), v.y(), -v.x());  // axis z -> x
+  SimObject object = SimObject::Mesh(rod);
+  object.density_kg_m3 = 1000.0;
+  for (double x : {0.04, 0.08}) {
+    SCOPED_TRACE(::testing::Message() << "grasp at x = " << x);
+    ShakeOptions merged = TestOptions(5), unmerged = TestOptions(5);
+    unmerged.physics.contact_merge_distance_m = 0.0;
+    const grasp::Grasp g = TopDownGrasp({x, 0.0, 0.004}, {0, 1, 0}, 0.03);
+    const ShakeResult a = RunOk(object, g, merged);
+    const ShakeResult b = RunOk(object, g, unmerged);
+    EXPECT_EQ(a.num_held, b.num_held);
+    EXPECT_EQ(a.num_held, x < 0.06 ? 5 : 0);  // holds at 4 cm, slips at 8 cm, like the box bar
+    long contacts_a = 0, steps_a = 0, contacts_b = 0, steps_b = 0;
+    for (const TrialResult& t : a.trials) contacts_a += t.stats.contacts, steps_a += t.stats.steps;
+    for (const TrialResult& t : b.trials) contacts_b += t.stats.contacts, steps_b += t.stats.steps;
+    // Per step, at least 30 % fewer contacts (measured: 3.6-4.3 vs 7.2 per step).
+    EXPECT_LT(static_cast<double>(contacts_a) / steps_a, 0.7 * static_cast<double>(contacts_b) / steps_b);
+  }
+}
+
 TEST(ShakeSimulatorTest, ZeroFrictionFails) {
   for (const SimObject& base : {SimObject::Box({0.05, 0.05, 0.12}), SimObject::Cylinder(0.03, 0.12)}) {
     SimObject object = base;
