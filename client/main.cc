@@ -12,7 +12,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include "absl/strings/str_split.h"
+
 #include "client/commands.h"
+#include "client/eval_command.h"
 #include "client/gen_data_command.h"
 #include "client/sim_command.h"
 #include "client/train_command.h"
@@ -149,7 +152,34 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   predict->add_option("--metric-prefix", predict_args.metric_prefix, "prefix of metric columns")->capture_default_str();
 
+  EvalArgs ev;
+  std::string ev_tasks;
+  CLI::App* eval = app.add_subcommand(
+      "eval", "measure the served models on a held-out gen-data set: k-NN, GP AUC, shake test, teacher (report)");
+  eval->add_option("--data", ev.data_dir, "gen-data directory of held-out objects")->required()->check(CLI::ExistingDirectory);
+  eval->add_option("--out", ev.out_dir, "report directory (report.json, report.md, PNGs)")->required();
+  eval->add_option("--tasks", ev_tasks, "comma-separated tasks (default: every served task)");
+  eval->add_option("--train-manifest", ev.train_manifest, "training data manifest: refuse shared object instances")
+      ->check(CLI::ExistingFile);
+  eval->add_option("--top", ev.top, "grasps per answer to shake-test")->capture_default_str()->check(CLI::PositiveNumber);
+  eval->add_option("--trials", ev.trials, "shake-test trials per grasp")->capture_default_str()->check(CLI::PositiveNumber);
+  eval->add_option("--candidates", ev.candidates, "ScoreGrasps num_candidates (0 = server default)")
+      ->check(CLI::NonNegativeNumber);
+  eval->add_option("--seed", ev.seed, "seed of every random choice")->capture_default_str();
+  eval->add_option("--max-clouds", ev.max_clouds, "clouds of --data to run through the service (0 = all)")
+      ->check(CLI::NonNegativeNumber);
+  eval->add_option("--knn-splits", ev.knn_splits, "LMNN vs Euclidean splits by object")->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  eval->add_option("--gp-splits", ev.gp_splits, "GP AUC splits by object (0 = skip)")->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  eval->add_option("--real-cloud", ev.real_clouds, "real sensor cloud (repeatable)")->check(CLI::ExistingFile);
+  eval->add_option("--reconstruction", ev.reconstruction, "real-cloud object for the shake test: hull, pieces, spheres")
+      ->check(CLI::IsMember({"hull", "pieces", "spheres"}))
+      ->capture_default_str();
+  eval->add_flag("--quiet", ev.quiet, "no progress lines");
+
   CLI11_PARSE(app, argc, argv);
+  if (!ev_tasks.empty()) ev.tasks = absl::StrSplit(ev_tasks, ',', absl::SkipEmpty());
   gen_args.progress = !gen_quiet;
   train_args.progress = !train_quiet;
   if (*sim && timeout->count() == 0) options.timeout_ms = 300'000;
@@ -164,5 +194,6 @@ int main(int argc, char** argv) {
   if (*gen_data) return RunGenData(gen_args, std::cout, std::cerr);
   if (*train) return RunTrain(train_args, std::cout, std::cerr);
   if (*predict) return RunPredict(predict_args, std::cout, std::cerr);
+  if (*eval) return RunEval(options, ev, std::cout, std::cerr);
   return kLocalError;
 }

@@ -24,4 +24,12 @@ absl::Status PlotConfusion(const models::ConfusionMatrix& m, const std::string& 
 absl::Status PlotWeights(const Eigen::VectorXd& weights, const std::vector<std::string>& names, int top,
                          const std::string& title, const std::string& path);
 
+/// Grouped vertical bars in [0, y_max]: one group per category, one bar per series (legend),
+/// with a dashed line at `target` when target > 0. values[s][c] (NaN = no bar).
+absl::Status PlotGroupedBars(const std::vector<std::string>& categories, const std::vector<std::string>& series,
+                             const std::vector<std::vector<double>>& values, double y_max, double target,
+                             const std::string& title, const std::string& path);
+/// Several ROC curves on one chart, one colour each, labelled in a legend.
+absl::Status PlotRocCurves(const std::vector<std::vector<models::RocPoint>>& curves,
+                           const std::vector<std::string>& labels, const std::string& title, const std::string& path);
 }  // namespace graspd::client

@@ -19,56 +19,12 @@
 namespace graspd::client {
 namespace {
 
-// The object cloud: finite points, table plane removed on request, 3 mm voxels (the same
-// preprocessing graspd applies before synthesis, so the simulated object is what was planned on).
 bool ObjectFromCloud(const SimArgs& args, grasp::v1::SimObject* object, std::ostream& err) {
-  absl::StatusOr<grasp::PointCloud> cloud = grasp::ReadCloudFile(args.cloud_path);
-  if (!cloud.ok()) {
-    err << "graspctl: " << cloud.status().message() << "\n";
-    return false;
-  }
-  grasp::PreprocessOptions options;
-  options.remove_table_plane = args.remove_plane;
-  options.seed = args.seed;
-  absl::StatusOr<std::unique_ptr<grasp::PreparedCloud>> prepared = grasp::Preprocess(*cloud, options);
-  if (!prepared.ok()) {
-    err << "graspctl: " << args.cloud_path << ": " << prepared.status().message() << "\n";
-    return false;
-  }
-  grasp::PointCloud points;
-  points.points = (*prepared)->cloud.points;
-  points.frame_id = "cloud";
-  EncodePacked(points, object->mutable_cloud());
-  if (args.cloud_model == "pieces") {
-    object->set_cloud_model(grasp::v1::CONVEX_PIECES);
-  } else if (args.cloud_model == "spheres") {
-    object->set_cloud_model(grasp::v1::VOXEL_SPHERES);
-  } else {
-    object->set_cloud_model(grasp::v1::CONVEX_HULL);
-  }
-  return true;
+  return SimObjectFromCloudFile(args.cloud_path, args.remove_plane, args.cloud_model, args.seed, object, err);
 }
 
 bool ObjectFromMesh(const SimArgs& args, grasp::v1::SimObject* object, std::ostream& err) {
-  sim::MeshReadOptions options;
-  options.scale = args.mesh_scale;
-  absl::StatusOr<sim::LabelledMesh> mesh = sim::ReadMeshFile(args.mesh_path, options);
-  if (!mesh.ok()) {
-    err << "graspctl: " << mesh.status().message() << "\n";
-    return false;
-  }
-  std::string vertices(12 * mesh->mesh.vertices.size(), '\0'), triangles(12 * mesh->mesh.triangles.size(), '\0');
-  for (std::size_t i = 0; i < mesh->mesh.vertices.size(); ++i) {
-    const Eigen::Vector3f v = mesh->mesh.vertices[i].cast<float>();
-    std::memcpy(&vertices[12 * i], v.data(), 12);
-  }
-  for (std::size_t i = 0; i < mesh->mesh.triangles.size(); ++i) {
-    std::memcpy(&triangles[12 * i], mesh->mesh.triangles[i].data(), 12);
-  }
-  object->mutable_mesh()->set_vertices(std::move(vertices));
-  object->mutable_mesh()->set_triangles(std::move(triangles));
-  if (args.density_kg_m3 <= 0) object->set_density_kg_m3(mesh->density_kg_m3);
-  return true;
+  return SimObjectFromMeshFile(args.mesh_path, args.mesh_scale, /*file_density=*/args.density_kg_m3 <= 0, object, err);
 }
 
 // The top K grasps of ScoreGrasps on the sensor cloud.
@@ -120,6 +76,60 @@ void PrintSimTable(const grasp::v1::ShakeTestResponse& response, std::ostream& o
 }
 
 }  // namespace
+
+// The object cloud: finite points, table plane removed on request, 3 mm voxels (the same
+// preprocessing graspd applies before synthesis, so the simulated object is what was planned on).
+bool SimObjectFromCloudFile(const std::string& path, bool remove_plane, const std::string& cloud_model,
+                            std::uint64_t seed, grasp::v1::SimObject* object, std::ostream& err) {
+  absl::StatusOr<grasp::PointCloud> cloud = grasp::ReadCloudFile(path);
+  if (!cloud.ok()) {
+    err << "graspctl: " << cloud.status().message() << "\n";
+    return false;
+  }
+  grasp::PreprocessOptions options;
+  options.remove_table_plane = remove_plane;
+  options.seed = seed;
+  absl::StatusOr<std::unique_ptr<grasp::PreparedCloud>> prepared = grasp::Preprocess(*cloud, options);
+  if (!prepared.ok()) {
+    err << "graspctl: " << path << ": " << prepared.status().message() << "\n";
+    return false;
+  }
+  grasp::PointCloud points;
+  points.points = (*prepared)->cloud.points;
+  points.frame_id = "cloud";
+  EncodePacked(points, object->mutable_cloud());
+  if (cloud_model == "pieces") {
+    object->set_cloud_model(grasp::v1::CONVEX_PIECES);
+  } else if (cloud_model == "spheres") {
+    object->set_cloud_model(grasp::v1::VOXEL_SPHERES);
+  } else {
+    object->set_cloud_model(grasp::v1::CONVEX_HULL);
+  }
+  return true;
+}
+
+bool SimObjectFromMeshFile(const std::string& path, double scale, bool file_density, grasp::v1::SimObject* object,
+                           std::ostream& err) {
+  sim::MeshReadOptions options;
+  options.scale = scale;
+  absl::StatusOr<sim::LabelledMesh> mesh = sim::ReadMeshFile(path, options);
+  if (!mesh.ok()) {
+    err << "graspctl: " << mesh.status().message() << "\n";
+    return false;
+  }
+  std::string vertices(12 * mesh->mesh.vertices.size(), '\0'), triangles(12 * mesh->mesh.triangles.size(), '\0');
+  for (std::size_t i = 0; i < mesh->mesh.vertices.size(); ++i) {
+    const Eigen::Vector3f v = mesh->mesh.vertices[i].cast<float>();
+    std::memcpy(&vertices[12 * i], v.data(), 12);
+  }
+  for (std::size_t i = 0; i < mesh->mesh.triangles.size(); ++i) {
+    std::memcpy(&triangles[12 * i], mesh->mesh.triangles[i].data(), 12);
+  }
+  object->mutable_mesh()->set_vertices(std::move(vertices));
+  object->mutable_mesh()->set_triangles(std::move(triangles));
+  if (file_density) object->set_density_kg_m3(mesh->density_kg_m3);
+  return true;
+}
 
 bool ParseGraspSpec(const std::string& text, std::uint32_t id, grasp::v1::Grasp* out, std::string* error) {
   const std::vector<std::string> parts = absl::StrSplit(text, ',');

@@ -13,6 +13,7 @@
 
 #include "client/commands.h"
 #include "grasp/v1/grasp.pb.h"
+#include "grasp/v1/gripper_sim.pb.h"
 
 namespace graspd::client {
 
@@ -37,6 +38,15 @@ struct SimArgs {
 
 int RunSim(const ClientOptions& options, const SimArgs& args, std::ostream& out, std::ostream& err);
 
+/// The ShakeTest object for a cloud file: finite points, the table plane removed when asked,
+/// 3 mm voxels (graspd's preprocessing), as `cloud_model` (hull | pieces | spheres).
+/// false after printing why on `err`.
+bool SimObjectFromCloudFile(const std::string& path, bool remove_plane, const std::string& cloud_model,
+                            std::uint64_t seed, grasp::v1::SimObject* object, std::ostream& err);
+/// The ShakeTest object for a .ply / .obj mesh (scaled); `file_density`: take the density the
+/// file's header names (procedural meshes carry their class density).
+bool SimObjectFromMeshFile(const std::string& path, double scale, bool file_density, grasp::v1::SimObject* object,
+                           std::ostream& err);
 /// Parses "x,y,z,qx,qy,qz,qw,width"; false with a message naming the bad field.
 bool ParseGraspSpec(const std::string& text, std::uint32_t id, grasp::v1::Grasp* out, std::string* error);
 

@@ -1,0 +1,533 @@
+#include "client/eval_command.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <random>
+#include <set>
+
+#include <grpcpp/grpcpp.h>
+#include <nlohmann/json.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "client/command_util.h"
+#include "client/eval_data.h"
+#include "client/eval_report.h"
+#include "client/sim_command.h"
+#include "grasp/v1/grasp_planner.grpc.pb.h"
+#include "grasp/v1/gripper_sim.grpc.pb.h"
+#include "models/eval/heldout_evaluation.h"
+#include "server/convert.h"
+#include "sim/objects/mesh_io.h"
+#include "sim/teacher/task_teacher.h"
+
+namespace graspd::client {
+namespace {
+
+using Json = nlohmann::json;
+constexpr const char* kMethods[] = {"task", "geometric", "random"};
+
+// Per-purpose seeds: the cloud index and a purpose tag mixed into the user's seed (SplitMix64
+// finalizer), so that no two requests share a seed.
+std::uint64_t Mix(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (a + 1) + 0xBF58476D1CE4E5B9ULL * (b + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+// ---- items 1 and 2: models on held-out objects ----
+
+Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs& args) {
+  const EvalGraspTable& t = data.grasps;
+  Json j = {{"task", task}};
+  const auto it = t.task_labels.find(task);
+  if (it == t.task_labels.end()) return j.update({{"error", "no label column for the task"}}), j;
+  std::vector<int> rows;
+  for (int r = 0; r < it->second.size(); ++r) {
+    if (it->second[r] >= 0) rows.push_back(r);
+  }
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), t.features.cols());
+  Eigen::VectorXi labels(static_cast<Eigen::Index>(rows.size())), groups(static_cast<Eigen::Index>(rows.size()));
+  std::set<int> objects;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    X.row(static_cast<Eigen::Index>(i)) = t.features.row(rows[i]);
+    labels[static_cast<Eigen::Index>(i)] = it->second[rows[i]];
+    groups[static_cast<Eigen::Index>(i)] = t.object[rows[i]];
+    objects.insert(t.object[rows[i]]);
+  }
+  j["rows"] = rows.size();
+  j["positives"] = labels.sum();
+  j["objects"] = objects.size();
+  models::HeldOutKnnOptions options;
+  options.splits.num_splits = args.knn_splits;
+  options.splits.seed = Mix(args.seed, 1, std::hash<std::string>{}(task) & 0xffff);
+  options.lmnn.seed = args.seed;
+  options.histogram_mask = t.histogram_mask;
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<models::KnnComparison> knn = models::CompareKnnHeldOut(X, labels, groups, options);
+  if (!knn.ok()) return j.update({{"error", std::string(knn.status().message())}}), j;
+  j["splits"] = knn->lmnn_accuracy.size();
+  j["lmnn_mean"] = knn->lmnn_mean;
+  j["lmnn_sd"] = knn->lmnn_sd;
+  j["euclidean_mean"] = knn->euclidean_mean;
+  j["euclidean_sd"] = knn->euclidean_sd;
+  j["lmnn_accuracy"] = knn->lmnn_accuracy;
+  j["euclidean_accuracy"] = knn->euclidean_accuracy;
+  // The five most relevant features (mean LMNN weight over splits, 002 Fig. 7).
+  std::vector<int> order(static_cast<std::size_t>(knn->weight_mean.size()));
+  for (std::size_t d = 0; d < order.size(); ++d) order[d] = static_cast<int>(d);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return knn->weight_mean[a] > knn->weight_mean[b]; });
+  Json top = Json::array();
+  for (std::size_t k = 0; k < std::min<std::size_t>(5, order.size()); ++k) {
+    top.push_back({{"feature", t.feature_names[order[k]]}, {"weight_mean", knn->weight_mean[order[k]]}});
+  }
+  j["top_weights"] = top;
+  j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return j;
+}
+
+Json GpHeldOut(const EvalDataset& data, const EvalArgs& args) {
+  const EvalGraspTable& t = data.grasps;
+  Json j = {{"rows", t.metrics.rows()}, {"positives", t.success.sum()}, {"objects", data.objects.size()},
+            {"metric_names", t.metric_names}};
+  models::HeldOutGpOptions options;
+  options.splits.num_splits = args.gp_splits;
+  options.splits.seed = Mix(args.seed, 2, 0);
+  options.gp.seed = args.seed;
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<std::vector<models::GpVariantResult>> results =
+      models::EvaluateGpHeldOut(t.metrics, t.success, t.object, options);
+  if (!results.ok()) return j.update({{"error", std::string(results.status().message())}}), j;
+  Json variants = Json::array();
+  for (const models::GpVariantResult& r : *results) {
+    Json roc = Json::array();
+    for (const models::RocPoint& p : r.roc) roc.push_back({p.false_positive_rate, p.true_positive_rate});
+    Json selected = Json::array();
+    if (!r.selected_per_split.empty()) {
+      for (int c : r.selected_per_split.front()) selected.push_back(t.metric_names[c]);
+    }
+    variants.push_back({{"ttest_selection", r.variant.ttest_selection},
+                        {"num_selected", r.variant.num_selected},
+                        {"num_components", r.variant.num_components},
+                        {"auc_mean", r.auc_mean},
+                        {"auc_sd", r.auc_sd},
+                        {"auc", r.auc},
+                        {"false_positive_rate", r.false_positive_rate},
+                        {"true_positive_rate", r.true_positive_rate},
+                        {"selected_first_split", selected},
+                        {"fit_seconds", r.fit_seconds},
+                        {"roc", roc}});
+  }
+  j["splits"] = args.gp_splits;
+  j["variants"] = variants;
+  j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return j;
+}
+
+// ---- items 3 and 4: the service ----
+
+class EvalClient {
+ public:
+  explicit EvalClient(const ClientOptions& options, std::int64_t sim_timeout_ms)
+      : options_(options), sim_options_(options) {
+    sim_options_.timeout_ms = sim_timeout_ms;
+    auto channel = MakeChannel(options);
+    planner_ = grasp::v1::GraspPlanner::NewStub(channel);
+    sim_ = grasp::v1::GripperSim::NewStub(channel);
+  }
+
+  grpc::Status ListTasks(grasp::v1::ListTasksResponse* out) {
+    grpc::ClientContext context;
+    SetDeadline(options_, &context);
+    return planner_->ListTasks(&context, grasp::v1::ListTasksRequest(), out);
+  }
+
+  grpc::Status Score(const grasp::v1::PointCloud& cloud, const std::string& task, int max_grasps, int candidates,
+                     std::uint64_t seed, bool world_table, grasp::v1::ScoreGraspsResponse* out) {
+    grasp::v1::ScoreGraspsRequest request;
+    *request.mutable_cloud() = cloud;
+    request.set_task(task);
+    request.set_max_grasps(max_grasps);
+    request.set_num_candidates(candidates);
+    request.set_seed(seed);
+    request.mutable_preprocessing()->set_remove_table_plane(true);
+    if (world_table) {  // gen-data clouds are in the world frame, the table is z = 0
+      request.mutable_scene()->mutable_table()->mutable_normal()->set_z(1.0);
+    }
+    grpc::ClientContext context;
+    SetDeadline(options_, &context);
+    return planner_->ScoreGrasps(&context, request, out);
+  }
+
+  // Shake-tests `grasps` on `object`, in requests of at most max_trials grasps x trials.
+  grpc::Status Shake(const grasp::v1::SimObject& object, const std::vector<grasp::v1::Grasp>& grasps, int trials,
+                     std::uint64_t seed, std::vector<grasp::v1::GraspShakeResult>* out) {
+    constexpr int kMaxTrialsPerRequest = 500;  // the server's default cap (server_options.h)
+    const std::size_t per_request = std::max<std::size_t>(1, kMaxTrialsPerRequest / std::max(1, trials));
+    for (std::size_t begin = 0; begin < grasps.size(); begin += per_request) {
+      grasp::v1::ShakeTestRequest request;
+      *request.mutable_object() = object;
+      request.set_num_trials(trials);
+      request.set_seed(Mix(seed, 3, begin));
+      for (std::size_t i = begin; i < std::min(grasps.size(), begin + per_request); ++i) *request.add_grasps() = grasps[i];
+      grasp::v1::ShakeTestResponse response;
+      grpc::ClientContext context;
+      SetDeadline(sim_options_, &context);
+      const grpc::Status status = sim_->ShakeTest(&context, request, &response);
+      if (!status.ok()) return status;
+      for (const auto& r : response.results()) out->push_back(r);
+    }
+    return grpc::Status::OK;
+  }
+
+  const ClientOptions& options() const { return options_; }
+
+ private:
+  ClientOptions options_, sim_options_;
+  std::unique_ptr<grasp::v1::GraspPlanner::Stub> planner_;
+  std::unique_ptr<grasp::v1::GripperSim::Stub> sim_;
+};
+
+// The three answers on one cloud: task-aware per task, geometric, random collision-free.
+struct CloudAnswers {
+  std::map<std::string, std::vector<grasp::v1::Grasp>> task;  // by task
+  std::map<std::string, std::string> task_empty_reason;
+  std::vector<grasp::v1::Grasp> geometric, random;
+  std::size_t collision_free = 0;
+  grasp::v1::GripperSpec gripper;
+};
+
+int Answer(EvalClient& client, const grasp::v1::PointCloud& cloud, const std::vector<std::string>& tasks,
+           const EvalArgs& args, std::uint64_t seed, bool world_table, CloudAnswers* out, std::ostream& err) {
+  constexpr int kAllCollisionFree = 1000;  // the server's default max_grasps cap
+  grasp::v1::ScoreGraspsResponse pool;
+  grpc::Status status = client.Score(cloud, "", kAllCollisionFree, args.candidates, seed, world_table, &pool);
+  if (!status.ok()) return RpcFailed("eval (ScoreGrasps)", status, client.options(), err);
+  out->gripper = pool.gripper();
+  out->collision_free = static_cast<std::size_t>(pool.grasps_size());
+  // Geometric baseline: the task-agnostic answer's order (geometric score, best first).
+  for (int i = 0; i < std::min(args.top, pool.grasps_size()); ++i) out->geometric.push_back(pool.grasps(i));
+  // Random baseline: `top` collision-free candidates drawn without replacement (seeded
+  // Fisher–Yates on the candidate order, so the draw is the same on every machine).
+  std::vector<int> order(static_cast<std::size_t>(pool.grasps_size()));
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::mt19937_64 rng(Mix(seed, 4, 0));
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
+  for (int i = 0; i < std::min(args.top, pool.grasps_size()); ++i) out->random.push_back(pool.grasps(order[i]));
+  for (const std::string& task : tasks) {
+    grasp::v1::ScoreGraspsResponse response;
+    status = client.Score(cloud, task, args.top, args.candidates, seed, world_table, &response);
+    if (!status.ok()) return RpcFailed("eval (ScoreGrasps)", status, client.options(), err);
+    out->task[task].assign(response.grasps().begin(), response.grasps().end());
+    if (response.grasps_size() == 0) out->task_empty_reason[task] = response.empty_reason();
+  }
+  return kOk;
+}
+
+// Shake-tests every distinct grasp of `answers` (same candidate id and pose = one grasp).
+int ShakeAnswers(EvalClient& client, const grasp::v1::SimObject& object, const CloudAnswers& answers,
+                 const EvalArgs& args, std::uint64_t seed, std::map<std::uint32_t, grasp::v1::GraspShakeResult>* out,
+                 std::ostream& err) {
+  std::vector<grasp::v1::Grasp> unique;
+  std::set<std::uint32_t> seen;
+  auto add = [&](const std::vector<grasp::v1::Grasp>& grasps) {
+    for (const auto& g : grasps) {
+      if (seen.insert(g.id()).second) unique.push_back(g);
+    }
+  };
+  for (const auto& [task, grasps] : answers.task) add(grasps);
+  add(answers.geometric);
+  add(answers.random);
+  std::vector<grasp::v1::GraspShakeResult> results;
+  const grpc::Status status = client.Shake(object, unique, args.trials, seed, &results);
+  if (!status.ok()) return RpcFailed("eval (ShakeTest)", status, client.options(), err);
+  for (const auto& r : results) (*out)[r.grasp_id()] = r;
+  return kOk;
+}
+
+Json GraspRecord(const grasp::v1::Grasp& g, int rank, const grasp::v1::GraspShakeResult* shake,
+                 const sim::TeacherLabel* label) {
+  Json j = {{"rank", rank},
+            {"id", g.id()},
+            {"pose", {g.position().x(), g.position().y(), g.position().z(), g.orientation().x(), g.orientation().y(),
+                      g.orientation().z(), g.orientation().w(), g.width_m()}},
+            {"geometric_score", g.scores().geometric_score()}};
+  if (g.scores().has_p_success()) j["p_success"] = g.scores().p_success();
+  if (g.scores().has_kde_log_likelihood()) j["kde_log_likelihood"] = g.scores().kde_log_likelihood();
+  if (shake != nullptr) {
+    j["success_rate"] = shake->success_rate();
+    std::map<std::string, int> outcomes;
+    for (const auto& t : shake->trials()) ++outcomes[grasp::v1::TrialOutcome_Name(t.outcome())];
+    j["outcomes"] = outcomes;
+  }
+  if (label != nullptr) {
+    j["satisfied"] = label->positive;
+    j["teacher_reason"] = label->reason;
+  }
+  return j;
+}
+
+// Aggregates of one (task, method) over clouds; an empty answer counts as a failure.
+struct Tally {
+  int clouds = 0, answered = 0;
+  double top1_success = 0, topk_success = 0;
+  int top1_held = 0, top1_satisfied = 0, topk_satisfied_count = 0, topk_count = 0, top1_both = 0;
+  double topk_satisfied_sum = 0;
+  bool judged = true;
+  void Add(const Json& grasps, double threshold) {
+    ++clouds;
+    if (grasps.empty()) return;
+    ++answered;
+    const Json& first = grasps.front();
+    const double rate = first.value("success_rate", 0.0);
+    top1_success += rate;
+    top1_held += rate >= threshold;
+    if (first.contains("satisfied")) {
+      top1_satisfied += first["satisfied"].get<bool>();
+      top1_both += first["satisfied"].get<bool>() && rate >= threshold;
+    } else {
+      judged = false;
+    }
+    double sum = 0, satisfied = 0;
+    for (const Json& g : grasps) {
+      sum += g.value("success_rate", 0.0);
+      satisfied += g.value("satisfied", false);
+    }
+    topk_success += sum / static_cast<double>(grasps.size());
+    topk_satisfied_sum += satisfied / static_cast<double>(grasps.size());
+  }
+  Json ToJson() const {
+    const double n = std::max(1, clouds);
+    Json j = {{"clouds", clouds},
+              {"answered", answered},
+              {"top1_success", top1_success / n},
+              {"top1_held", top1_held / n},
+              {"topk_success", topk_success / n}};
+    if (judged) {
+      j["top1_satisfied"] = top1_satisfied / n;
+      j["topk_satisfied"] = topk_satisfied_sum / n;
+      j["top1_success_and_satisfied"] = top1_both / n;
+    }
+    return j;
+  }
+};
+
+std::vector<std::string> ServedTasks(EvalClient& client, const EvalArgs& args, Json* models, std::ostream& err,
+                                     int* code) {
+  grasp::v1::ListTasksResponse tasks;
+  const grpc::Status status = client.ListTasks(&tasks);
+  if (!status.ok()) {
+    *code = RpcFailed("eval (ListTasks)", status, client.options(), err);
+    return {};
+  }
+  std::vector<std::string> served;
+  for (const auto& t : tasks.tasks()) {
+    if (t.status() != grasp::v1::SERVING) continue;
+    (*models)[t.task()] = {{"version", t.version()}, {"data_hash", t.metadata().count("data_hash") ? t.metadata().at("data_hash") : ""}};
+    if (args.tasks.empty() || std::find(args.tasks.begin(), args.tasks.end(), t.task()) != args.tasks.end()) {
+      served.push_back(t.task());
+    }
+  }
+  for (const std::string& t : args.tasks) {
+    if (std::find(served.begin(), served.end(), t) == served.end()) {
+      err << "graspctl eval: task '" << t << "' is not served by " << client.options().target << "\n";
+      *code = kLocalError;
+      return {};
+    }
+  }
+  *code = kOk;
+  return served;
+}
+
+}  // namespace
+
+int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& out, std::ostream& err) {
+  const auto start = std::chrono::steady_clock::now();
+  if (args.top < 1 || args.trials < 1 || args.knn_splits < 0 || args.gp_splits < 0 || args.max_clouds < 0) {
+    err << "graspctl eval: --top and --trials must be >= 1, splits and --max-clouds >= 0\n";
+    return kLocalError;
+  }
+  absl::StatusOr<EvalDataset> data = ReadEvalDataset(args.data_dir);
+  if (!data.ok()) {
+    err << "graspctl eval: " << data.status().message() << "\n";
+    return kLocalError;
+  }
+  Json report = {{"format", "graspd-eval/1"}};
+  report["config"] = {{"data", data->dir},       {"data_seed", data->seed},     {"target", options.target},
+                      {"top", args.top},         {"trials", args.trials},       {"candidates", args.candidates},
+                      {"seed", args.seed},       {"max_clouds", args.max_clouds}, {"knn_splits", args.knn_splits},
+                      {"gp_splits", args.gp_splits}, {"reconstruction", args.reconstruction},
+                      {"success_threshold", data->success_threshold}};
+  // Held out by instance: no object seed of DIR may be among the training data's.
+  Json held_out = {{"objects", data->objects.size()}, {"grasps", data->grasps.features.rows()}};
+  if (!args.train_manifest.empty()) {
+    absl::StatusOr<std::vector<std::uint64_t>> seeds = ReadManifestObjectSeeds(args.train_manifest);
+    if (!seeds.ok()) {
+      err << "graspctl eval: " << seeds.status().message() << "\n";
+      return kLocalError;
+    }
+    const std::set<std::uint64_t> training(seeds->begin(), seeds->end());
+    std::vector<std::string> shared;
+    for (const EvalObject& o : data->objects) {
+      if (training.count(o.seed)) shared.push_back(o.name);
+    }
+    held_out["training_manifest"] = args.train_manifest;
+    held_out["training_objects"] = seeds->size();
+    held_out["shared_instances"] = shared.size();
+    if (!shared.empty()) {
+      err << "graspctl eval: " << shared.size() << " object instance(s) of " << args.data_dir
+          << " are in the training data (" << absl::StrJoin(shared, ", ")
+          << "): generate the evaluation set with another --seed\n";
+      return kLocalError;
+    }
+  }
+  report["held_out"] = held_out;
+
+  EvalClient client(options, args.sim_timeout_ms);
+  int code = kOk;
+  Json served_models = Json::object();
+  const std::vector<std::string> tasks = ServedTasks(client, args, &served_models, err, &code);
+  if (code != kOk) return code;
+  report["models"] = served_models;
+
+  // Items 1 and 2.
+  if (!args.quiet) err << "eval: k-NN (LMNN vs Euclidean) on held-out objects, " << args.knn_splits << " splits\n";
+  Json knn = Json::object();
+  if (args.knn_splits > 0) {
+    for (const std::string& task : tasks) knn[task] = KnnHeldOut(*data, task, args);
+  }
+  report["knn"] = knn;
+  if (args.gp_splits > 0) {
+    if (!args.quiet) err << "eval: GP AUC variants on held-out objects, " << args.gp_splits << " splits\n";
+    report["gp"] = GpHeldOut(*data, args);
+  }
+
+  // Item 3: the service on DIR's clouds, simulated on the true meshes, judged by the teacher.
+  std::map<std::string, std::map<std::string, Tally>> tallies;  // task -> method -> tally
+  Json clouds = Json::array();
+  int cloud_index = 0;
+  for (const EvalObject& object : data->objects) {
+    if (args.max_clouds > 0 && cloud_index >= args.max_clouds) break;
+    absl::StatusOr<sim::LabelledMesh> mesh = sim::ReadMeshFile(object.mesh_path);
+    if (!mesh.ok()) {
+      err << "graspctl eval: " << mesh.status().message() << "\n";
+      return kLocalError;
+    }
+    sim::TeacherOptions teacher_options;
+    teacher_options.seed = object.seed;
+    absl::StatusOr<sim::TaskTeacher> teacher = sim::TaskTeacher::Create(*std::move(mesh), teacher_options);
+    if (!teacher.ok()) {
+      err << "graspctl eval: " << object.mesh_path << ": " << teacher.status().message() << "\n";
+      return kLocalError;
+    }
+    std::vector<std::string> applicable;
+    for (const std::string& task : tasks) {
+      absl::StatusOr<sim::Task> t = sim::ParseTask(task);
+      if (t.ok() && teacher->Applies(*t)) applicable.push_back(task);
+    }
+    grasp::v1::SimObject sim_object;
+    if (!SimObjectFromMeshFile(object.mesh_path, 1.0, /*file_density=*/true, &sim_object, err)) return kLocalError;
+    for (const EvalView& view : object.views) {
+      if (args.max_clouds > 0 && cloud_index >= args.max_clouds) break;
+      const std::uint64_t seed = Mix(args.seed, 5, static_cast<std::uint64_t>(cloud_index));
+      ++cloud_index;
+      std::optional<LoadedCloud> cloud = LoadCloud(view.cloud_path, "world", err);
+      if (!cloud) return kLocalError;
+      CloudAnswers answers;
+      if (int c = Answer(client, cloud->proto, applicable, args, seed, /*world_table=*/true, &answers, err); c != kOk) {
+        return c;
+      }
+      std::map<std::uint32_t, grasp::v1::GraspShakeResult> shaken;
+      if (int c = ShakeAnswers(client, sim_object, answers, args, seed, &shaken, err); c != kOk) return c;
+      const grasp::GripperSpec spec = server::FromProto(answers.gripper);
+      Json record = {{"object", object.name}, {"class", object.object_class}, {"view", view.view},
+                     {"cloud", view.cloud_path}, {"collision_free", answers.collision_free}};
+      for (const std::string& task : applicable) {
+        const sim::Task t = *sim::ParseTask(task);
+        Json per_method = Json::object();
+        for (const char* method : kMethods) {
+          const std::vector<grasp::v1::Grasp>& grasps =
+              std::string(method) == "task" ? answers.task[task]
+                                            : (std::string(method) == "geometric" ? answers.geometric : answers.random);
+          Json list = Json::array();
+          for (std::size_t r = 0; r < grasps.size(); ++r) {
+            absl::StatusOr<sim::TeacherLabel> label = teacher->Label(server::GraspFromProto(grasps[r]), spec, t);
+            const auto s = shaken.find(grasps[r].id());
+            list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second,
+                                       label.ok() ? &*label : nullptr));
+          }
+          tallies[task][method].Add(list, data->success_threshold);
+          per_method[method] = list;
+        }
+        if (answers.task_empty_reason.count(task)) per_method["task_empty_reason"] = answers.task_empty_reason[task];
+        record["tasks"][task] = per_method;
+      }
+      clouds.push_back(record);
+      if (!args.quiet) {
+        err << "eval: cloud " << cloud_index << " (" << object.name << " " << object.object_class << " view "
+            << view.view << "): " << applicable.size() << " task(s), " << shaken.size() << " grasps shake-tested\n";
+      }
+    }
+  }
+  Json shake = Json::object();
+  for (const auto& [task, methods] : tallies) {
+    for (const auto& [method, tally] : methods) shake[task][method] = tally.ToJson();
+  }
+  report["shake"] = shake;
+  report["clouds"] = clouds;
+
+  // Item 4: real clouds, simulated on a reconstruction from the cloud.
+  Json real = Json::array();
+  for (std::size_t c = 0; c < args.real_clouds.size(); ++c) {
+    const std::string& path = args.real_clouds[c];
+    const std::uint64_t seed = Mix(args.seed, 6, c);
+    std::optional<LoadedCloud> cloud = LoadCloud(path, "", err);
+    if (!cloud) return kLocalError;
+    grasp::v1::SimObject sim_object;
+    if (!SimObjectFromCloudFile(path, /*remove_plane=*/true, args.reconstruction, seed, &sim_object, err)) {
+      return kLocalError;
+    }
+    CloudAnswers answers;
+    if (int code2 = Answer(client, cloud->proto, tasks, args, seed, /*world_table=*/false, &answers, err);
+        code2 != kOk) {
+      return code2;
+    }
+    std::map<std::uint32_t, grasp::v1::GraspShakeResult> shaken;
+    if (int code2 = ShakeAnswers(client, sim_object, answers, args, seed, &shaken, err); code2 != kOk) return code2;
+    Json record = {{"cloud", path}, {"reconstruction", args.reconstruction}, {"collision_free", answers.collision_free}};
+    for (const std::string& task : tasks) {
+      for (const char* method : kMethods) {
+        const std::vector<grasp::v1::Grasp>& grasps =
+            std::string(method) == "task" ? answers.task[task]
+                                          : (std::string(method) == "geometric" ? answers.geometric : answers.random);
+        Json list = Json::array();
+        for (std::size_t r = 0; r < grasps.size(); ++r) {
+          const auto s = shaken.find(grasps[r].id());
+          list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second, nullptr));
+        }
+        Tally tally;
+        tally.Add(list, data->success_threshold);
+        Json summary = tally.ToJson();
+        summary["grasps"] = list;
+        record["tasks"][task][method] = summary;
+      }
+    }
+    real.push_back(record);
+    if (!args.quiet) err << "eval: real cloud " << path << ": " << shaken.size() << " grasps shake-tested\n";
+  }
+  report["real"] = real;
+  report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  if (absl::Status s = WriteEvalReport(report, args.out_dir); !s.ok()) {
+    err << "graspctl eval: " << s.message() << "\n";
+    return kLocalError;
+  }
+  out << EvalSummaryMarkdown(report);
+  return kOk;
+}
+
+}  // namespace graspd::client

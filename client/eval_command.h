@@ -1,0 +1,53 @@
+#pragma once
+// graspctl eval: "are the grasps good?" (issue 5), measured on objects held out by instance.
+//
+//   graspctl eval --data DIR --out REPORT_DIR [--tasks a,b] [--top 5] [--trials 10] ...
+//
+// DIR is a `graspctl gen-data` directory made with a seed other than the served models'
+// training data, so its object instances were never seen in training (--train-manifest checks
+// the instance seeds against a model's DATA_MANIFEST.json and refuses an overlap). It measures:
+//   1. LMNN vs Euclidean 5-NN task accuracy over random 70/30 splits of DIR's labelled grasps
+//      whose test parts hold whole objects (models/eval/heldout_evaluation.h; paper 002 Fig. 4);
+//   2. GP success AUC with / without t-test selection and for 1..n PCA components on the same
+//      kind of splits, with ROC curves (paper 003 Tables 5.1, 5.2);
+//   3. through the running graspd (ScoreGrasps + GripperSim.ShakeTest): per cloud of DIR and
+//      per served task that applies to the object, the top-1 and top-5 grasps of the task-aware
+//      answer, of the task-agnostic geometric answer and of random collision-free candidates,
+//      each shake-tested on the object's true mesh and judged by the rule-based teacher
+//      (sim/teacher/task_teacher.h) for the task constraint;
+//   4. --real-cloud FILE...: the same three answers on real sensor clouds, shake-tested on a
+//      reconstruction of the object from the cloud (table plane removed, 3 mm voxels, convex hull
+//      / convex pieces / voxel spheres: --reconstruction). No teacher (no part labels).
+// Writes REPORT_DIR/report.json, report.md and PNG plots; the same format for a small CI
+// configuration and the full run (scripts/run-eval.sh).
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "client/commands.h"
+
+namespace graspd::client {
+
+struct EvalArgs {
+  std::string data_dir;
+  std::string out_dir;
+  std::vector<std::string> tasks;       ///< empty = every task the server serves
+  std::string train_manifest;           ///< a model's DATA_MANIFEST.json: refuse shared instances
+  int top = 5;                          ///< grasps per answer that are simulated
+  int trials = 10;                      ///< shake-test trials per grasp
+  int candidates = 0;                   ///< ScoreGrasps num_candidates (0 = server default)
+  std::uint64_t seed = 1;
+  int max_clouds = 0;                   ///< clouds of DIR used for items 3 (0 = all)
+  int knn_splits = 100;                 ///< item 1
+  int gp_splits = 10;                   ///< item 2 (0 = skip)
+  std::vector<std::string> real_clouds; ///< item 4
+  std::string reconstruction = "hull";  ///< hull | pieces | spheres
+  std::int64_t sim_timeout_ms = 600'000;
+  bool quiet = false;
+};
+
+/// Runs the evaluation against options.target; kOk, kRpcFailed or kLocalError.
+int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& out, std::ostream& err);
+
+}  // namespace graspd::client

@@ -1,0 +1,289 @@
+#include "client/eval_report.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "client/report_plots.h"
+
+namespace graspd::client {
+namespace {
+
+using Json = nlohmann::json;
+constexpr const char* kMethods[] = {"task", "geometric", "random"};
+constexpr double kTop1SuccessTarget = 0.95, kSatisfactionTarget = 0.95, kAucTarget = 0.90;
+
+std::string Pct(const Json& j, const char* key) {
+  if (!j.contains(key)) return "—";
+  return absl::StrFormat("%.1f %%", 100.0 * j[key].get<double>());
+}
+
+// The GP variant of the shipped models' configuration (t-test, 3 metrics, 3 components), or
+// the first t-test variant.
+const Json* ShippedGpVariant(const Json& gp) {
+  const Json* first = nullptr;
+  if (!gp.contains("variants")) return nullptr;
+  for (const Json& v : gp["variants"]) {
+    if (!v["ttest_selection"].get<bool>()) continue;
+    if (first == nullptr) first = &v;
+    if (v["num_selected"] == 3 && v["num_components"] == 3) return &v;
+  }
+  return first;
+}
+
+const Json* BestGpVariant(const Json& gp) {
+  const Json* best = nullptr;
+  if (!gp.contains("variants")) return nullptr;
+  for (const Json& v : gp["variants"]) {
+    if (best == nullptr || v["auc_mean"].get<double>() > (*best)["auc_mean"].get<double>()) best = &v;
+  }
+  return best;
+}
+
+std::string VariantName(const Json& v) {
+  return absl::StrCat(v["ttest_selection"].get<bool>() ? "t-test " : "all ", v["num_selected"].get<int>(),
+                      " metrics, ", v["num_components"].get<int>(), " PC");
+}
+
+void Targets(const Json& report, std::ostream& md) {
+  md << "## Targets (issue 5)\n\n| target | task | measured | met |\n|---|---|---|---|\n";
+  auto row = [&](const std::string& what, const std::string& task, double value, bool met, bool percent) {
+    md << "| " << what << " | " << task << " | "
+       << (percent ? absl::StrFormat("%.1f %%", 100 * value) : absl::StrFormat("%.3f", value)) << " | "
+       << (met ? "met" : "**missed**") << " |\n";
+  };
+  for (const auto& [task, methods] : report["shake"].items()) {
+    if (!methods.contains("task")) continue;
+    const Json& t = methods["task"];
+    row("top-1 shake-test success >= 95 %", task, t["top1_success"].get<double>(),
+        t["top1_success"].get<double>() >= kTop1SuccessTarget, true);
+    if (t.contains("top1_satisfied")) {
+      row("task-constraint satisfaction (top-1) >= 95 %", task, t["top1_satisfied"].get<double>(),
+          t["top1_satisfied"].get<double>() >= kSatisfactionTarget, true);
+    }
+  }
+  for (const auto& [task, k] : report["knn"].items()) {
+    if (!k.contains("lmnn_mean")) continue;
+    const double diff = k["lmnn_mean"].get<double>() - k["euclidean_mean"].get<double>();
+    row("LMNN >= Euclidean 5-NN (accuracy difference)", task, diff, diff >= 0.0, false);
+  }
+  if (report.contains("gp")) {
+    if (const Json* v = ShippedGpVariant(report["gp"]); v != nullptr) {
+      row(absl::StrCat("GP AUC >= 0.90 (", VariantName(*v), ", as shipped)"), "all", (*v)["auc_mean"].get<double>(),
+          (*v)["auc_mean"].get<double>() >= kAucTarget, false);
+    }
+  }
+  md << "\n";
+}
+
+std::vector<models::RocPoint> RocFromJson(const Json& roc) {
+  std::vector<models::RocPoint> out;
+  for (const Json& p : roc) {
+    models::RocPoint r;
+    r.false_positive_rate = p[0].get<double>();
+    r.true_positive_rate = p[1].get<double>();
+    out.push_back(r);
+  }
+  return out;
+}
+
+absl::Status Plots(const Json& report, const std::filesystem::path& dir) {
+  // k-NN accuracies.
+  std::vector<std::string> tasks;
+  std::vector<std::vector<double>> knn(2);
+  for (const auto& [task, k] : report["knn"].items()) {
+    if (!k.contains("lmnn_mean")) continue;
+    tasks.push_back(task);
+    knn[0].push_back(k["lmnn_mean"].get<double>());
+    knn[1].push_back(k["euclidean_mean"].get<double>());
+  }
+  if (!tasks.empty()) {
+    if (absl::Status s = PlotGroupedBars(tasks, {"LMNN 5-NN", "Euclidean 5-NN"}, knn, 1.0, 0.0,
+                                         "task accuracy on held-out objects", (dir / "knn.png").string());
+        !s.ok()) {
+      return s;
+    }
+  }
+  // GP ROC curves: the t-test variants and the best all-metric variant.
+  if (report.contains("gp") && report["gp"].contains("variants")) {
+    std::vector<std::vector<models::RocPoint>> curves;
+    std::vector<std::string> labels;
+    const Json* best_all = nullptr;
+    for (const Json& v : report["gp"]["variants"]) {
+      if (v["ttest_selection"].get<bool>()) {
+        curves.push_back(RocFromJson(v["roc"]));
+        labels.push_back(absl::StrFormat("%s  AUC %.3f", VariantName(v), v["auc_mean"].get<double>()));
+      } else if (best_all == nullptr || v["auc_mean"].get<double>() > (*best_all)["auc_mean"].get<double>()) {
+        best_all = &v;
+      }
+    }
+    if (best_all != nullptr) {
+      curves.push_back(RocFromJson((*best_all)["roc"]));
+      labels.push_back(absl::StrFormat("%s  AUC %.3f", VariantName(*best_all), (*best_all)["auc_mean"].get<double>()));
+    }
+    if (!curves.empty()) {
+      if (absl::Status s = PlotRocCurves(curves, labels, "GP success classifier, held-out objects",
+                                         (dir / "gp_roc.png").string());
+          !s.ok()) {
+        return s;
+      }
+    }
+  }
+  // Shake test and satisfaction of the top-1 grasp per task and method.
+  std::vector<std::string> shake_tasks;
+  std::vector<std::vector<double>> success(3), satisfied(3);
+  for (const auto& [task, methods] : report["shake"].items()) {
+    shake_tasks.push_back(task);
+    for (int m = 0; m < 3; ++m) {
+      const Json& t = methods.contains(kMethods[m]) ? methods[kMethods[m]] : Json::object();
+      success[m].push_back(t.value("top1_success", std::numeric_limits<double>::quiet_NaN()));
+      satisfied[m].push_back(t.value("top1_satisfied", std::numeric_limits<double>::quiet_NaN()));
+    }
+  }
+  if (!shake_tasks.empty()) {
+    const std::vector<std::string> series = {"task-aware", "geometric", "random"};
+    if (absl::Status s = PlotGroupedBars(shake_tasks, series, success, 1.0, kTop1SuccessTarget,
+                                         "top-1 shake-test success (true meshes)", (dir / "shake_top1.png").string());
+        !s.ok()) {
+      return s;
+    }
+    if (absl::Status s = PlotGroupedBars(shake_tasks, series, satisfied, 1.0, kSatisfactionTarget,
+                                         "top-1 task-constraint satisfaction (teacher)",
+                                         (dir / "satisfaction_top1.png").string());
+        !s.ok()) {
+      return s;
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+std::string EvalSummaryMarkdown(const Json& report) {
+  std::ostringstream md;
+  const Json& c = report["config"];
+  md << "# graspd evaluation report\n\n";
+  md << "Data: `" << c["data"].get<std::string>() << "` (gen-data seed " << c["data_seed"] << ", "
+     << report["held_out"]["objects"] << " objects, " << report["held_out"]["grasps"] << " labelled grasps)";
+  if (report["held_out"].contains("shared_instances")) {
+    md << "; object instances shared with the training data (" << report["held_out"]["training_manifest"].get<std::string>()
+       << "): " << report["held_out"]["shared_instances"];
+  }
+  md << ".\nServer " << c["target"].get<std::string>() << "; top " << c["top"] << ", " << c["trials"]
+     << " shake trials per grasp, seed " << c["seed"] << ", success = success rate >= " << c["success_threshold"]
+     << ". Run time " << absl::StrFormat("%.0f s", report.value("seconds", 0.0)) << ".\n\n";
+
+  md << "## 1. LMNN vs Euclidean 5-NN on held-out objects (" << c["knn_splits"]
+     << " random 70/30 splits by object, paper 002 Fig. 4)\n\n";
+  md << "| task | rows | positives | objects | LMNN 5-NN | Euclidean 5-NN | most relevant features (LMNN weight) |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const auto& [task, k] : report["knn"].items()) {
+    if (k.contains("error")) {
+      md << "| " << task << " | " << k.value("rows", 0) << " | " << k.value("positives", 0) << " | "
+         << k.value("objects", 0) << " | not evaluated: " << k["error"].get<std::string>() << " | | |\n";
+      continue;
+    }
+    std::vector<std::string> top;
+    for (const Json& w : k["top_weights"]) {
+      top.push_back(absl::StrFormat("%s (%.2f)", w["feature"].get<std::string>(), w["weight_mean"].get<double>()));
+    }
+    md << absl::StrFormat("| %s | %d | %d | %d | %.3f ± %.3f | %.3f ± %.3f | %s |\n", task, k["rows"].get<int>(),
+                          k["positives"].get<int>(), k["objects"].get<int>(), k["lmnn_mean"].get<double>(),
+                          k["lmnn_sd"].get<double>(), k["euclidean_mean"].get<double>(), k["euclidean_sd"].get<double>(),
+                          absl::StrJoin(top, ", "));
+  }
+  md << "\n";
+
+  if (report.contains("gp")) {
+    const Json& gp = report["gp"];
+    md << "## 2. GP success classifier on held-out objects (" << gp.value("splits", 0)
+       << " splits by object, paper 003 Tables 5.1, 5.2)\n\n";
+    if (gp.contains("error")) {
+      md << "Not evaluated: " << gp["error"].get<std::string>() << "\n\n";
+    } else {
+      md << gp["rows"] << " grasps, " << gp["positives"] << " held in the shake test.\n\n"
+         << "| selection | metrics | PCA components | AUC | FPR | TPR | metrics selected (split 1) | fit time |\n"
+            "|---|---|---|---|---|---|---|---|\n";
+      for (const Json& v : gp["variants"]) {
+        std::vector<std::string> names = v["selected_first_split"].get<std::vector<std::string>>();
+        if (!v["ttest_selection"].get<bool>()) names = {"(all)"};
+        md << absl::StrFormat("| %s | %d | %d | %.3f ± %.3f | %.3f | %.3f | %s | %.1f s |\n",
+                              v["ttest_selection"].get<bool>() ? "t-test" : "none", v["num_selected"].get<int>(),
+                              v["num_components"].get<int>(), v["auc_mean"].get<double>(), v["auc_sd"].get<double>(),
+                              v["false_positive_rate"].get<double>(), v["true_positive_rate"].get<double>(),
+                              absl::StrJoin(names, ", "), v["fit_seconds"].get<double>());
+      }
+      if (const Json* best = BestGpVariant(gp); best != nullptr) {
+        md << "\nBest: " << VariantName(*best) << absl::StrFormat(", AUC %.3f.", (*best)["auc_mean"].get<double>());
+      }
+      md << "\n\n";
+    }
+  }
+
+  md << "## 3. Top grasps of ScoreGrasps, shake-tested on the true meshes and judged by the teacher\n\n"
+     << "Per cloud and task: *task-aware* = ScoreGrasps with the task, *geometric* = ScoreGrasps without a task "
+        "(geometric order), *random* = collision-free candidates drawn at random (seeded). Success = mean fraction "
+        "of trials held; held = success rate >= threshold; an empty answer counts as a failure.\n\n"
+     << "| task | method | clouds | answered | top-1 success | top-1 held | top-" << c["top"]
+     << " success | top-1 satisfied | top-" << c["top"] << " satisfied | top-1 held and satisfied |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [task, methods] : report["shake"].items()) {
+    for (const char* m : kMethods) {
+      if (!methods.contains(m)) continue;
+      const Json& t = methods[m];
+      md << "| " << task << " | " << m << " | " << t["clouds"] << " | " << t["answered"] << " | "
+         << Pct(t, "top1_success") << " | " << Pct(t, "top1_held") << " | " << Pct(t, "topk_success") << " | "
+         << Pct(t, "top1_satisfied") << " | " << Pct(t, "topk_satisfied") << " | "
+         << Pct(t, "top1_success_and_satisfied") << " |\n";
+    }
+  }
+  md << "\n";
+
+  if (!report["real"].empty()) {
+    md << "## 4. Real clouds, shake-tested on a reconstruction from the cloud\n\n"
+       << "Reconstruction: the cloud with its table plane removed, 3 mm voxels, as a `"
+       << c["reconstruction"].get<std::string>()
+       << "` object (a convex hull closes the unseen back of the object; it cannot represent a handle's hole). No "
+          "part labels, so no teacher judgement.\n\n"
+       << "| cloud | task | method | grasps | top-1 success | top-" << c["top"] << " success |\n|---|---|---|---|---|---|\n";
+    for (const Json& r : report["real"]) {
+      const std::string name = std::filesystem::path(r["cloud"].get<std::string>()).filename().string();
+      for (const auto& [task, methods] : r["tasks"].items()) {
+        for (const char* m : kMethods) {
+          if (!methods.contains(m)) continue;
+          const Json& t = methods[m];
+          md << "| " << name << " | " << task << " | " << m << " | " << t["grasps"].size() << " | "
+             << Pct(t, "top1_success") << " | " << Pct(t, "topk_success") << " |\n";
+        }
+      }
+    }
+    md << "\n";
+  }
+  Targets(report, md);
+  return md.str();
+}
+
+absl::Status WriteEvalReport(const Json& report, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return absl::InternalError(absl::StrCat("cannot create '", dir, "': ", ec.message()));
+  const std::filesystem::path root(dir);
+  {
+    std::ofstream json(root / "report.json");
+    json << report.dump(1) << "\n";
+    if (!json) return absl::InternalError(absl::StrCat("cannot write ", (root / "report.json").string()));
+  }
+  {
+    std::ofstream md(root / "report.md");
+    md << EvalSummaryMarkdown(report);
+    if (!md) return absl::InternalError(absl::StrCat("cannot write ", (root / "report.md").string()));
+  }
+  return Plots(report, root);
+}
+
+}  // namespace graspd::client
