@@ -64,9 +64,20 @@ absl::StatusOr<KdeRanker> KdeRanker::Fit(const Eigen::MatrixXd& positives,
                             ? std::pow(4.0 / ((A + 2.0) * n), 1.0 / (A + 4.0))
                             : std::pow(static_cast<double>(n), -1.0 / (A + 4.0));
   const Eigen::VectorXd h_rule = factor * sd;
-  std::vector<double> sorted(h_rule.data(), h_rule.data() + A);
-  std::nth_element(sorted.begin(), sorted.begin() + A / 2, sorted.end());
-  const double floor = std::max(options.absolute_floor, options.relative_floor * sorted[A / 2]);
+  // Floor relative to the median of the non-degenerate rule bandwidths: with sparse histogram
+  // features most dimensions can be constant over the positives, and a median over all of them
+  // would be ~0, leaving h = absolute_floor and log-likelihoods of -1e12 for any query that
+  // differs in one such dimension (seen on the generated task data).
+  std::vector<double> sorted;
+  for (int d = 0; d < A; ++d) {
+    if (h_rule[d] > options.absolute_floor) sorted.push_back(h_rule[d]);
+  }
+  double median = 0.0;
+  if (!sorted.empty()) {
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    median = sorted[sorted.size() / 2];
+  }
+  const double floor = std::max(options.absolute_floor, options.relative_floor * median);
 
   auto bandwidth_for = [&](double c) { return (c * h_rule).cwiseMax(floor).eval(); };
 

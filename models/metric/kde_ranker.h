@@ -15,8 +15,9 @@
 // optionally times a global factor c chosen by leave-one-out cross-validation (maximum of
 // sum_i log p_{-i}(z_i) over a log-spaced grid of c, each demonstration scored against its k
 // nearest *other* demonstrations). Floor: h_d >= max(absolute_floor, relative_floor *
-// median_d(rule h_d)) so a dimension that is constant over the demonstrations does not give a
-// degenerate kernel.
+// median{rule h_d : rule h_d > absolute_floor}) so a dimension that is constant over the
+// demonstrations does not give a degenerate kernel (the median skips such dimensions: sparse
+// histogram features can make most of them constant).
 // Batched: the neighbour search is one matrix product per block of queries.
 //
 // Copyable value type.
@@ -38,7 +39,7 @@ struct KdeOptions {
   int cv_grid_points = 25;               ///< log-spaced factors in [cv_min_factor, cv_max_factor]
   double cv_min_factor = 0.1;
   double cv_max_factor = 10.0;
-  double relative_floor = 0.05;          ///< fraction of the median rule bandwidth
+  double relative_floor = 0.25;          ///< fraction of the median non-degenerate rule bandwidth
   double absolute_floor = 1e-6;          ///< in embedded units
 
   absl::Status Validate() const;

@@ -97,6 +97,28 @@ TEST(KdeRankerTest, StableForFarQueriesAndConstantDimensions) {
   EXPECT_LT(ll[1], ll[0] - 100.0);
 }
 
+// Sparse histogram features: most dimensions constant over the positives. The floor follows the
+// median of the dimensions that do vary, so a query off the demonstrations' support in a
+// constant dimension gets a finite, moderate penalty (not -1e12 from a 1e-6 bandwidth).
+TEST(KdeRankerTest, FloorIgnoresDimensionsConstantOverThePositives) {
+  constexpr int kVarying = 3, kConstant = 9;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(40, kVarying + kConstant);
+  P.leftCols(kVarying) = Gaussian(40, kVarying, 8);
+  const Eigen::VectorXd m = Eigen::VectorXd::Ones(kVarying + kConstant);
+  KdeOptions options;
+  auto kde = KdeRanker::Fit(P, m, options);
+  ASSERT_TRUE(kde.ok()) << kde.status();
+  const double varying_min = kde->bandwidths().head(kVarying).minCoeff();
+  for (int d = kVarying; d < kVarying + kConstant; ++d) {
+    EXPECT_GE(kde->bandwidths()[d], options.relative_floor * varying_min) << d;
+  }
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(2, kVarying + kConstant);
+  Q(1, kVarying) = 1.0;  // one standardized unit off in a constant dimension
+  const Eigen::VectorXd ll = kde->LogLikelihood(Q);
+  EXPECT_LT(ll[1], ll[0]);
+  EXPECT_GT(ll[1], ll[0] - 1000.0);
+}
+
 TEST(KdeRankerTest, CrossValidationShrinksOversmoothedBandwidthAndRoundTrips) {
   // Tight clusters far apart: the global-spread rule oversmooths; leave-one-out picks c < 1.
   Eigen::MatrixXd P = Gaussian(90, 2, 5, 0.05);
