@@ -77,6 +77,17 @@ bool MeetsClassFloor(const Eigen::VectorXi& labels, const TrainTestSplit& split,
   return true;
 }
 
+double FeasibleClassFloor(const Eigen::VectorXi& labels, double wanted) {
+  if (labels.size() == 0) return 0.0;
+  int C = 0;
+  const std::vector<int> cls = ClassIndices(labels, &C);
+  std::vector<int> counts(static_cast<std::size_t>(C), 0);
+  for (int c : cls) ++counts[static_cast<std::size_t>(c)];
+  const double minority =
+      static_cast<double>(*std::min_element(counts.begin(), counts.end())) / static_cast<double>(labels.size());
+  return std::min(wanted, 0.75 * minority);
+}
+
 absl::StatusOr<std::vector<TrainTestSplit>> RepeatedGroupSplits(const Eigen::VectorXi& groups,
                                                                 const Eigen::VectorXi& labels,
                                                                 const GroupSplitOptions& options) {

@@ -51,4 +51,11 @@ absl::StatusOr<std::vector<TrainTestSplit>> RepeatedGroupSplits(const Eigen::Vec
 /// @pre the split's indices are rows of labels.
 bool MeetsClassFloor(const Eigen::VectorXi& labels, const TrainTestSplit& split, double min_class_fraction);
 
+/// A class floor that group splits can meet: min(wanted, 0.75 * minority fraction of labels).
+/// Why below the minority fraction p: a floor of exactly p needs both parts at exactly p (one
+/// part is always <= p), which whole groups rarely allow; on the 21-object zoo data a floor of p
+/// fell back on every split of tool_use (p = 0.215) and cap (p = 0.026), 0.75 p on none.
+/// 002 §3.2's 25 % is kept wherever the data allows it. @return 0 for an empty labels.
+double FeasibleClassFloor(const Eigen::VectorXi& labels, double wanted = 0.25);
+
 }  // namespace graspd::models

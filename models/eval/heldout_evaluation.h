@@ -25,8 +25,8 @@
 // dominates); GP ~0.3-1 s per variant and split (1,000 GP points x 12 metrics ~1 s), so the
 // default 15 variants x 10 splits take ~2 min.
 // Class floors: a task with a rare class (e.g. 5 positives) needs splits.min_class_fraction
-// lowered to at most its minority fraction, as Train() does; the GP needs both classes in every
-// held-out part (INVALID_ARGUMENT otherwise).
+// lowered below its minority fraction — FeasibleClassFloor(labels) (group_splits.h); the GP needs
+// both classes in every held-out part (INVALID_ARGUMENT otherwise).
 
 #include <vector>
 

@@ -155,6 +155,38 @@ TEST(GroupSplitsTest, InfeasibleFloorFallsBackToDisjointGroups) {
   }
 }
 
+TEST(GroupSplitsTest, FeasibleClassFloorKeepsTwentyFivePercentOrLowersBelowTheMinority) {
+  Eigen::VectorXi balanced(8), rare(40);
+  balanced << 0, 1, 0, 1, 1, 0, 0, 1;
+  rare.setZero();
+  rare.head(4).setOnes();  // minority fraction 0.1
+  EXPECT_DOUBLE_EQ(FeasibleClassFloor(balanced), 0.25);
+  EXPECT_DOUBLE_EQ(FeasibleClassFloor(rare), 0.075);
+  EXPECT_DOUBLE_EQ(FeasibleClassFloor(rare, 0.05), 0.05);
+  // Nine objects, 78 % positive overall, objects 60-95 % positive: the minority fraction itself
+  // as the floor cannot be met by whole objects, the feasible floor can.
+  Eigen::VectorXi groups(90), labels(90);
+  const int positives_per_object[9] = {6, 7, 8, 9, 7, 8, 9, 8, 8};
+  for (int g = 0; g < 9; ++g) {
+    for (int r = 0; r < 10; ++r) {
+      groups[10 * g + r] = g;
+      labels[10 * g + r] = r < positives_per_object[g] ? 1 : 0;
+    }
+  }
+  GroupSplitOptions options;
+  options.num_splits = 20;
+  options.min_class_fraction = 20.0 / 90.0;  // the minority fraction
+  auto strict = RepeatedGroupSplits(groups, labels, options);
+  options.min_class_fraction = FeasibleClassFloor(labels);
+  auto feasible = RepeatedGroupSplits(groups, labels, options);
+  ASSERT_TRUE(strict.ok() && feasible.ok());
+  int strict_met = 0, feasible_met = 0;
+  for (const TrainTestSplit& s : *strict) strict_met += MeetsClassFloor(labels, s, 20.0 / 90.0);
+  for (const TrainTestSplit& s : *feasible) feasible_met += MeetsClassFloor(labels, s, options.min_class_fraction);
+  EXPECT_LT(strict_met, 20);
+  EXPECT_EQ(feasible_met, 20);
+}
+
 TEST(GroupSplitsTest, BadOptionsAndInputsNameTheValue) {
   const GroupedLabels data = MakeGroupedLabels(10, 1);
   const auto expect_invalid = [&](const GroupSplitOptions& o, const std::string& text) {
