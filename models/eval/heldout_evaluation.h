@@ -75,9 +75,17 @@ struct GpVariantResult {
   double fit_seconds = 0.0;  ///< wall time of this variant's PCA + GP fits and predictions (Table 5.2's Time)
 };
 
+/// GP splits: 10, 80 % of the objects to training (003 §V.A's ratio), >= 10 % of each class.
+inline GroupSplitOptions DefaultGpSplitOptions() {
+  GroupSplitOptions o;
+  o.num_splits = 10;
+  o.train_fraction = 0.8;
+  o.min_class_fraction = 0.1;
+  return o;
+}
+
 struct HeldOutGpOptions {
-  /// 10 splits, 80 % of the objects to training (003 §V.A's ratio), >= 10 % per class.
-  GroupSplitOptions splits = {10, 0.8, 0.1, 1000, 1};
+  GroupSplitOptions splits = DefaultGpSplitOptions();
   std::vector<GpVariant> variants;  ///< empty = DefaultGpVariants(M)
   GpClassifierOptions gp;           ///< split s uses seed gp.seed + s
   int gp_max_points = 1000;         ///< training rows per GP fit (seeded subset; 0 = all)
