@@ -1,13 +1,12 @@
 // Shake-test throughput: trials per second for a primitive, a ~2k-triangle mesh and a 10k-point
 // cloud (convex hull, convex pieces, voxel spheres), 4 s simulated at a 1 ms step (default
 // protocol), grasps that hold (so every trial runs the full 4 s). One trial per iteration;
-// items/s = trials/s. Second argument: 0 = default physics (50 QuickStep iterations from the lift
-// on, 20 during approach and close, 4 contacts per finger merged within 4 mm), 1 = fast physics
-// (20 iterations throughout, 3 contacts; weaker friction convergence, see
-// PhysicsParams::solver_iterations).
+// items/s = trials/s. Second argument: 0 = default physics (50 QuickStep iterations, 4 contacts
+// per finger, contacts within 4 mm merged), 1 = fast physics (20 iterations, 3 contacts; weaker
+// friction convergence, see PhysicsParams::solver_iterations).
 //
 //   sim_bench --benchmark_format=json --benchmark_out=bench/results/sim_bench.json
-//   sim_bench --outcomes [--iterations=N --closing_iterations=N --merge=M ...]
+//   sim_bench --outcomes [--iterations=N --contacts=K --merge=M ...]
 //     prints a hold/slip table over a fixed set of grasps (box, cylinder, bar and meshes at
 //     several offsets, mug) for comparing physics settings; see RunOutcomeTable.
 
@@ -219,8 +218,7 @@ std::vector<OutcomeCase> OutcomeCases() {
   return cases;
 }
 
-// Physics variants from the command line: --iterations=N --closing_iterations=N --contacts=K
-// --merge=M --sor=W --patch=R
+// Physics variants from the command line: --iterations=N --contacts=K --merge=M --sor=W --patch=R
 // --finger_mass=KG --reuse=M --trials=N; --only=SUBSTRING selects cases by name.
 int RunOutcomeTable(int argc, char** argv) {
   ShakeOptions options;
@@ -235,7 +233,6 @@ int RunOutcomeTable(int argc, char** argv) {
     if (std::sscanf(argv[i], "--trials=%d", &options.num_trials) == 1) continue;
     if (std::sscanf(argv[i], "--patch=%lf", &options.physics.soft_finger_patch_radius_m) == 1) continue;
     if (std::sscanf(argv[i], "--finger_mass=%lf", &options.physics.finger_mass_kg) == 1) continue;
-    if (std::sscanf(argv[i], "--closing_iterations=%d", &options.physics.closing_solver_iterations) == 1) continue;
     if (std::sscanf(argv[i], "--merge=%lf", &options.physics.contact_merge_distance_m) == 1) continue;
     if (std::sscanf(argv[i], "--reuse=%lf", &options.physics.contact_reuse_tolerance_m) == 1) continue;
   }

@@ -118,10 +118,6 @@ absl::Status PhysicsParams::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("physics.max_contacts_per_finger must be in [1, 64], got ", max_contacts_per_finger));
   }
-  if (closing_solver_iterations < 0 || closing_solver_iterations > 1000) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("physics.closing_solver_iterations must be in [0, 1000], got ", closing_solver_iterations));
-  }
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.contact_merge_distance_m", contact_merge_distance_m));
   GRASPD_RETURN_IF_ERROR(Positive("physics.finger_mass_kg", finger_mass_kg));
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.soft_finger_patch_radius_m", soft_finger_patch_radius_m));

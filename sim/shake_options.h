@@ -86,12 +86,6 @@ struct PhysicsParams {
   /// friction: with 20-25 an off-centre grasp on a 30 cm bar already slips at 4-6 cm from the
   /// centre, with 50 at 10 cm (sim_bench reports both settings).
   int solver_iterations = 50;
-  /// QuickStep iterations during approach and close (0 = solver_iterations). Friction carries no
-  /// load there: the object is weightless and the palm stands still until the lift, so only the
-  /// squeeze has to settle. 20 left every outcome of `sim_bench --outcomes` unchanged (22 grasps
-  /// x 10 trials; bench/README.md) and saves ~8 % of a held trial. The lift, shake and settle,
-  /// which decide the outcome, always run solver_iterations.
-  int closing_solver_iterations = 20;
   double sor_relaxation = 1.3;  ///< QuickStep over-relaxation W (ODE default 1.3)
   double erp = 0.2;
   double cfm = 1e-6;

@@ -130,9 +130,6 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
   const PalmTrajectory trajectory(X_CG, protocol, spec.pre_grasp_distance_m);
 
   Configure(physics, protocol.gravity_C);
-  // Approach and close: cheaper solve (PhysicsParams::closing_solver_iterations); the loop
-  // switches to solver_iterations when the lift starts.
-  if (physics.closing_solver_iterations > 0) dWorldSetQuickStepNumIterations(world, physics.closing_solver_iterations);
   dBodyID body = internal::CreateObjectBody(world, object, X_CB, pert.mass_kg / object.mass.mass_kg);
   dBodySetGravityMode(body, 0);  // the object floats in place until the lift starts
   dGeomID object_geom = geometry.CreateGeoms(space, body);
@@ -183,10 +180,7 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
     } else {
       rig->Close(protocol.close_speed_mps, grip_force, physics.finger_coupling_gain_per_s);
     }
-    if (k == k_lift) {
-      dBodySetGravityMode(body, 1);
-      dWorldSetQuickStepNumIterations(world, physics.solver_iterations);  // friction is loaded from here on
-    }
+    if (k == k_lift) dBodySetGravityMode(body, 1);
 
     // --- collide and step ---
     contacts_mgr.Collide(space, /*create_joints=*/!approaching);

@@ -151,9 +151,6 @@ TEST(ValidationTest, BadOptions) {
   o.perturbation.mass_relative_stddev = -0.1;
   ExpectInvalid(RunStatus(GoodCylinder(), CentredSideGrasp(0.03, 0.06), o), "mass_relative_stddev");
   o = TestOptions(1);
-  o.physics.closing_solver_iterations = -1;
-  ExpectInvalid(RunStatus(GoodCylinder(), CentredSideGrasp(0.03, 0.06), o), "closing_solver_iterations must be in [0, 1000], got -1");
-  o = TestOptions(1);
   o.physics.contact_merge_distance_m = -0.001;
   ExpectInvalid(RunStatus(GoodCylinder(), CentredSideGrasp(0.03, 0.06), o), "contact_merge_distance_m");
 }
