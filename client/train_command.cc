@@ -1,12 +1,12 @@
 #include "client/train_command.h"
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <future>
-#include <thread>
+#include <iostream>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -15,6 +15,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "client/commands.h"
+#include "client/gen_data_command.h"
 #include "client/report_plots.h"
 #include "grasp/features/feature_extractor.h"
 #include "models/io/csv_reader.h"
@@ -83,36 +84,45 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
   return out;
 }
 
-// Training has no progress hook; a bar that fills with elapsed time against a rough estimate
-// keeps the terminal alive and says how long it has run.
-class Spinner {
+// Train's progress (TrainOptions::progress: stage + fraction of the whole fit) drawn with
+// gen-data's bar (ProgressBar in gen_data_command.h), on stderr only when it is a terminal
+// (a pipe or a log file gets no carriage-return noise); redrawn at most every 100 ms.
+class TrainProgressBar {
  public:
-  Spinner(bool on, std::ostream& err) : on_(on), err_(err) {
-    if (on_) thread_ = std::thread([this] { Run(); });
+  TrainProgressBar(bool wanted, std::ostream& err)
+      : on_(wanted && &err == &std::cerr && isatty(STDERR_FILENO) == 1), err_(err),
+        start_(std::chrono::steady_clock::now()) {}
+  ~TrainProgressBar() { Finish(); }
+
+  models::TrainOptions::ProgressCallback Callback() {
+    if (!on_) return {};
+    return [this](const std::string& stage, double fraction) { Draw(stage, fraction); };
   }
-  ~Spinner() { Stop(); }
-  void Stop() {
-    if (!on_) return;
-    done_ = true;
-    if (thread_.joinable()) thread_.join();
-    err_ << "\n";
-    on_ = false;
+  void Finish() {
+    if (drawn_) err_ << "\n" << std::flush;
+    drawn_ = false;
   }
 
  private:
-  void Run() {
-    const auto start = std::chrono::steady_clock::now();
-    static const char kFrames[] = "|/-\\";
-    for (int i = 0; !done_; ++i) {
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      err_ << "\r" << kFrames[i % 4] << absl::StrFormat(" training (LMNN, k-NN splits, GP) %.1f s", s) << std::flush;
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    }
+  void Draw(const std::string& stage, double fraction) {
+    const auto now = std::chrono::steady_clock::now();
+    if (drawn_ && fraction < 1.0 && now - last_draw_ < std::chrono::milliseconds(100)) return;
+    last_draw_ = now;
+    const double s = std::chrono::duration<double>(now - start_).count();
+    // The "[###...]" part of gen-data's bar, then this command's own text.
+    std::string bar = ProgressBar(static_cast<std::size_t>(std::lround(1000.0 * fraction)), 1000, s);
+    bar = bar.substr(0, bar.find(']') + 1);
+    const std::string eta =
+        fraction > 0.02 && fraction < 1.0 ? absl::StrFormat(", ETA %.0f s", s * (1.0 / fraction - 1.0)) : "";
+    err_ << "\r" << bar << absl::StrFormat(" %3.0f%% %-16s %.1f s%s   ", 100.0 * fraction, stage, s, eta)
+         << std::flush;
+    drawn_ = true;
   }
+
   bool on_;
   std::ostream& err_;
-  std::atomic<bool> done_{false};
-  std::thread thread_;
+  std::chrono::steady_clock::time_point start_, last_draw_;
+  bool drawn_ = false;
 };
 
 }  // namespace
@@ -151,9 +161,10 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   options.seed = args.seed;
   options.evaluation_splits = args.splits;
   options.created_time = args.created_time;
-  Spinner spinner(args.progress, err);
+  TrainProgressBar bar(args.progress, err);
+  options.progress = bar.Callback();
   absl::StatusOr<models::TrainResult> result = models::Train(*data, options);
-  spinner.Stop();
+  bar.Finish();
   if (!result.ok()) {
     err << "graspctl train: " << result.status().message() << "\n";
     return kLocalError;

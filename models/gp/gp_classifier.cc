@@ -195,7 +195,8 @@ absl::StatusOr<GpClassifier> GpClassifier::Fit(const Eigen::MatrixXd& X, const E
 
     double best_value = std::numeric_limits<double>::infinity();
     Eigen::VectorXd best_theta = candidates[0];
-    for (int c : runs) {
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      const int c = runs[r];
       NegLogMarginal objective(Xs, ys, options.laplace);
       Eigen::VectorXd x = candidates[c];
       double fx = 0.0;
@@ -207,6 +208,11 @@ absl::StatusOr<GpClassifier> GpClassifier::Fit(const Eigen::MatrixXd& X, const E
         // the best point it evaluated is kept below.
       }
       gp.evaluations_ += objective.evaluations();
+      if (options.progress) {
+        // The final Laplace fit on all points counts as one more start.
+        const double done = static_cast<double>(r + 1) / static_cast<double>(runs.size() + 1);
+        options.progress(std::min(0.999, done));
+      }
       if (objective.best_value() < best_value) {
         best_value = objective.best_value();
         best_theta = objective.best_theta();
@@ -226,6 +232,7 @@ absl::StatusOr<GpClassifier> GpClassifier::Fit(const Eigen::MatrixXd& X, const E
   gp.X_ = X;
   gp.kernel_ = *kernel;
   gp.posterior_ = *std::move(post);
+  if (options.progress) options.progress(1.0);
   return gp;
 }
 

@@ -27,6 +27,7 @@
 // Copyable value type.
 
 #include <cstdint>
+#include <functional>
 
 #include <Eigen/Core>
 
@@ -50,6 +51,9 @@ struct GpClassifierOptions {
   double max_signal_sd = 30.0;
   std::uint64_t seed = 1;
   LaplaceOptions laplace;
+  /// Optional: called after each L-BFGS-B start with the fraction of starts done (< 1), and
+  /// once with exactly 1 when Fit returns successfully. Does not affect the result.
+  std::function<void(double fraction)> progress;
 
   absl::Status Validate() const;
 };

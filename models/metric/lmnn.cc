@@ -272,8 +272,10 @@ bool Descend(LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& 
   double eta = options.initial_step * StepScale(*m) / g_max;
   int accepted_since_refresh = 0;
   Eigen::VectorXd g_new;
+  const double budget = static_cast<double>(options.max_iterations) * options.passes;
   for (int it = 0; it < options.max_iterations; ++it) {
     ++result->iterations;
+    if (options.progress) options.progress(std::min(0.999, result->iterations / budget));
     // m_new = max(0, m - eta g): sub-gradient step + projection onto m >= 0 (diagonal PSD cone)
     const Eigen::VectorXd m_new = (*m - eta * g).cwiseMax(0.0);
     // The projected step does not move m: every descent direction is blocked by m >= 0.
@@ -333,6 +335,7 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen
     result.converged = Descend(problem, options, rng, &m, &result);
   }
   result.diagonal = m;
+  if (options.progress) options.progress(1.0);
   return result;
 }
 

@@ -34,6 +34,7 @@
 // products when more than n^2/8 pairs are active.
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -58,6 +59,10 @@ struct LmnnOptions {
   /// and restarts the descent from it.
   int passes = 1;
   std::uint64_t seed = 1;
+  /// Optional: called after every descent step with the fraction of the step budget
+  /// (passes x max_iterations) tried so far, < 1, non-decreasing; then once with exactly 1
+  /// when the fit returns (converged or not). Does not affect the result.
+  std::function<void(double fraction)> progress;
 
   absl::Status Validate() const;
 };

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -83,6 +84,59 @@ std::vector<std::string> NamesOr(const std::vector<std::string>& names, Eigen::I
   return out;
 }
 
+// Overall progress of Train over weighted stages (TrainOptions::progress). Each stage holds
+// `units` sub-fits of `weight` each; a sub-fit reports its own fraction and then exactly 1.
+class TrainProgress {
+ public:
+  struct Stage {
+    std::string name;
+    int units = 0;        // sub-fits (LMNN or GP fits) in the stage
+    double weight = 0.0;  // cost of one sub-fit
+  };
+  TrainProgress(const TrainOptions::ProgressCallback& callback, std::vector<Stage> stages)
+      : callback_(callback), stages_(std::move(stages)) {
+    for (const Stage& st : stages_) total_ += st.units * st.weight;
+  }
+  // Enters stage `name` (reports its start).
+  void Begin(const std::string& name) {
+    for (std::size_t i = 0; i < stages_.size(); ++i) {
+      if (stages_[i].name == name) current_ = static_cast<int>(i);
+    }
+    unit_ = 0;
+    Report(0.0);
+  }
+  // A sub-fit of the current stage reached `fraction` (1 = that sub-fit finished).
+  void Unit(double fraction) {
+    Report(fraction);
+    if (fraction >= 1.0) ++unit_;
+  }
+  // A callback for LmnnOptions / GpClassifierOptions (empty when no progress is wanted).
+  std::function<void(double)> UnitCallback() {
+    if (!callback_) return {};
+    return [this](double f) { Unit(f); };
+  }
+  void Finish() {
+    if (callback_) callback_(current_ >= 0 ? stages_[current_].name : "done", 1.0);
+  }
+
+ private:
+  void Report(double fraction) {
+    if (!callback_ || current_ < 0 || !(total_ > 0.0)) return;
+    double done = 0.0;
+    for (int i = 0; i < current_; ++i) done += stages_[i].units * stages_[i].weight;
+    const Stage& st = stages_[current_];
+    done += std::min(static_cast<double>(st.units), unit_ + std::min(1.0, std::max(0.0, fraction))) * st.weight;
+    // Monotone and < 1 until Finish (a stage may run fewer sub-fits than planned).
+    last_ = std::max(last_, std::min(0.999, done / total_));
+    callback_(st.name, last_);
+  }
+
+  TrainOptions::ProgressCallback callback_;
+  std::vector<Stage> stages_;
+  double total_ = 0.0, last_ = 0.0;
+  int current_ = -1, unit_ = 0;
+};
+
 // Step 4 of the header: t-test selection -> PCA -> GP, on one set of metric rows.
 struct GpPipeline {
   std::vector<WelchTTestResult> tests;
@@ -93,7 +147,8 @@ struct GpPipeline {
 };
 
 absl::StatusOr<GpPipeline> FitGpPipeline(const Eigen::MatrixXd& metrics, const Eigen::VectorXi& success,
-                                         const TrainOptions& options, std::uint64_t seed) {
+                                         const TrainOptions& options, std::uint64_t seed,
+                                         const std::function<void(double)>& progress) {
   GpPipeline out;
   absl::StatusOr<std::vector<WelchTTestResult>> tests = WelchTTestPerColumn(metrics, success);
   if (!tests.ok()) return tests.status();
@@ -124,6 +179,7 @@ absl::StatusOr<GpPipeline> FitGpPipeline(const Eigen::MatrixXd& metrics, const E
   out.labels = (2 * s.array() - 1).cast<double>().matrix();
   GpClassifierOptions gp_options = options.gp;
   gp_options.seed = seed + kGpStream;
+  gp_options.progress = progress;
   absl::StatusOr<GpClassifier> gp = GpClassifier::Fit(U, out.labels, gp_options);
   if (!gp.ok()) return gp.status();
   if (!gp->posterior().converged) {
@@ -245,9 +301,25 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   const std::vector<bool> mask = data.histogram_mask.empty() ? std::vector<bool>(D, false) : data.histogram_mask;
   LmnnOptions lmnn_options = options.lmnn;
   lmnn_options.seed = options.seed + kLmnnStream;
+  // Stage costs in units of the final LMNN fit, measured roughly on gen-data sets (a few
+  // hundred rows): an LMNN fit on a fraction f of the rows costs ~f^1.5, a GP fit (search on
+  // <= 300 points, then Laplace on all) ~0.4 at equal rows. They only shape the progress bar.
+  const double rows_gp = train_gp ? static_cast<double>(data.metrics.rows()) : 0.0;
+  const double gp_rows_final =
+      options.gp_max_points > 0 ? std::min(rows_gp, static_cast<double>(options.gp_max_points)) : rows_gp;
+  const double gp_unit =
+      train_gp ? 0.4 * std::max(0.5, gp_rows_final / std::max(1.0, static_cast<double>(n))) : 0.0;
+  TrainProgress progress(options.progress,
+                         {{"k-NN evaluation", options.evaluation_splits, std::pow(options.train_fraction, 1.5)},
+                          {"LMNN", 1, 1.0},
+                          {"KDE", 1, 0.02},
+                          {"GP evaluation", train_gp ? options.gp_evaluation_splits : 0, gp_unit * options.gp_train_fraction},
+                          {"GP", train_gp ? 1 : 0, gp_unit}});
+  lmnn_options.progress = progress.UnitCallback();
 
   // 2. LMNN k-NN vs Euclidean k-NN over random splits (002 §3.2).
   if (options.evaluation_splits > 0) {
+    progress.Begin("k-NN evaluation");
     KnnComparisonOptions cmp;
     cmp.splits.num_splits = options.evaluation_splits;
     cmp.splits.train_fraction = options.train_fraction;
@@ -265,6 +337,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   absl::StatusOr<Standardizer> standardizer = Standardizer::Fit(data.features, mask);
   if (!standardizer.ok()) return standardizer.status();
   const Eigen::MatrixXd Z = standardizer->Transform(data.features);
+  progress.Begin("LMNN");
   absl::StatusOr<LmnnResult> lmnn = FitLmnnDiagonal(Z, data.task_labels, lmnn_options);
   if (!lmnn.ok()) return lmnn.status();
   report.lmnn = *lmnn;
@@ -273,6 +346,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   for (Eigen::Index i = 0; i < n; ++i) {
     if (data.task_labels[i] == 1) positive_rows.push_back(static_cast<int>(i));
   }
+  progress.Begin("KDE");
   KdeOptions kde_options = options.kde;
   kde_options.k = options.k;
   absl::StatusOr<KdeRanker> kde = KdeRanker::Fit(Rows(Z, positive_rows), lmnn->diagonal, kde_options);
@@ -302,6 +376,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   if (train_gp) {
     report.has_gp = true;
     if (options.gp_evaluation_splits > 0) {
+      progress.Begin("GP evaluation");
       SplitOptions so;
       so.num_splits = options.gp_evaluation_splits;
       so.train_fraction = options.gp_train_fraction;
@@ -315,7 +390,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
         const TrainTestSplit& split = (*splits)[s];
         absl::StatusOr<GpPipeline> fit = FitGpPipeline(Rows(data.metrics, split.train),
                                                        Entries(data.success_labels, split.train), options,
-                                                       options.seed + 1000 * (s + 1));
+                                                       options.seed + 1000 * (s + 1), progress.UnitCallback());
         if (!fit.ok()) return fit.status();
         const Eigen::VectorXi yte = Entries(data.success_labels, split.test);
         const Eigen::VectorXd p = PredictPipeline(*fit, Rows(data.metrics, split.test));
@@ -336,7 +411,9 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
       if (!cm.ok()) return cm.status();
       report.gp_confusion = *std::move(cm);
     }
-    absl::StatusOr<GpPipeline> fit = FitGpPipeline(data.metrics, data.success_labels, options, options.seed);
+    progress.Begin("GP");
+    absl::StatusOr<GpPipeline> fit =
+        FitGpPipeline(data.metrics, data.success_labels, options, options.seed, progress.UnitCallback());
     if (!fit.ok()) return fit.status();
     report.metric_tests = fit->tests;
     report.selected_metrics = fit->selected;
@@ -398,6 +475,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     return absl::InternalError(absl::StrCat("Train produced an invalid model: ", check.status().message()));
   }
   report.seconds = absl::ToDoubleSeconds(absl::Now() - start);
+  progress.Finish();
   return result;
 }
 

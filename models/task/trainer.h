@@ -18,6 +18,7 @@
 // Same data + options + seed -> same model (created_time aside; set it for byte-identical files).
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,13 @@ struct TrainOptions {
   double gp_train_fraction = 0.8;
   Eigen::MatrixXd fpfh_codebook;    ///< words x 33 used to compute the features (stored only)
   std::string created_time;         ///< RFC 3339; empty = now (UTC)
+  /// Optional progress: the current stage ("k-NN evaluation", "LMNN", "KDE", "GP evaluation",
+  /// "GP") and the fraction of the whole training done, in [0, 1], non-decreasing, the last
+  /// call exactly 1 (only when Train succeeds). Stages are weighted by rough cost (one LMNN or
+  /// GP fit = 1 unit, times the fraction of rows it uses); within a stage the LMNN descent
+  /// steps and GP starts move it. Called on the calling thread; does not affect the result.
+  using ProgressCallback = std::function<void(const std::string& stage, double fraction)>;
+  ProgressCallback progress;
 
   /// INVALID_ARGUMENT naming the offending field.
   absl::Status Validate() const;

@@ -1,6 +1,10 @@
 #include "models/task/trainer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -81,6 +85,42 @@ TEST(TrainerTest, SameSeedSameModelAndDataHashTracksData) {
   TrainingSet changed = data;
   changed.features(7, 2) += 1e-9;
   EXPECT_NE(TrainingDataHash(changed), TrainingDataHash(data));
+}
+
+TEST(TrainerTest, ProgressIsMonotoneEndsAtOneAndDoesNotChangeTheModel) {
+  const TrainingSet data = MakeTaskTrainingSet(120, 4);
+  std::vector<std::pair<std::string, double>> calls;
+  TrainOptions o = FastTrainOptions();
+  o.progress = [&calls](const std::string& stage, double fraction) { calls.emplace_back(stage, fraction); };
+  auto with = Train(data, o);
+  auto without = Train(data, FastTrainOptions());
+  ASSERT_TRUE(with.ok() && without.ok()) << with.status();
+  ASSERT_GT(calls.size(), 20u);  // LMNN steps and GP starts move it, not only stage changes
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    EXPECT_GE(calls[i].second, 0.0) << i;
+    EXPECT_LE(calls[i].second, 1.0) << i;
+    if (i > 0) EXPECT_GE(calls[i].second, calls[i - 1].second) << i << " " << calls[i].first;
+  }
+  EXPECT_EQ(calls.back().second, 1.0);
+  EXPECT_EQ(std::count_if(calls.begin(), calls.end(), [](const auto& c) { return c.second == 1.0; }), 1);
+  // Every stage shows up, in pipeline order.
+  std::vector<std::string> stages;
+  for (const auto& c : calls) {
+    if (stages.empty() || stages.back() != c.first) stages.push_back(c.first);
+  }
+  EXPECT_EQ(stages, (std::vector<std::string>{"k-NN evaluation", "LMNN", "KDE", "GP evaluation", "GP"}));
+  // Progress reached past the k-NN evaluation before the final LMNN started.
+  const auto first_lmnn = std::find_if(calls.begin(), calls.end(), [](const auto& c) { return c.first == "LMNN"; });
+  EXPECT_GT(first_lmnn->second, 0.05);
+  EXPECT_EQ(with->model.metric_diagonal, without->model.metric_diagonal);
+  EXPECT_EQ(with->model.gp_cholesky, without->model.gp_cholesky);
+  EXPECT_EQ(with->report.knn.lmnn_accuracy, without->report.knn.lmnn_accuracy);
+  // A failing Train never reports 1.
+  calls.clear();
+  TrainingSet bad = data;
+  bad.task_labels.setZero();
+  EXPECT_FALSE(Train(bad, o).ok());
+  for (const auto& c : calls) EXPECT_LT(c.second, 1.0);
 }
 
 TEST(TrainerTest, GpSubsetCapAndFeatureOnlyModel) {
