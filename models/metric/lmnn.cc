@@ -328,13 +328,25 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen
 
   std::mt19937_64 rng(options.seed);
   LmnnResult result;
-  Eigen::VectorXd m = Eigen::VectorXd::Ones(D);  // start at the Euclidean metric
+  // Descent coordinates (header): x~ = x ./ s, m~ = m .* s^2; s = 1 for the plain descent.
+  Eigen::VectorXd s = Eigen::VectorXd::Ones(D);
+  if (options.unit_variance_descent) {
+    const Eigen::RowVectorXd mean = X.colwise().mean();
+    for (int d = 0; d < D; ++d) {
+      const double sd = std::sqrt((X.col(d).array() - mean[d]).square().sum() / n);
+      if (sd > 0.0 && std::isfinite(1.0 / (sd * sd))) s[d] = sd;
+    }
+  }
+  const bool rescaled = (s.array() != 1.0).any();
+  const Eigen::MatrixXd Xs = rescaled ? Eigen::MatrixXd(X * s.cwiseInverse().asDiagonal()) : X;
+  const Eigen::VectorXd s2 = s.cwiseProduct(s);
+  Eigen::VectorXd m = s2;  // m = 1: start at the Euclidean metric
   for (int pass = 0; pass < options.passes; ++pass) {
     // Later passes: targets re-chosen in the learned metric, descent restarted from it.
-    LmnnProblem problem(X, labels, options, m);
+    LmnnProblem problem(Xs, labels, options, m);
     result.converged = Descend(problem, options, rng, &m, &result);
   }
-  result.diagonal = m;
+  result.diagonal = rescaled ? Eigen::VectorXd(m.cwiseQuotient(s2)) : m;
   if (options.progress) options.progress(1.0);
   return result;
 }

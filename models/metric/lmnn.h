@@ -21,6 +21,15 @@
 // as the paper does "in the update step"), starting from m = 1 (Euclidean).
 // Step adaptation (Weinberger & Saul's scheme): accept a step only if it lowers E, then
 // eta *= step_increase; otherwise reject it and eta *= step_decrease.
+// Descent coordinates: a sub-gradient step moves m_d by eta g_d, and g_d scales with the
+// spread of column d (delta_d ~ var_d), so columns left unstandardized (histograms, var ~1e-4)
+// hardly move from 1 within any step budget while standardized columns converge (the
+// "weights stay at 1" of the shipped models). With unit_variance_descent the descent runs on
+// x~_d = x_d / s_d (s_d = sd of column d; 1 for constant columns) from m~ = s^2 (the same
+// Euclidean start) and returns m = m~ / s^2. E(m) is the same function (D_M = sum m_d delta_d
+// = sum m~_d delta~_d); only the step geometry changes (a diagonal preconditioner 1 / s^4 on
+// m), which makes the fit invariant to rescaling a column. Data already at unit variance gives
+// the same iterates as the plain descent.
 // Active set: candidate impostor pairs (i, l) — every pair that can violate the margin while
 // m stays within a factor 2 of the metric m_ref at the last refresh — are recomputed over all
 // pairs every `impostor_refresh_every` accepted steps and whenever a step leaves that band; in
@@ -58,6 +67,9 @@ struct LmnnOptions {
   /// Saul §6): each further pass re-chooses the target neighbours in the metric learned so far
   /// and restarts the descent from it.
   int passes = 1;
+  /// Run the descent in unit-variance coordinates (see the file comment). false = plain
+  /// sub-gradient steps on m (the behaviour before; low-variance columns barely move).
+  bool unit_variance_descent = true;
   std::uint64_t seed = 1;
   /// Optional: called after every descent step with the fraction of the step budget
   /// (passes x max_iterations) tried so far, < 1, non-decreasing; then once with exactly 1

@@ -55,6 +55,36 @@ TEST(LmnnTest, RecoversInformativeFeaturesAndBeatsEuclideanKnn) {
   EXPECT_GT(acc_lmnn, 0.85);
 }
 
+// A column stored at a small scale (as the unstandardized histogram columns of the task
+// features are) must still be learned. Plain sub-gradient steps on m move column d in
+// proportion to its variance, so such a column stayed near its start m = 1 (the "LMNN
+// weights barely move from 1" of the shipped models, issue 3) and the descent stalled at a
+// higher loss. The descent in unit-variance coordinates learns it: its weight grows by orders
+// of magnitude and its relevance m_d var_d exceeds that of the noise at the same scale.
+TEST(LmnnTest, SmallScaleColumnIsLearned) {
+  const std::vector<int> informative = {0, 3};
+  const auto data = InformativeFeatures(200, 8, informative, 0.9, 21);
+  const Eigen::MatrixXd X = Standardizer::Fit(data.X)->Transform(data.X);
+  constexpr double c = 1.0 / 64.0;
+  Eigen::MatrixXd Xc = X;
+  Xc.col(0) *= c;  // informative, now at histogram scale (variance ~2.4e-4)
+  Xc.col(5) *= c;  // noise at the same scale
+  auto fit = FitLmnnDiagonal(Xc, data.y);
+  ASSERT_TRUE(fit.ok()) << fit.status();
+  const Eigen::VectorXd relevance = fit->diagonal.cwiseProduct((Xc.array().square().colwise().mean()).matrix().transpose());
+  EXPECT_GT(fit->diagonal[0], 10.0) << fit->diagonal.transpose();
+  EXPECT_GT(relevance[0], 2.0 * relevance[5]) << relevance.transpose();
+  // The plain descent (the former behaviour) leaves the column near its start, at a higher
+  // value of the same loss.
+  LmnnOptions plain;
+  plain.unit_variance_descent = false;
+  auto fit_plain = FitLmnnDiagonal(Xc, data.y, plain);
+  ASSERT_TRUE(fit_plain.ok());
+  EXPECT_NEAR(fit_plain->diagonal[0], 1.0, 0.05);
+  EXPECT_GT(fit_plain->loss_history.back(), fit->loss_history.back());
+  EXPECT_EQ(fit_plain->loss_history.front(), fit->loss_history.front());  // same E at the same start
+}
+
 TEST(LmnnTest, LossDecreasesAndSameSeedGivesIdenticalFit) {
   const auto data = InformativeFeatures(200, 12, {0, 5}, 0.8, 3);
   LmnnOptions options;
