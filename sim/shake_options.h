@@ -82,9 +82,10 @@ struct Perturbation {
 /// ODE world and contact parameters (ode-shake-test.md "World and gripper").
 struct PhysicsParams {
   double time_step_s = 0.001;
-  /// QuickStep iterations. The step cost grows linearly with it. Fewer iterations under-converge
-  /// friction: with 20-25 an off-centre grasp on a 30 cm bar already slips at 4-6 cm from the
-  /// centre, with 50 at 10 cm (sim_bench reports both settings).
+  /// QuickStep iterations. The step cost grows linearly with it (~1.1 ms per iteration per 4 s
+  /// trial). Where an off-centre grasp starts to slip is set by how far they converge friction:
+  /// on a 30 cm bar the last offset that still holds is 2 cm with 20 iterations, 4 cm with 30,
+  /// 6 cm with 50 (8 cm: 8/10; 10 cm: 0/10), 10 cm with 100, 12 cm with 200 (bench/README.md).
   int solver_iterations = 50;
   double sor_relaxation = 1.3;  ///< QuickStep over-relaxation W (ODE default 1.3)
   double erp = 0.2;

@@ -20,8 +20,9 @@
 // (internal/ode_runtime.h; if that is unavailable, the solver steps are serialised instead).
 // Results never depend on the thread or on what other threads do. No-copy engine; movable.
 //
-// Cost (sim_bench, 1 ms step, 4 s protocol): ~50-90 ms of one core per held trial; failing
-// trials stop as soon as their outcome is decided.
+// Cost (sim_bench, 1 ms step, 4 s protocol, 50 QuickStep iterations): ~70 ms of one core per held
+// trial on a primitive, ~90 ms on a 2k-triangle mesh, 90-96 % of it in QuickStep; failing trials
+// stop as soon as their outcome is decided.
 
 #include <cstdint>
 #include <functional>
