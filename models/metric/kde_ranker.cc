@@ -176,4 +176,9 @@ Eigen::VectorXd KdeRanker::LogLikelihoodFromEmbedded(const RowMatrixXd& Zq, cons
   return LogLikelihoodFromNeighbours(Zq, index_.embedded_references(), nb.index, h_active_);
 }
 
+Eigen::VectorXd KdeRanker::LogLikelihoodFromRows(const RowMatrixXd& Zq, const RowMatrixXd& references,
+                                                 const Eigen::MatrixXi& rows) const {
+  return LogLikelihoodFromNeighbours(Zq, references, rows, h_active_);
+}
+
 }  // namespace graspd::models

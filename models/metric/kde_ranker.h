@@ -70,6 +70,11 @@ class KdeRanker {
   /// Same, for queries already embedded in this ranker's metric (index().Embed(Q), or the
   /// embedding of any index with the same metric diagonal).
   Eigen::VectorXd LogLikelihoodFromEmbedded(const RowMatrixXd& Zq, const NeighbourTable& nb) const;
+  /// Same, with the neighbours given as rows of another copy of the embedded demonstrations
+  /// (e.g. the k-NN filter's index, whose rows the neighbour search has just read): row q of
+  /// `rows` holds k() indices into `references`, rows embedded in this ranker's metric.
+  Eigen::VectorXd LogLikelihoodFromRows(const RowMatrixXd& Zq, const RowMatrixXd& references,
+                                        const Eigen::MatrixXi& rows) const;
 
   /// h_d per original dimension in embedded units (0 for inactive dimensions).
   const Eigen::VectorXd& bandwidths() const { return bandwidths_; }

@@ -14,8 +14,9 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kLanes = kScanLanes;
-// Query rows per distance block (n x kQueryBlock floats stay in L2 for n in the thousands).
-constexpr int kQueryBlock = 48;
+// Query rows per distance block: n x 16 floats (128 KiB for n = 2,000) leave room in L2 for
+// the packed references and the double rows the exact recompute reads.
+constexpr int kQueryBlock = 16;
 
 // The smallest float >= bound (+inf for bounds beyond float range).
 float UpperFloat(double bound) {

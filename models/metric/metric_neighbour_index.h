@@ -3,7 +3,7 @@
 //   D_M(q, x) = sum_d m_d (q_d - x_d)^2 = |z(q) - z(x)|^2,  z(x)_d = sqrt(m_d) x_d.
 // Only the active dimensions (m_d > 0) are stored: a dimension LMNN drove to zero adds
 // nothing to any distance, so dropping it is exact and saves work.
-// Queries are batched: the squared distances of a block of 48 queries to every reference
+// Queries are batched: the squared distances of a block of 16 queries to every reference
 // come from one blocked matrix product in single precision (|z_q|^2 + |z_x|^2 - 2 z_q . z_x;
 // PackedReferences, AVX-512 or AVX2 when the CPU has it). Per query, two vectorized passes
 // over its column of float distances select the candidates (column_scan.h):

@@ -236,7 +236,11 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
   out.knn_label = knn.labels;
   out.knn_vote = knn.votes.col(positive_column_);
   // Step 7: Eq. 1 over the kde_k nearest positives.
-  out.kde_log_likelihood = kde_.LogLikelihoodFromEmbedded(Zq, positives);
+  // The KDE's neighbours as rows of the filter's index (the same embedded demonstrations, just
+  // read by the search), not of the ranker's own copy.
+  Eigen::MatrixXi positive_rows(positives.index.rows(), positives.index.cols());
+  for (Eigen::Index i = 0; i < positives.index.size(); ++i) positive_rows.data()[i] = positive_rows_[positives.index.data()[i]];
+  out.kde_log_likelihood = kde_.LogLikelihoodFromRows(Zq, knn_.index().embedded_references(), positive_rows);
   // Step 8: GP on PCA(selected metrics).
   out.has_gp = use_metrics;
   out.p_success = out.latent_mean = out.latent_variance = Eigen::VectorXd::Constant(m, nan);
