@@ -1,5 +1,7 @@
 #include "grasp/gripper.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -26,6 +28,33 @@ GripperBoxes MakeGripperBoxes(const Grasp& grasp, const GripperSpec& spec) {
   boxes.palm = {p_CG + palm_offset_C, R_CG,
                 {spec.max_width_m + 2.0 * t, spec.finger_width_m, spec.palm_depth_m}};
   return boxes;
+}
+
+GripperBoxes MakeSweptGripperBoxes(const Grasp& grasp, const GripperSpec& spec, double open_clearance_m) {
+  GripperBoxes boxes = MakeGripperBoxes(grasp, spec);
+  const Eigen::Matrix3d& R_CG = grasp.rotation;
+  const double w = grasp.width_m, t = spec.finger_thickness_m, L = spec.finger_length_m;
+  const double d = spec.pre_grasp_distance_m;
+  const double open = std::max(w, std::min(w + 2.0 * open_clearance_m, spec.max_width_m));
+  // Finger: x in [w/2, open/2 + t] (closing sweep + opened finger), z in [-L/2 - d, L/2].
+  const double x_mid = 0.5 * (0.5 * w + 0.5 * open + t), x_size = 0.5 * open + t - 0.5 * w;
+  const Eigen::Vector3d finger_size(x_size, spec.finger_width_m, L + d);
+  const Eigen::Vector3d z_shift_C = -R_CG.col(2) * (0.5 * d);
+  boxes.left_finger = {grasp.position - R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
+  boxes.right_finger = {grasp.position + R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
+  boxes.palm.center += z_shift_C;
+  boxes.palm.size.z() += d;
+  return boxes;
+}
+
+std::array<Eigen::Vector3d, 8> BoxCorners(const OrientedBox& box) {
+  std::array<Eigen::Vector3d, 8> corners;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d local(((k & 1) ? 0.5 : -0.5) * box.size.x(), ((k & 2) ? 0.5 : -0.5) * box.size.y(),
+                                ((k & 4) ? 0.5 : -0.5) * box.size.z());
+    corners[static_cast<std::size_t>(k)] = box.center + box.rotation * local;
+  }
+  return corners;
 }
 
 bool BoxContains(const OrientedBox& box, const Eigen::Vector3d& p_C, double margin) {

@@ -2,6 +2,8 @@
 // Gripper geometry from a GripperSpec and a Grasp: the boxes every stage (collision, features,
 // metrics, simulation, tests) agrees on. See GripperSpec for the layout.
 
+#include <array>
+
 #include "absl/status/status.h"
 #include "grasp/types.h"
 
@@ -17,6 +19,19 @@ struct GripperBoxes {
 
 /// Boxes of `spec` opened to `grasp.width_m` at pose X_CG. @pre ValidateGripperSpec(spec).ok().
 GripperBoxes MakeGripperBoxes(const Grasp& grasp, const GripperSpec& spec);
+
+/// The space the palm and each finger sweep through on the way to `grasp` (GripperSim's
+/// protocol, sim/shake_options.h): the hand starts spec.pre_grasp_distance_m behind the grasp
+/// along -approach, opened to o = min(width + 2 open_clearance_m, max_width), moves straight to
+/// the grasp pose, then the fingers close from o towards `width`. In the grasp frame G:
+///   finger (per side): |x| in [width/2, o/2 + t],   z in [-L/2 - d, L/2]
+///   palm:              the palm box extended by d along -z
+/// (t finger thickness, L finger length, d pre-grasp distance). Contains the boxes of
+/// MakeGripperBoxes; closing_region is the same.
+GripperBoxes MakeSweptGripperBoxes(const Grasp& grasp, const GripperSpec& spec, double open_clearance_m);
+
+/// The 8 corners of `box` in C (bit k of the index: + or - half size along axis k).
+std::array<Eigen::Vector3d, 8> BoxCorners(const OrientedBox& box);
 
 /// True if p_C lies inside `box` (closed box, with `margin` added on every side).
 bool BoxContains(const OrientedBox& box, const Eigen::Vector3d& p_C, double margin = 0.0);

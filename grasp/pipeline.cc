@@ -73,17 +73,17 @@ double GeometricScore(const PreparedCloud& cloud, const ObjectCells& cells, cons
 
 constexpr double kTableClearance = 0.002;
 
-std::optional<Grasp> RetreatFromTable(const Grasp& grasp, const GripperSpec& spec, const Plane& table) {
+std::optional<Grasp> RetreatFromTable(const Grasp& grasp, const GripperSpec& spec, const Plane& table,
+                                      const CollisionOptions& collision) {
   const double a_n = grasp.approach().dot(table.normal);
   if (a_n > -0.2) return std::nullopt;  // backing off would barely raise the gripper
-  const GripperBoxes boxes = MakeGripperBoxes(grasp, spec);
+  // The boxes the collision check will test (swept along the approach when it checks that).
+  const GripperBoxes boxes = collision.check_approach
+                                 ? MakeSweptGripperBoxes(grasp, spec, collision.open_clearance_m)
+                                 : MakeGripperBoxes(grasp, spec);
   double lowest = std::numeric_limits<double>::infinity();
   for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
-    for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d local(((k & 1) ? 0.5 : -0.5) * part->size.x(), ((k & 2) ? 0.5 : -0.5) * part->size.y(),
-                                  ((k & 4) ? 0.5 : -0.5) * part->size.z());
-      lowest = std::min(lowest, table.SignedDistance(part->center + part->rotation * local));
-    }
+    for (const Eigen::Vector3d& corner : BoxCorners(*part)) lowest = std::min(lowest, table.SignedDistance(corner));
   }
   if (lowest >= kTableClearance) return std::nullopt;
   // Moving by -s a raises every point by s (-a.n).
@@ -110,7 +110,7 @@ void CheckAndScore(const PreparedCloud& cloud, const CollisionChecker& checker, 
         for (std::size_t i = begin; i < end; ++i) {
           (*reasons)[i] = checker.Check(grasps[i]);
           if ((*reasons)[i] == RejectReason::kCollidesWithScene && table != nullptr) {
-            if (std::optional<Grasp> moved = RetreatFromTable(grasps[i], spec, *table)) {
+            if (std::optional<Grasp> moved = RetreatFromTable(grasps[i], spec, *table, checker.options())) {
               const RejectReason again = checker.Check(*moved);
               if (again == RejectReason::kOk) {
                 grasps[i] = *moved;
@@ -177,7 +177,7 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   if (absl::Status s = Stop(stop); !s.ok()) return s;
 
   t = Clock::now();
-  const CollisionChecker checker(pc, scene, spec);
+  const CollisionChecker checker(pc, scene, spec, options.collision);
   const ObjectCells cells = BuildObjectCells(pc);
   std::vector<RejectReason> reasons;
   std::vector<double> scores;
@@ -242,7 +242,7 @@ absl::StatusOr<EvaluateResult> EvaluateGrasps(const PointCloud& cloud, const Sce
   if (absl::Status s = Stop(stop); !s.ok()) return s;
 
   t = Clock::now();
-  const CollisionChecker checker(pc, scene, spec);
+  const CollisionChecker checker(pc, scene, spec, options.collision);
   const ObjectCells cells = BuildObjectCells(pc);
   std::vector<Grasp> as_given = grasps;
   CheckAndScore(pc, checker, cells, spec, &as_given, /*table=*/nullptr, options.synthesis.num_threads,

@@ -25,6 +25,7 @@ struct PlanOptions {
   SynthesisOptions synthesis;
   FeatureOptions features;
   MetricOptions metrics;
+  CollisionOptions collision;       ///< approach/closing sweep check (on by default)
   int max_grasps = 10;              ///< 0 = all surviving candidates
   bool compute_features = true;     ///< features are needed by task models
   bool compute_metrics = true;

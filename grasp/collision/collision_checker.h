@@ -14,15 +14,26 @@ namespace grasp {
 enum class RejectReason { kOk = 0, kCollidesWithCloud, kCollidesWithScene, kTooWide, kEmptyClosingRegion };
 const char* RejectReasonName(RejectReason r);
 
+struct CollisionOptions {
+  /// true: test the space the hand sweeps on its way to the grasp (MakeSweptGripperBoxes: the
+  /// straight approach from pre_grasp_distance_m behind the grasp, opened by open_clearance_m
+  /// per side, then the fingers closing) — how GripperSim and an arm move; false: only the
+  /// palm and fingers at the grasp pose and width.
+  bool check_approach = true;
+  double open_clearance_m = 0.01;  ///< per side; = sim::ShakeProtocol::open_clearance_m
+};
+
 /// Built once per request over the prepared cloud; Check is const and thread-safe.
 class CollisionChecker {
  public:
-  CollisionChecker(const PreparedCloud& cloud, const Scene& scene, const GripperSpec& spec);
+  CollisionChecker(const PreparedCloud& cloud, const Scene& scene, const GripperSpec& spec,
+                   const CollisionOptions& options = {});
   ~CollisionChecker();
   CollisionChecker(const CollisionChecker&) = delete;
   CollisionChecker& operator=(const CollisionChecker&) = delete;
 
   RejectReason Check(const Grasp& grasp) const;
+  const CollisionOptions& options() const;
 
  private:
   struct Impl;

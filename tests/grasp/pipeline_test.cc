@@ -40,6 +40,8 @@ std::vector<Eigen::Vector3f> PreparedPoints(const PointCloud& cloud, const PlanO
 void ExpectCollisionFree(const PlanResult& plan, const std::vector<Eigen::Vector3f>& points, const GripperSpec& spec) {
   for (const PlannedGrasp& g : plan.grasps) {
     EXPECT_EQ(PointsInsideGripper(points, g.grasp, spec), 0u) << "grasp id " << g.grasp.id;
+    EXPECT_EQ(testutil::PointsOnApproach(points, g.grasp, spec, CollisionOptions().open_clearance_m), 0u)
+        << "grasp id " << g.grasp.id;
     EXPECT_GT(PointsInClosingRegion(points, g.grasp, spec), 0u) << "grasp id " << g.grasp.id;
     EXPECT_LE(g.grasp.width_m, spec.max_width_m + 1e-9);
     EXPECT_TRUE(ValidateGrasp(g.grasp).ok());
@@ -163,14 +165,12 @@ TEST(PipelineTest, SceneBoxAndTableAreNeverPenetrated) {
   ASSERT_FALSE(plan->grasps.empty());
   EXPECT_GT(plan->rejected_scene_collision, 0u);
   for (const PlannedGrasp& g : plan->grasps) {
+    // The swept hand, checked through sampled poses, and every corner of the final boxes above
+    // the table and outside the wall (boxes are convex, so checking the corners against the
+    // half-space is exact; against the wall it is a necessary condition).
     const GripperBoxes boxes = MakeGripperBoxes(g.grasp, spec);
     for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
-      // Every corner above the table and outside the wall (boxes are convex, so checking the
-      // corners against the half-space is exact; against the wall it is a necessary condition).
-      for (int k = 0; k < 8; ++k) {
-        const Eigen::Vector3d local(((k & 1) ? 0.5 : -0.5) * part->size.x(), ((k & 2) ? 0.5 : -0.5) * part->size.y(),
-                                    ((k & 4) ? 0.5 : -0.5) * part->size.z());
-        const Eigen::Vector3d corner = part->center + part->rotation * local;
+      for (const Eigen::Vector3d& corner : BoxCorners(*part)) {
         EXPECT_GT(corner.z(), -1e-9) << "grasp " << g.grasp.id;
         EXPECT_FALSE(BoxContains(wall, corner)) << "grasp " << g.grasp.id;
       }
@@ -223,6 +223,49 @@ TEST(PipelineTest, EvaluateAgreesWithPlanAndReportsCollisions) {
   EXPECT_EQ(ev->features.rows(), 6);
 }
 
+// The approach check (CollisionOptions::check_approach): a grasp whose final pose is free but
+// whose finger passes through a point on the way in (the point sits 3 cm behind the left
+// finger along -approach) is rejected; without the check it is kept. The swept boxes contain
+// every sampled pose of the motion.
+TEST(PipelineTest, ApproachPathIsCollisionChecked) {
+  const GripperSpec spec;
+  PointCloud cloud = AnalyticSolids()[1].cloud;  // box 5 x 4 x 12 cm at the origin
+  // Top grasp across the 5 cm side: closing x, approach -z, at the top face.
+  const Grasp grasp = testutil::MakeGrasp(Eigen::Vector3d(0, 0, 0.055), Eigen::Vector3d::UnitX(),
+                                          -Eigen::Vector3d::UnitZ(), 0.06);
+  const GripperBoxes final_boxes = MakeGripperBoxes(grasp, spec);
+  const Eigen::Vector3d behind_finger =
+      final_boxes.left_finger.center - grasp.approach() * (0.5 * spec.finger_length_m + 0.03);
+  cloud.points.push_back(behind_finger.cast<float>());
+  if (!cloud.normals.empty()) cloud.normals.push_back(Eigen::Vector3f::UnitZ());
+  PlanOptions o = DefaultOptions(1, 50);
+  o.preprocess.voxel_size_m = 0.0;
+  absl::StatusOr<EvaluateResult> with = EvaluateGrasps(cloud, Scene{}, spec, {grasp}, o);
+  ASSERT_TRUE(with.ok()) << with.status();
+  EXPECT_EQ(with->reasons[0], RejectReason::kCollidesWithCloud);
+  o.collision.check_approach = false;
+  absl::StatusOr<EvaluateResult> without = EvaluateGrasps(cloud, Scene{}, spec, {grasp}, o);
+  ASSERT_TRUE(without.ok()) << without.status();
+  EXPECT_EQ(without->reasons[0], RejectReason::kOk);
+
+  const double clearance = CollisionOptions().open_clearance_m;
+  const GripperBoxes swept = MakeSweptGripperBoxes(grasp, spec, clearance);
+  EXPECT_TRUE(BoxContains(swept.left_finger, behind_finger));
+  for (int i = 0; i <= 10; ++i) {
+    Grasp g = grasp;
+    g.width_m = std::min(grasp.width_m + 2 * clearance, spec.max_width_m);
+    g.position = grasp.position - grasp.approach() * (spec.pre_grasp_distance_m * i / 10);
+    const GripperBoxes b = MakeGripperBoxes(g, spec);
+    for (const auto& [part, hull] : {std::pair{&b.palm, &swept.palm}, std::pair{&b.left_finger, &swept.left_finger},
+                                     std::pair{&b.right_finger, &swept.right_finger}}) {
+      for (const Eigen::Vector3d& corner : BoxCorners(*part)) EXPECT_TRUE(BoxContains(*hull, corner, 1e-12)) << i;
+    }
+  }
+  for (const Eigen::Vector3d& corner : BoxCorners(final_boxes.left_finger)) {
+    EXPECT_TRUE(BoxContains(swept.left_finger, corner, 1e-12));
+  }
+}
+
 TEST(PipelineTest, BadInputsAreInvalidArgument) {
   const GripperSpec spec;
   EXPECT_EQ(PlanGrasps(PointCloud{}, Scene{}, spec, DefaultOptions(1)).status().code(),
@@ -270,11 +313,7 @@ TEST(PipelineTest, FlatBarOnATableGetsTopGraspsAcrossIt) {
   for (const PlannedGrasp& g : plan->grasps) {
     const GripperBoxes boxes = MakeGripperBoxes(g.grasp, spec);
     for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
-      for (int k = 0; k < 8; ++k) {
-        const Eigen::Vector3d local(((k & 1) ? 0.5 : -0.5) * part->size.x(), ((k & 2) ? 0.5 : -0.5) * part->size.y(),
-                                    ((k & 4) ? 0.5 : -0.5) * part->size.z());
-        EXPECT_GT((part->center + part->rotation * local).z(), 0.0) << "grasp " << g.grasp.id;
-      }
+      for (const Eigen::Vector3d& corner : BoxCorners(*part)) EXPECT_GT(corner.z(), 0.0) << "grasp " << g.grasp.id;
     }
     if (g.grasp.approach().z() < -0.95 && std::abs(g.grasp.closing().y()) > 0.95) {
       ++across;

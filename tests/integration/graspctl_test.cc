@@ -230,7 +230,7 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   std::filesystem::remove_all(dir);
   const std::string none = "127.0.0.1:1";  // local commands ignore --target
   const CommandResult gen = Graspctl(none, "gen-data --out " + dir + "/ds --seed 2 --classes mug,bottle --objects 1 "
-                                           "--views 1 --grasps 10 --trials 2 --candidates 200 --quiet");
+                                           "--views 1 --grasps 16 --trials 2 --candidates 300 --quiet");
   ASSERT_EQ(gen.exit_code, 0) << gen.err;
   const CommandResult train = Graspctl(none, "train --csv " + dir + "/ds/train/handover.csv --label label --task "
                                              "handover --out " + dir + "/zoo --splits 3 --quiet");

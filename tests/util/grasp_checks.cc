@@ -1,5 +1,6 @@
 #include "tests/util/grasp_checks.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace grasp::testutil {
@@ -11,6 +12,32 @@ std::size_t PointsInsideGripper(const std::vector<Eigen::Vector3f>& points, cons
   for (const auto& p : points) {
     const Eigen::Vector3d q = p.cast<double>();
     n += BoxContains(b.palm, q) || BoxContains(b.left_finger, q) || BoxContains(b.right_finger, q);
+  }
+  return n;
+}
+
+std::size_t PointsOnApproach(const std::vector<Eigen::Vector3f>& points, const Grasp& grasp, const GripperSpec& spec,
+                             double open_clearance_m, int steps) {
+  const double open = std::max(grasp.width_m, std::min(grasp.width_m + 2 * open_clearance_m, spec.max_width_m));
+  std::vector<GripperBoxes> poses;
+  for (int i = 0; i <= steps; ++i) {
+    Grasp g = grasp;
+    g.width_m = open;
+    g.position = grasp.position - grasp.approach() * (spec.pre_grasp_distance_m * i / steps);
+    poses.push_back(MakeGripperBoxes(g, spec));
+    g = grasp;
+    g.width_m = grasp.width_m + (open - grasp.width_m) * i / steps;
+    poses.push_back(MakeGripperBoxes(g, spec));
+  }
+  std::size_t n = 0;
+  for (const auto& p : points) {
+    const Eigen::Vector3d q = p.cast<double>();
+    for (const GripperBoxes& b : poses) {
+      if (BoxContains(b.palm, q) || BoxContains(b.left_finger, q) || BoxContains(b.right_finger, q)) {
+        ++n;
+        break;
+      }
+    }
   }
   return n;
 }

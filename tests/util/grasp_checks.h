@@ -14,6 +14,13 @@ namespace grasp::testutil {
 std::size_t PointsInsideGripper(const std::vector<Eigen::Vector3f>& points, const Grasp& grasp,
                                 const GripperSpec& spec);
 
+/// Number of `points` the hand meets on its way to `grasp` (GripperSim's protocol), by sampling
+/// the motion rather than by MakeSweptGripperBoxes: palm and fingers opened to
+/// o = min(width + 2 clearance, max_width) at `steps` poses from pre_grasp_distance_m behind the
+/// grasp to the grasp, then the fingers at `steps` widths from o down to width at the grasp.
+std::size_t PointsOnApproach(const std::vector<Eigen::Vector3f>& points, const Grasp& grasp, const GripperSpec& spec,
+                             double open_clearance_m, int steps = 25);
+
 /// Number of `points` inside the closing region of `grasp`.
 std::size_t PointsInClosingRegion(const std::vector<Eigen::Vector3f>& points, const Grasp& grasp,
                                   const GripperSpec& spec);
