@@ -28,7 +28,6 @@ namespace graspd::client {
 namespace {
 
 using Json = nlohmann::json;
-constexpr const char* kMethods[] = {"task", "geometric", "random"};
 
 // Per-purpose seeds: the cloud index and a purpose tag mixed into the user's seed (SplitMix64
 // finalizer), so that no two requests share a seed.
@@ -67,6 +66,15 @@ Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs
   options.splits.seed = Mix(args.seed, 1, std::hash<std::string>{}(task) & 0xffff);
   options.lmnn.seed = args.seed;
   options.histogram_mask = t.histogram_mask;
+  // 002 §3.2's 25 % per class where whole objects allow it, else 0.75 x the minority fraction.
+  options.splits.min_class_fraction = models::FeasibleClassFloor(labels);
+  j["min_class_fraction"] = options.splits.min_class_fraction;
+  if (absl::StatusOr<std::vector<models::TrainTestSplit>> splits = models::RepeatedGroupSplits(groups, labels, options.splits);
+      splits.ok()) {
+    int fallbacks = 0;
+    for (const auto& split : *splits) fallbacks += !models::MeetsClassFloor(labels, split, options.splits.min_class_fraction);
+    j["splits_below_class_floor"] = fallbacks;
+  }
   const auto start = std::chrono::steady_clock::now();
   absl::StatusOr<models::KnnComparison> knn = models::CompareKnnHeldOut(X, labels, groups, options);
   if (!knn.ok()) return j.update({{"error", std::string(knn.status().message())}}), j;
@@ -147,8 +155,10 @@ class EvalClient {
   }
 
   grpc::Status Score(const grasp::v1::PointCloud& cloud, const std::string& task, int max_grasps, int candidates,
-                     std::uint64_t seed, bool world_table, grasp::v1::ScoreGraspsResponse* out) {
+                     std::uint64_t seed, bool world_table, grasp::v1::ScoreGraspsResponse* out,
+                     grasp::v1::GraspOrder order = grasp::v1::GRASP_ORDER_DEFAULT) {
     grasp::v1::ScoreGraspsRequest request;
+    request.set_order(order);
     *request.mutable_cloud() = cloud;
     request.set_task(task);
     request.set_max_grasps(max_grasps);
@@ -192,13 +202,39 @@ class EvalClient {
   std::unique_ptr<grasp::v1::GripperSim::Stub> sim_;
 };
 
-// The three answers on one cloud: task-aware per task, geometric, random collision-free.
+grasp::v1::GraspOrder OrderFromName(const std::string& name) {
+  if (name == "p") return grasp::v1::GRASP_ORDER_P_SUCCESS;
+  if (name == "combined") return grasp::v1::GRASP_ORDER_COMBINED;
+  return grasp::v1::GRASP_ORDER_KDE;
+}
+
+// The methods compared: "task:<order>" per --orders entry (ScoreGrasps with the task in that
+// order), "geometric" and "random".
+std::vector<std::string> Methods(const EvalArgs& args) {
+  std::vector<std::string> methods;
+  for (const std::string& o : args.orders) methods.push_back("task:" + o);
+  methods.push_back("geometric");
+  methods.push_back("random");
+  return methods;
+}
+
+// The answers on one cloud: task-aware per task and order, geometric, random collision-free.
 struct CloudAnswers {
-  std::map<std::string, std::vector<grasp::v1::Grasp>> task;  // by task
+  std::map<std::string, std::map<std::string, std::vector<grasp::v1::Grasp>>> task;  // task -> method
   std::map<std::string, std::string> task_empty_reason;
   std::vector<grasp::v1::Grasp> geometric, random;
   std::size_t collision_free = 0;
   grasp::v1::GripperSpec gripper;
+
+  const std::vector<grasp::v1::Grasp>& Of(const std::string& task, const std::string& method) const {
+    static const std::vector<grasp::v1::Grasp> kNone;
+    if (method == "geometric") return geometric;
+    if (method == "random") return random;
+    const auto t = this->task.find(task);
+    if (t == this->task.end()) return kNone;
+    const auto m = t->second.find(method);
+    return m == t->second.end() ? kNone : m->second;
+  }
 };
 
 int Answer(EvalClient& client, const grasp::v1::PointCloud& cloud, const std::vector<std::string>& tasks,
@@ -219,11 +255,13 @@ int Answer(EvalClient& client, const grasp::v1::PointCloud& cloud, const std::ve
   for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng() % i]);
   for (int i = 0; i < std::min(args.top, pool.grasps_size()); ++i) out->random.push_back(pool.grasps(order[i]));
   for (const std::string& task : tasks) {
-    grasp::v1::ScoreGraspsResponse response;
-    status = client.Score(cloud, task, args.top, args.candidates, seed, world_table, &response);
-    if (!status.ok()) return RpcFailed("eval (ScoreGrasps)", status, client.options(), err);
-    out->task[task].assign(response.grasps().begin(), response.grasps().end());
-    if (response.grasps_size() == 0) out->task_empty_reason[task] = response.empty_reason();
+    for (const std::string& order : args.orders) {
+      grasp::v1::ScoreGraspsResponse response;
+      status = client.Score(cloud, task, args.top, args.candidates, seed, world_table, &response, OrderFromName(order));
+      if (!status.ok()) return RpcFailed("eval (ScoreGrasps)", status, client.options(), err);
+      out->task[task]["task:" + order].assign(response.grasps().begin(), response.grasps().end());
+      if (response.grasps_size() == 0) out->task_empty_reason[task] = response.empty_reason();
+    }
   }
   return kOk;
 }
@@ -239,7 +277,9 @@ int ShakeAnswers(EvalClient& client, const grasp::v1::SimObject& object, const C
       if (seen.insert(g.id()).second) unique.push_back(g);
     }
   };
-  for (const auto& [task, grasps] : answers.task) add(grasps);
+  for (const auto& [task, methods] : answers.task) {
+    for (const auto& [method, grasps] : methods) add(grasps);
+  }
   add(answers.geometric);
   add(answers.random);
   std::vector<grasp::v1::GraspShakeResult> results;
@@ -347,6 +387,16 @@ std::vector<std::string> ServedTasks(EvalClient& client, const EvalArgs& args, J
 
 int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& out, std::ostream& err) {
   const auto start = std::chrono::steady_clock::now();
+  for (const std::string& o : args.orders) {
+    if (o != "kde" && o != "p" && o != "combined") {
+      err << "graspctl eval: --orders '" << o << "': want kde, p or combined\n";
+      return kLocalError;
+    }
+  }
+  if (args.orders.empty()) {
+    err << "graspctl eval: --orders needs at least one of kde, p, combined\n";
+    return kLocalError;
+  }
   if (args.top < 1 || args.trials < 1 || args.knn_splits < 0 || args.gp_splits < 0 || args.max_clouds < 0) {
     err << "graspctl eval: --top and --trials must be >= 1, splits and --max-clouds >= 0\n";
     return kLocalError;
@@ -361,6 +411,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
                       {"top", args.top},         {"trials", args.trials},       {"candidates", args.candidates},
                       {"seed", args.seed},       {"max_clouds", args.max_clouds}, {"knn_splits", args.knn_splits},
                       {"gp_splits", args.gp_splits}, {"reconstruction", args.reconstruction},
+                      {"methods", Methods(args)},
                       {"success_threshold", data->success_threshold}};
   // Held out by instance: no object seed of DIR may be among the training data's.
   Json held_out = {{"objects", data->objects.size()}, {"grasps", data->grasps.features.rows()}};
@@ -449,10 +500,8 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
       for (const std::string& task : applicable) {
         const sim::Task t = *sim::ParseTask(task);
         Json per_method = Json::object();
-        for (const char* method : kMethods) {
-          const std::vector<grasp::v1::Grasp>& grasps =
-              std::string(method) == "task" ? answers.task[task]
-                                            : (std::string(method) == "geometric" ? answers.geometric : answers.random);
+        for (const std::string& method : Methods(args)) {
+          const std::vector<grasp::v1::Grasp>& grasps = answers.Of(task, method);
           Json list = Json::array();
           for (std::size_t r = 0; r < grasps.size(); ++r) {
             absl::StatusOr<sim::TeacherLabel> label = teacher->Label(server::GraspFromProto(grasps[r]), spec, t);
@@ -500,10 +549,8 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
     if (int code2 = ShakeAnswers(client, sim_object, answers, args, seed, &shaken, err); code2 != kOk) return code2;
     Json record = {{"cloud", path}, {"reconstruction", args.reconstruction}, {"collision_free", answers.collision_free}};
     for (const std::string& task : tasks) {
-      for (const char* method : kMethods) {
-        const std::vector<grasp::v1::Grasp>& grasps =
-            std::string(method) == "task" ? answers.task[task]
-                                          : (std::string(method) == "geometric" ? answers.geometric : answers.random);
+      for (const std::string& method : Methods(args)) {
+        const std::vector<grasp::v1::Grasp>& grasps = answers.Of(task, method);
         Json list = Json::array();
         for (std::size_t r = 0; r < grasps.size(); ++r) {
           const auto s = shaken.find(grasps[r].id());

@@ -43,6 +43,9 @@ struct EvalArgs {
   int gp_splits = 10;                   ///< item 2 (0 = skip)
   std::vector<std::string> real_clouds; ///< item 4
   std::string reconstruction = "hull";  ///< hull | pieces | spheres
+  /// Task-aware orders compared (ScoreGrasps order: kde = the server default, p, combined);
+  /// each is a method "task:<order>" next to "geometric" and "random".
+  std::vector<std::string> orders = {"kde", "combined"};
   std::int64_t sim_timeout_ms = 600'000;
   bool quiet = false;
 };

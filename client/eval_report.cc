@@ -15,8 +15,16 @@ namespace graspd::client {
 namespace {
 
 using Json = nlohmann::json;
-constexpr const char* kMethods[] = {"task", "geometric", "random"};
 constexpr double kTop1SuccessTarget = 0.95, kSatisfactionTarget = 0.95, kAucTarget = 0.90;
+
+std::vector<std::string> MethodsOf(const Json& report) {
+  return report["config"]["methods"].get<std::vector<std::string>>();
+}
+
+std::string MethodLabel(const std::string& method) {
+  if (method.rfind("task:", 0) == 0) return "task-aware (" + method.substr(5) + ")";
+  return method;
+}
 
 std::string Pct(const Json& j, const char* key) {
   if (!j.contains(key)) return "—";
@@ -58,13 +66,14 @@ void Targets(const Json& report, std::ostream& md) {
        << (met ? "met" : "**missed**") << " |\n";
   };
   for (const auto& [task, methods] : report["shake"].items()) {
-    if (!methods.contains("task")) continue;
-    const Json& t = methods["task"];
-    row("top-1 shake-test success >= 95 %", task, t["top1_success"].get<double>(),
-        t["top1_success"].get<double>() >= kTop1SuccessTarget, true);
-    if (t.contains("top1_satisfied")) {
-      row("task-constraint satisfaction (top-1) >= 95 %", task, t["top1_satisfied"].get<double>(),
-          t["top1_satisfied"].get<double>() >= kSatisfactionTarget, true);
+    for (const auto& [method, t] : methods.items()) {
+      if (method.rfind("task:", 0) != 0) continue;
+      row(absl::StrCat("top-1 shake-test success >= 95 %, ", MethodLabel(method)), task,
+          t["top1_success"].get<double>(), t["top1_success"].get<double>() >= kTop1SuccessTarget, true);
+      if (t.contains("top1_satisfied")) {
+        row(absl::StrCat("task-constraint satisfaction (top-1) >= 95 %, ", MethodLabel(method)), task,
+            t["top1_satisfied"].get<double>(), t["top1_satisfied"].get<double>() >= kSatisfactionTarget, true);
+      }
     }
   }
   for (const auto& [task, k] : report["knn"].items()) {
@@ -136,17 +145,19 @@ absl::Status Plots(const Json& report, const std::filesystem::path& dir) {
   }
   // Shake test and satisfaction of the top-1 grasp per task and method.
   std::vector<std::string> shake_tasks;
-  std::vector<std::vector<double>> success(3), satisfied(3);
-  for (const auto& [task, methods] : report["shake"].items()) {
+  const std::vector<std::string> methods = MethodsOf(report);
+  std::vector<std::vector<double>> success(methods.size()), satisfied(methods.size());
+  for (const auto& [task, per_method] : report["shake"].items()) {
     shake_tasks.push_back(task);
-    for (int m = 0; m < 3; ++m) {
-      const Json& t = methods.contains(kMethods[m]) ? methods[kMethods[m]] : Json::object();
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      const Json& t = per_method.contains(methods[m]) ? per_method[methods[m]] : Json::object();
       success[m].push_back(t.value("top1_success", std::numeric_limits<double>::quiet_NaN()));
       satisfied[m].push_back(t.value("top1_satisfied", std::numeric_limits<double>::quiet_NaN()));
     }
   }
   if (!shake_tasks.empty()) {
-    const std::vector<std::string> series = {"task-aware", "geometric", "random"};
+    std::vector<std::string> series;
+    for (const std::string& m : methods) series.push_back(MethodLabel(m));
     if (absl::Status s = PlotGroupedBars(shake_tasks, series, success, 1.0, kTop1SuccessTarget,
                                          "top-1 shake-test success (true meshes)", (dir / "shake_top1.png").string());
         !s.ok()) {
@@ -178,6 +189,7 @@ std::string EvalSummaryMarkdown(const Json& report) {
      << " shake trials per grasp, seed " << c["seed"] << ", success = success rate >= " << c["success_threshold"]
      << ". Run time " << absl::StrFormat("%.0f s", report.value("seconds", 0.0)) << ".\n\n";
 
+  if (!report["knn"].empty()) {
   md << "## 1. LMNN vs Euclidean 5-NN on held-out objects (" << c["knn_splits"]
      << " random 70/30 splits by object, paper 002 Fig. 4)\n\n";
   md << "| task | rows | positives | objects | LMNN 5-NN | Euclidean 5-NN | most relevant features (LMNN weight) |\n"
@@ -198,6 +210,7 @@ std::string EvalSummaryMarkdown(const Json& report) {
                           absl::StrJoin(top, ", "));
   }
   md << "\n";
+  }
 
   if (report.contains("gp")) {
     const Json& gp = report["gp"];
@@ -226,17 +239,18 @@ std::string EvalSummaryMarkdown(const Json& report) {
   }
 
   md << "## 3. Top grasps of ScoreGrasps, shake-tested on the true meshes and judged by the teacher\n\n"
-     << "Per cloud and task: *task-aware* = ScoreGrasps with the task, *geometric* = ScoreGrasps without a task "
-        "(geometric order), *random* = collision-free candidates drawn at random (seeded). Success = mean fraction "
-        "of trials held; held = success rate >= threshold; an empty answer counts as a failure.\n\n"
+     << "Per cloud and task: *task-aware (order)* = ScoreGrasps with the task in that order (kde = the server "
+        "default, combined = Borda of KDE and P(success) ranks, p = P(success)), *geometric* = ScoreGrasps without "
+        "a task (geometric order), *random* = collision-free candidates drawn at random (seeded). Success = mean "
+        "fraction of trials held; held = success rate >= threshold; an empty answer counts as a failure.\n\n"
      << "| task | method | clouds | answered | top-1 success | top-1 held | top-" << c["top"]
      << " success | top-1 satisfied | top-" << c["top"] << " satisfied | top-1 held and satisfied |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& [task, methods] : report["shake"].items()) {
-    for (const char* m : kMethods) {
-      if (!methods.contains(m)) continue;
-      const Json& t = methods[m];
-      md << "| " << task << " | " << m << " | " << t["clouds"] << " | " << t["answered"] << " | "
+  for (const auto& [task, per_method] : report["shake"].items()) {
+    for (const std::string& m : MethodsOf(report)) {
+      if (!per_method.contains(m)) continue;
+      const Json& t = per_method[m];
+      md << "| " << task << " | " << MethodLabel(m) << " | " << t["clouds"] << " | " << t["answered"] << " | "
          << Pct(t, "top1_success") << " | " << Pct(t, "top1_held") << " | " << Pct(t, "topk_success") << " | "
          << Pct(t, "top1_satisfied") << " | " << Pct(t, "topk_satisfied") << " | "
          << Pct(t, "top1_success_and_satisfied") << " |\n";
@@ -253,11 +267,11 @@ std::string EvalSummaryMarkdown(const Json& report) {
        << "| cloud | task | method | grasps | top-1 success | top-" << c["top"] << " success |\n|---|---|---|---|---|---|\n";
     for (const Json& r : report["real"]) {
       const std::string name = std::filesystem::path(r["cloud"].get<std::string>()).filename().string();
-      for (const auto& [task, methods] : r["tasks"].items()) {
-        for (const char* m : kMethods) {
-          if (!methods.contains(m)) continue;
-          const Json& t = methods[m];
-          md << "| " << name << " | " << task << " | " << m << " | " << t["grasps"].size() << " | "
+      for (const auto& [task, per_method] : r["tasks"].items()) {
+        for (const std::string& m : MethodsOf(report)) {
+          if (!per_method.contains(m)) continue;
+          const Json& t = per_method[m];
+          md << "| " << name << " | " << task << " | " << MethodLabel(m) << " | " << t["grasps"].size() << " | "
              << Pct(t, "top1_success") << " | " << Pct(t, "topk_success") << " |\n";
         }
       }

@@ -176,10 +176,14 @@ int main(int argc, char** argv) {
   eval->add_option("--reconstruction", ev.reconstruction, "real-cloud object for the shake test: hull, pieces, spheres")
       ->check(CLI::IsMember({"hull", "pieces", "spheres"}))
       ->capture_default_str();
+  std::string ev_orders = "kde,combined";
+  eval->add_option("--orders", ev_orders, "task-aware orders compared: kde, p, combined (comma-separated)")
+      ->capture_default_str();
   eval->add_flag("--quiet", ev.quiet, "no progress lines");
 
   CLI11_PARSE(app, argc, argv);
   if (!ev_tasks.empty()) ev.tasks = absl::StrSplit(ev_tasks, ',', absl::SkipEmpty());
+  ev.orders = absl::StrSplit(ev_orders, ',', absl::SkipEmpty());
   gen_args.progress = !gen_quiet;
   train_args.progress = !train_quiet;
   if (*sim && timeout->count() == 0) options.timeout_ms = 300'000;
