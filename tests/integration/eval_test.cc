@@ -1,0 +1,145 @@
+// graspctl eval (issue 5) in its small CI configuration: a held-out gen-data set, the shipped
+// models served by an in-process graspd, the real graspctl binary; checks the report's
+// structure, that its aggregates follow from its per-grasp records, and the refusals.
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "server/model_repository.h"
+#include "tests/integration/graspctl_runner.h"
+#include "tests/integration/test_server.h"
+
+namespace graspd::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using Json = nlohmann::json;
+
+class EvalTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto repository = server::ModelRepository::Open(
+        server::ModelRepositoryOptions::ForFeatureExtractor(std::string(GRASPD_SOURCE_DIR) + "/models/zoo"));
+    ASSERT_TRUE(repository.ok()) << repository.status();
+    server_ = new TestServer(
+        TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*repository))));
+    dir_ = new std::string(::testing::TempDir() + "/graspd_eval");
+    std::filesystem::remove_all(*dir_);
+    // Held out: seed 99 draws other object instances than the zoo's training data (seed 2026).
+    const CommandResult gen = Graspctl("127.0.0.1:1", "gen-data --out " + *dir_ + "/heldout --seed 99 --classes "
+                                       "mug,glass,knife,bottle --objects 1 --views 1 --grasps 8 --trials 2 "
+                                       "--candidates 200 --quiet");
+    ASSERT_EQ(gen.exit_code, 0) << gen.err;
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    delete dir_;
+  }
+  static std::string Target() { return server_->server->address(); }
+  static std::string Zoo() { return std::string(GRASPD_SOURCE_DIR) + "/models/zoo"; }
+  static TestServer* server_;
+  static std::string* dir_;
+};
+TestServer* EvalTest::server_ = nullptr;
+std::string* EvalTest::dir_ = nullptr;
+
+TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
+  const std::string out = *dir_ + "/report";
+  const CommandResult run = Graspctl(
+      Target(), "eval --data " + *dir_ + "/heldout --out " + out + " --tasks handover,lift_up --top 2 --trials 2 "
+                "--knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5 --quiet --train-manifest " + Zoo() +
+                "/handover/1/DATA_MANIFEST.json --real-cloud " + GRASPD_TEST_DATA_DIR + "/table_mug.pcd");
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
+  EXPECT_THAT(run.out, HasSubstr("## Targets (issue 5)"));
+  for (const char* f : {"report.json", "report.md", "knn.png", "gp_roc.png", "shake_top1.png", "satisfaction_top1.png"}) {
+    EXPECT_GT(std::filesystem::file_size(out + "/" + f), 100u) << f;
+  }
+  const Json r = Json::parse(ReadFile(out + "/report.json"));
+  EXPECT_EQ(r["format"], "graspd-eval/1");
+  EXPECT_EQ(r["held_out"]["shared_instances"], 0);
+  EXPECT_EQ(r["held_out"]["objects"], 4);
+  const std::vector<std::string> methods = r["config"]["methods"];
+  EXPECT_EQ(methods, (std::vector<std::string>{"task:kde", "task:combined", "geometric", "random"}));
+
+  // Item 1: LMNN vs Euclidean on object splits, both tasks.
+  for (const char* task : {"handover", "lift_up"}) {
+    const Json& k = r["knn"][task];
+    ASSERT_TRUE(k.contains("lmnn_mean")) << task << ": " << k.dump();
+    EXPECT_EQ(k["splits"], 3);
+    EXPECT_EQ(k["lmnn_accuracy"].size(), 3u);
+    for (const char* key : {"lmnn_mean", "euclidean_mean"}) {
+      EXPECT_GE(k[key].get<double>(), 0.0);
+      EXPECT_LE(k[key].get<double>(), 1.0);
+    }
+  }
+  // Item 2: the default GP variants (t-test x 1..3 PCs, all 12 metrics x 1..12 PCs).
+  ASSERT_TRUE(r["gp"].contains("variants")) << r["gp"].dump();
+  EXPECT_EQ(r["gp"]["variants"].size(), 15u);
+  for (const Json& v : r["gp"]["variants"]) {
+    EXPECT_GE(v["auc_mean"].get<double>(), 0.0);
+    EXPECT_LE(v["auc_mean"].get<double>(), 1.0);
+    EXPECT_EQ(v["auc"].size(), 2u);
+  }
+
+  // Item 3: every aggregate follows from the per-grasp records of the clouds.
+  ASSERT_EQ(r["clouds"].size(), 2u);
+  std::map<std::string, std::map<std::string, std::pair<double, int>>> top1;  // task -> method -> (sum, clouds)
+  for (const Json& cloud : r["clouds"]) {
+    for (const auto& [task, per_method] : cloud["tasks"].items()) {
+      for (const std::string& m : methods) {
+        const Json& grasps = per_method[m];
+        EXPECT_LE(grasps.size(), 2u);
+        auto& [sum, clouds] = top1[task][m];
+        ++clouds;
+        if (!grasps.empty()) sum += grasps[0]["success_rate"].get<double>();
+        for (const Json& g : grasps) {
+          EXPECT_GE(g["success_rate"].get<double>(), 0.0);
+          EXPECT_LE(g["success_rate"].get<double>(), 1.0);
+          EXPECT_TRUE(g["satisfied"].is_boolean()) << g.dump();
+          int trials = 0;
+          for (const auto& [outcome, count] : g["outcomes"].items()) trials += count.get<int>();
+          EXPECT_EQ(trials, 2);
+        }
+      }
+    }
+  }
+  ASSERT_FALSE(top1.empty());
+  for (const auto& [task, per_method] : top1) {
+    for (const auto& [m, acc] : per_method) {
+      const Json& t = r["shake"][task][m];
+      EXPECT_EQ(t["clouds"], acc.second) << task << " " << m;
+      EXPECT_NEAR(t["top1_success"].get<double>(), acc.first / acc.second, 1e-12) << task << " " << m;
+    }
+  }
+  // Item 4: the real mug, simulated on its reconstruction, no teacher.
+  ASSERT_EQ(r["real"].size(), 1u);
+  EXPECT_EQ(r["real"][0]["reconstruction"], "hull");
+  const Json& real_geometric = r["real"][0]["tasks"]["handover"]["geometric"];
+  EXPECT_EQ(real_geometric["grasps"].size(), 2u);
+  EXPECT_FALSE(real_geometric.contains("top1_satisfied"));
+}
+
+TEST_F(EvalTest, RefusesSharedInstancesAndBadOptions) {
+  // The set's own manifest as "training data": every instance is shared.
+  const CommandResult shared = Graspctl(Target(), "eval --data " + *dir_ + "/heldout --out " + *dir_ +
+                                                      "/r2 --train-manifest " + *dir_ + "/heldout/manifest.json");
+  EXPECT_EQ(shared.exit_code, 2);
+  EXPECT_THAT(shared.err, HasSubstr("4 object instance(s)"));
+  EXPECT_THAT(shared.err, HasSubstr("are in the training data"));
+  const CommandResult order = Graspctl(Target(), "eval --data " + *dir_ + "/heldout --out " + *dir_ +
+                                                     "/r3 --orders kde,best");
+  EXPECT_EQ(order.exit_code, 2);
+  EXPECT_THAT(order.err, HasSubstr("--orders 'best'"));
+  const CommandResult task = Graspctl(Target(), "eval --data " + *dir_ + "/heldout --out " + *dir_ +
+                                                    "/r4 --tasks juggling --knn-splits 0 --gp-splits 0");
+  EXPECT_EQ(task.exit_code, 2);
+  EXPECT_THAT(task.err, HasSubstr("task 'juggling' is not served"));
+  EXPECT_FALSE(std::filesystem::exists(*dir_ + "/r2/report.json"));
+}
+
+}  // namespace
+}  // namespace graspd::testing
