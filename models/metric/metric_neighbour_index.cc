@@ -50,11 +50,6 @@ template <typename ToReference>
 void FillExact(const double* zq, const RowMatrixXd& Zd, std::vector<Neighbour>* candidates,
                ToReference to_reference, int q, NeighbourTable* table) {
   const int a = static_cast<int>(Zd.cols());
-  // The rows are scattered over the references: request them all before the first is used.
-  for (const Neighbour& c : *candidates) {
-    const char* row = reinterpret_cast<const char*>(Zd.data() + static_cast<std::ptrdiff_t>(to_reference(c.index)) * a);
-    for (int byte = 0; byte < a * static_cast<int>(sizeof(double)); byte += 64) __builtin_prefetch(row + byte);
-  }
   for (Neighbour& c : *candidates) {
     c.squared_distance = SquaredDistance(zq, Zd.data() + static_cast<std::ptrdiff_t>(to_reference(c.index)) * a, a);
   }
@@ -150,9 +145,16 @@ void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k
   const auto subset_row = [&subset](int p) { return subset[p]; };
   Eigen::MatrixXf D2t;  // n x block: column r = float squared distances of query b0 + r
   float lane_all[kLanes], lane_subset[kLanes];
-  std::vector<Neighbour> cand_all, cand_subset;
+  // Per query of a block: candidates of both lists. Phase 1 selects them for every query of
+  // the block and requests their double rows; phase 2 recomputes exactly, by which time most
+  // rows have arrived (they are scattered over the references, usually outside L2).
+  std::vector<std::vector<Neighbour>> cand_all(kQueryBlock), cand_subset(kQueryBlock);
   std::vector<int> hits;
   const bool simd_scan = packed_.kernel() == DistanceKernel::kAvx512;
+  const auto prefetch_row = [this](int row) {
+    const char* p = reinterpret_cast<const char*>(Zd_.data() + static_cast<std::ptrdiff_t>(row) * Zd_.cols());
+    for (std::size_t byte = 0; byte < Zd_.cols() * sizeof(double); byte += 64) __builtin_prefetch(p + byte);
+  };
   for (int b0 = 0; b0 < m; b0 += kQueryBlock) {
     const int bm = std::min(kQueryBlock, m - b0);
     packed_.SquaredDistances(Zq.middleRows(b0, bm).cast<float>(), &D2t);
@@ -165,17 +167,23 @@ void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k
       LaneMinima(col, ks > 0 ? penalty.data() : nullptr, n, lane_all, lane_subset, simd_scan);
       if (kk > 0) bound_all = UpperFloat(static_cast<double>(KthLaneMinimum(lane_all, kk)) + margin[q]);
       if (ks > 0) bound_subset = UpperFloat(static_cast<double>(KthLaneMinimum(lane_subset, ks)) + margin[q]);
-      cand_all.clear();
-      cand_subset.clear();
+      cand_all[r].clear();
+      cand_subset[r].clear();
       hits.clear();
       IndicesAtMost(col, n, std::max(bound_all, bound_subset), &hits, simd_scan);
       for (int j : hits) {
-        if (col[j] <= bound_all) cand_all.push_back({j, col[j]});
-        if (ks > 0 && col[j] + penalty[j] <= bound_subset) cand_subset.push_back({subset_pos[j], col[j]});
+        const bool in_all = col[j] <= bound_all;
+        const bool in_subset = ks > 0 && col[j] + penalty[j] <= bound_subset;
+        if (in_all) cand_all[r].push_back({j, col[j]});
+        if (in_subset) cand_subset[r].push_back({subset_pos[j], col[j]});
+        if (in_all || in_subset) prefetch_row(j);
       }
+    }
+    for (int r = 0; r < bm; ++r) {
+      const int q = b0 + r;
       const double* zq = Zq.data() + static_cast<std::ptrdiff_t>(q) * Zq.cols();
-      if (kk > 0) FillExact(zq, Zd_, &cand_all, identity, q, all);
-      if (ks > 0) FillExact(zq, Zd_, &cand_subset, subset_row, q, in_subset);
+      if (kk > 0) FillExact(zq, Zd_, &cand_all[r], identity, q, all);
+      if (ks > 0) FillExact(zq, Zd_, &cand_subset[r], subset_row, q, in_subset);
     }
   }
 }
