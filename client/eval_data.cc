@@ -23,13 +23,6 @@ absl::StatusOr<nlohmann::json> ReadJson(const std::string& path) {
   return j;
 }
 
-bool IsHistogramFeature(const std::string& name) {
-  for (const grasp::FeatureGroup& g : grasp::FeatureGroups()) {
-    if (g.is_histogram && absl::StartsWith(name, g.name + "/")) return true;
-  }
-  return false;
-}
-
 absl::Status ReadGraspTable(const std::string& path, const std::map<std::string, int>& object_index,
                             EvalGraspTable* out) {
   std::ifstream in(path);
@@ -47,7 +40,7 @@ absl::Status ReadGraspTable(const std::string& path, const std::map<std::string,
     if (absl::StartsWith(h, "f_")) {
       feature_cols.push_back(c);
       out->feature_names.push_back(h.substr(2));
-      out->histogram_mask.push_back(IsHistogramFeature(h.substr(2)));
+      out->histogram_mask.push_back(grasp::IsHistogramFeature(h.substr(2)));
     }
     if (absl::StartsWith(h, "m_")) {
       metric_cols.push_back(c);

@@ -129,7 +129,13 @@ int main(int argc, char** argv) {
 
   TrainArgs train_args;
   CLI::App* train = app.add_subcommand("train", "train a task model from a CSV table (local)");
-  train->add_option("--csv", train_args.csv_path, "training table")->required()->check(CLI::ExistingFile);
+  CLI::Option* train_csv = train->add_option("--csv", train_args.csv_path, "training table (features as columns)")
+                               ->check(CLI::ExistingFile);
+  CLI::Option* train_demos =
+      train->add_option("--demos", train_args.demos_dir, "demonstration directory: grasps.csv + clouds (features by the core)")
+          ->check(CLI::ExistingDirectory);
+  train_csv->excludes(train_demos);
+  train->add_flag("--remove-plane", train_args.remove_plane, "--demos: remove each cloud's largest plane (table) first");
   train->add_option("--label", train_args.label_column, "task label column (0/1)")->capture_default_str();
   train->add_option("--task", train_args.task, "task name of the model")->required();
   train->add_option("--out", train_args.out_root, "model repository root: writes ROOT/TASK/VERSION/")->required();
@@ -182,6 +188,10 @@ int main(int argc, char** argv) {
   eval->add_flag("--quiet", ev.quiet, "no progress lines");
 
   CLI11_PARSE(app, argc, argv);
+  if (*train && train_args.csv_path.empty() && train_args.demos_dir.empty()) {
+    std::cerr << "graspctl train: give --csv FILE or --demos DIR\n";
+    return kLocalError;
+  }
   if (!ev_tasks.empty()) ev.tasks = absl::StrSplit(ev_tasks, ',', absl::SkipEmpty());
   ev.orders = absl::StrSplit(ev_orders, ',', absl::SkipEmpty());
   gen_args.progress = !gen_quiet;

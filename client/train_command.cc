@@ -18,6 +18,7 @@
 #include "client/gen_data_command.h"
 #include "client/report_plots.h"
 #include "grasp/features/feature_extractor.h"
+#include "client/train_demos.h"
 #include "models/io/csv_reader.h"
 #include "models/task/model_card.h"
 #include "models/task/task_predictor.h"
@@ -26,13 +27,6 @@
 
 namespace graspd::client {
 namespace {
-
-bool IsHistogramFeature(const std::string& name) {
-  for (const grasp::FeatureGroup& g : grasp::FeatureGroups()) {
-    if (g.is_histogram && absl::StartsWith(name, g.name + "/")) return true;
-  }
-  return false;
-}
 
 nlohmann::json ConfusionJson(const models::ConfusionMatrix& m) {
   nlohmann::json rows = nlohmann::json::array();
@@ -127,16 +121,11 @@ class TrainProgressBar {
 
 }  // namespace
 
-int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
-  if (args.task.empty()) {
-    err << "graspctl train: --task is required (the model's task name)\n";
-    return kLocalError;
-  }
+// The training set from --csv (mode a): every column but the label, success, metric and
+// ignored columns is a feature.
+static absl::StatusOr<models::TrainingSet> TrainingSetFromCsv(const TrainArgs& args) {
   absl::StatusOr<models::NumericTable> table = models::ReadNumericCsv(args.csv_path);
-  if (!table.ok()) {
-    err << "graspctl train: " << table.status().message() << "\n";
-    return kLocalError;
-  }
+  if (!table.ok()) return table.status();
   models::CsvTrainingColumns columns;
   columns.task_label_column = args.label_column;
   if (table->ColumnIndex(args.success_column) >= 0) columns.success_column = args.success_column;
@@ -144,16 +133,43 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   for (absl::string_view c : absl::StrSplit(args.ignore, ',', absl::SkipEmpty())) columns.ignore_columns.emplace_back(c);
   for (const std::string& c : table->columns) {
     if (!args.metric_prefix.empty() && absl::StartsWith(c, args.metric_prefix)) columns.metric_columns.push_back(c);
-    else if (IsHistogramFeature(c)) columns.histogram_columns.push_back(c);
+    else if (grasp::IsHistogramFeature(c)) columns.histogram_columns.push_back(c);
   }
   if (columns.success_column.empty()) columns.metric_columns.clear();  // no success labels: no GP
   absl::StatusOr<models::TrainingSet> data = models::TrainingSetFromTable(*table, columns, args.csv_path);
+  if (!data.ok()) return data.status();
+  for (std::string& m : data->metric_names) {
+    if (absl::StartsWith(m, args.metric_prefix)) m = m.substr(args.metric_prefix.size());
+  }
+  return data;
+}
+
+int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
+  if (args.task.empty()) {
+    err << "graspctl train: --task is required (the model's task name)\n";
+    return kLocalError;
+  }
+  absl::StatusOr<models::TrainingSet> data;
+  if (!args.demos_dir.empty()) {
+    // Mode b: demonstration clouds + grasps, features and metrics by the core.
+    DemoDirOptions demo;
+    demo.label_column = args.label_column;
+    demo.success_column = args.success_column;
+    demo.remove_table_plane = args.remove_plane;
+    demo.seed = args.seed;
+    DemoDirSummary summary;
+    data = TrainingSetFromDemoDir(args.demos_dir, demo, &summary);
+    if (data.ok()) {
+      out << "read " << summary.rows << " demonstrations on " << summary.clouds << " clouds from " << args.demos_dir
+          << " (" << summary.skipped << " rows without a label skipped, " << summary.colliding
+          << " demonstrations the collision check rejects, kept)\n";
+    }
+  } else {
+    data = TrainingSetFromCsv(args);
+  }
   if (!data.ok()) {
     err << "graspctl train: " << data.status().message() << "\n";
     return kLocalError;
-  }
-  for (std::string& m : data->metric_names) {
-    if (absl::StartsWith(m, args.metric_prefix)) m = m.substr(args.metric_prefix.size());
   }
   models::TrainOptions options;
   options.task = args.task;

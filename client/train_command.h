@@ -7,6 +7,9 @@
 //     it), metric columns (named "<prefix><metric>", the GP's inputs), ignored columns; every other
 //     column is a feature. Histogram features (not standardized, paper 002 §3.2) are recognised
 //     by the grasp feature layout's names.
+//   graspctl train --demos DIR --label COLUMN --task T --out ROOT [--remove-plane] ...
+//     the same from demonstration clouds + grasps: features and metrics computed by the core
+//     (format in client/train_demos.h; a `graspctl gen-data` directory works as it is).
 //   graspctl predict --model DIR --csv FILE
 //     DIR holds model.pb (or is the file). Columns are taken by the model's feature names (and
 //     metric names, with or without the prefix); prints CSV: predicted,p_success,variance,knn_vote,kde_loglik.
@@ -18,7 +21,9 @@
 namespace graspd::client {
 
 struct TrainArgs {
-  std::string csv_path;
+  std::string csv_path;      ///< mode a: a feature table
+  std::string demos_dir;     ///< mode b: demonstration clouds + grasps (client/train_demos.h)
+  bool remove_plane = false; ///< mode b: remove each cloud's largest plane first
   std::string label_column = "label";
   std::string success_column = "success";
   std::string metric_prefix = "m_";

@@ -79,6 +79,16 @@ void Subsample(const std::vector<std::uint32_t>& region, int max_points, std::ve
 const std::vector<std::string>& FeatureNames() { return GetLayout().names; }
 const std::vector<FeatureGroup>& FeatureGroups() { return GetLayout().groups; }
 
+bool IsHistogramFeature(const std::string& name) {
+  for (const FeatureGroup& g : FeatureGroups()) {
+    if (g.is_histogram && name.size() > g.name.size() && name.compare(0, g.name.size(), g.name) == 0 &&
+        name[g.name.size()] == '/') {
+      return true;
+    }
+  }
+  return false;
+}
+
 absl::Status FeatureOptions::Validate() const {
   if (codebook.words.rows() != layout::kFpfhWords || codebook.words.cols() != kFpfhSize) {
     return absl::InvalidArgumentError(absl::StrCat("features.codebook must be ", layout::kFpfhWords, " x ", kFpfhSize,

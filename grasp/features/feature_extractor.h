@@ -40,6 +40,8 @@ struct FeatureOptions {
 /// Names of every column, in order; stable across versions of the same layout.
 const std::vector<std::string>& FeatureNames();
 const std::vector<FeatureGroup>& FeatureGroups();
+/// True if `name` is a column of a histogram group ("<group>/<bin>" with is_histogram).
+bool IsHistogramFeature(const std::string& name);
 
 struct ObjectCells;
 

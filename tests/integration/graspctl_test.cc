@@ -224,6 +224,16 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   EXPECT_EQ(rows, static_cast<int>(std::count(std::istreambuf_iterator<char>(std::ifstream(dir + "/ds/train/handover.csv").rdbuf()),
                                              std::istreambuf_iterator<char>(), '\n')) - 1);
 
+  // Mode b: the same gen-data directory as demonstrations (clouds + grasps), features by the core.
+  const CommandResult demos = Graspctl(none, "train --demos " + dir + "/ds --label label_handover --remove-plane --task "
+                                             "handover --out " + dir + "/zoo_demos --splits 3 --quiet");
+  ASSERT_EQ(demos.exit_code, 0) << demos.err << demos.out;
+  EXPECT_THAT(demos.out, HasSubstr("demonstrations on 2 clouds"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/zoo_demos/handover/1/model.pb"));
+  const CommandResult both = Graspctl(none, "train --demos " + dir + "/ds --csv " + dir +
+                                            "/ds/train/handover.csv --task handover --out " + dir + "/x");
+  EXPECT_NE(both.exit_code, 0);
+
   auto repository = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(dir + "/zoo"));
   ASSERT_TRUE(repository.ok()) << repository.status();
   TestServer t = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*repository)));
