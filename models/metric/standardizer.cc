@@ -77,4 +77,8 @@ Eigen::MatrixXd Standardizer::Transform(const Eigen::MatrixXd& X) const {
   return Z;
 }
 
+Eigen::MatrixXd Standardizer::TransformClipped(const Eigen::MatrixXd& X) const {
+  return Transform(X).cwiseMax(-kStandardizedClip).cwiseMin(kStandardizedClip);
+}
+
 }  // namespace graspd::models

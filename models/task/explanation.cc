@@ -25,7 +25,7 @@ absl::StatusOr<std::vector<GraspExplanation>> ExplainGrasps(const TaskPredictor&
   absl::StatusOr<Standardizer> standardizer =
       Standardizer::FromParameters(model.feature_mean, model.feature_sd, model.histogram_mask);
   if (!standardizer.ok()) return standardizer.status();
-  const Eigen::MatrixXd Z = standardizer->Transform(features);
+  const Eigen::MatrixXd Z = standardizer->TransformClipped(features);
   const Eigen::ArrayXd m = model.metric_diagonal.array();
   const int top = std::min(top_features, D);
 

@@ -226,7 +226,7 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
     return out;
   }
   // Step 6: z = standardized features; k-NN vote in D_M (Eq. 2).
-  const Eigen::MatrixXd Z = standardizer_.Transform(features);
+  const Eigen::MatrixXd Z = standardizer_.TransformClipped(features);
   // One embedding and one distance pass serve both the k-NN filter (all demonstrations) and
   // the KDE (positives): both use the LMNN diagonal, so they embed identically.
   const RowMatrixXd Zq = knn_.index().Embed(Z);

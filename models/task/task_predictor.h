@@ -1,6 +1,7 @@
 #pragma once
 // Batched prediction of one task model (DESIGN.md request path steps 6-8) over the rows of a
 // feature matrix (candidates x D) and a metric matrix (candidates x metric_names):
+//   z(q) = standardized features, clipped to +-3 sd (Standardizer::TransformClipped)
 //   6. filter: k-NN vote in the LMNN metric (paper 002 §2.1, Eq. 2-3; k = knn_k)
 //        vote(q)   = #{positive demonstrations among the k nearest of z(q)} / k
 //        label(q)  = majority class (KnnClassifier's tie rule); accepted <=> label == 1

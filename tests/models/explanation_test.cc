@@ -1,11 +1,13 @@
 #include "models/task/explanation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "models/metric/standardizer.h"
 #include "models/task/trainer.h"
 #include "tests/models/task_data.h"
 
@@ -74,7 +76,7 @@ TEST(ExplanationTest, ContributionsDecomposeTheDistanceToTheNearestPositive) {
     // Brute force: the nearest positive demonstration in D_M (Eq. 2).
     Eigen::RowVectorXd z = queries.row(r);
     for (int d = 0; d < D; ++d) {
-      if (!m.histogram_mask[d]) z[d] = (z[d] - m.feature_mean[d]) / m.feature_sd[d];
+      if (!m.histogram_mask[d]) z[d] = std::clamp((z[d] - m.feature_mean[d]) / m.feature_sd[d], -3.0, 3.0);
     }
     double best = std::numeric_limits<double>::infinity();
     int best_row = -1;
@@ -106,7 +108,7 @@ TEST(ExplanationTest, TheFeatureMovedAwayFromTheDemonstrationLeads) {
   // Column 0 carries the task label (tests/models/task_data.h), so LMNN gives it weight.
   ASSERT_GT(m.metric_diagonal[0], 0.0);
   Eigen::RowVectorXd q = RawDemonstration(m, FirstPositive(m, 1));
-  q[0] += 3.0 * m.feature_sd[0];
+  q[0] += 1.5 * m.feature_sd[0];
   auto e = ExplainGrasps(p, q, 1);
   ASSERT_TRUE(e.ok()) << e.status();
   ASSERT_EQ((*e)[0].features.size(), 1u);
@@ -115,9 +117,30 @@ TEST(ExplanationTest, TheFeatureMovedAwayFromTheDemonstrationLeads) {
   const GraspExplanation& x = (*e)[0];
   if (x.nearest_demonstration == FirstPositive(m, 1)) {
     EXPECT_EQ(x.features[0].feature, 0);
-    EXPECT_NEAR(x.features[0].contribution, m.metric_diagonal[0] * 3.0, 1e-9);
+    const double z0 = std::min(m.demonstrations(FirstPositive(m, 1), 0) + 1.5, kStandardizedClip);
+    EXPECT_NEAR(x.features[0].contribution, m.metric_diagonal[0] * (z0 - m.demonstrations(FirstPositive(m, 1), 0)), 1e-9);
   }
   EXPECT_GT(x.distance, 0.0);
+}
+
+// A query feature far outside the training distribution (a real sensor's colour statistics
+// against rendered clouds) counts as 3 sd: same votes, KDE and explanation as at 3 sd.
+TEST(ExplanationTest, FarOutFeaturesAreClippedAtThreeSd) {
+  const TaskPredictor& p = Predictor();
+  const TrainedTaskModel& m = p.model();
+  Eigen::MatrixXd q(2, p.feature_dimension());
+  q.row(0) = RawDemonstration(m, FirstPositive(m, 2));
+  q.row(1) = q.row(0);
+  q(0, 1) = m.feature_mean[1] + 50.0 * m.feature_sd[1];
+  q(1, 1) = m.feature_mean[1] + kStandardizedClip * m.feature_sd[1];
+  auto batch = p.Predict(q, Eigen::MatrixXd());
+  ASSERT_TRUE(batch.ok()) << batch.status();
+  EXPECT_EQ(batch->knn_vote[0], batch->knn_vote[1]);
+  EXPECT_NEAR(batch->kde_log_likelihood[0], batch->kde_log_likelihood[1], 1e-9);
+  auto e = ExplainGrasps(p, q, 3);
+  ASSERT_TRUE(e.ok());
+  EXPECT_EQ((*e)[0].nearest_demonstration, (*e)[1].nearest_demonstration);
+  EXPECT_NEAR((*e)[0].distance, (*e)[1].distance, 1e-9);
 }
 
 TEST(ExplanationTest, RejectsBadInput) {
