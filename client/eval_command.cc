@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <memory>
 #include <random>
@@ -38,6 +39,13 @@ std::uint64_t Mix(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
   return z ^ (z >> 31);
 }
 
+// FNV-1a of a task name (a seed stream per task that does not depend on the standard library).
+std::uint64_t Fnv1a(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
+
 // ---- items 1 and 2: models on held-out objects ----
 
 Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs& args) {
@@ -63,7 +71,7 @@ Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs
   j["objects"] = objects.size();
   models::HeldOutKnnOptions options;
   options.splits.num_splits = args.knn_splits;
-  options.splits.seed = Mix(args.seed, 1, std::hash<std::string>{}(task) & 0xffff);
+  options.splits.seed = Mix(args.seed, 1, Fnv1a(task));
   options.lmnn.seed = args.seed;
   options.histogram_mask = t.histogram_mask;
   // 002 §3.2's 25 % per class where whole objects allow it, else 0.75 x the minority fraction.
@@ -449,7 +457,13 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
   if (!args.quiet) err << "eval: k-NN (LMNN vs Euclidean) on held-out objects, " << args.knn_splits << " splits\n";
   Json knn = Json::object();
   if (args.knn_splits > 0) {
-    for (const std::string& task : tasks) knn[task] = KnnHeldOut(*data, task, args);
+    // Tasks are independent: one thread each (the splits inside a task stay sequential, so the
+    // numbers do not depend on the thread count).
+    std::vector<std::future<Json>> futures;
+    for (const std::string& task : tasks) {
+      futures.push_back(std::async(std::launch::async, [&, task] { return KnnHeldOut(*data, task, args); }));
+    }
+    for (std::size_t t = 0; t < tasks.size(); ++t) knn[tasks[t]] = futures[t].get();
   }
   report["knn"] = knn;
   if (args.gp_splits > 0) {

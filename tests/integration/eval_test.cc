@@ -4,6 +4,9 @@
 #include <cmath>
 #include <filesystem>
 #include <set>
+#include <string>
+
+#include <unistd.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -27,7 +30,8 @@ class EvalTest : public ::testing::Test {
     ASSERT_TRUE(repository.ok()) << repository.status();
     server_ = new TestServer(
         TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*repository))));
-    dir_ = new std::string(::testing::TempDir() + "/graspd_eval");
+    // One directory per process: ctest runs the cases of this binary in parallel.
+    dir_ = new std::string(::testing::TempDir() + "/graspd_eval_" + std::to_string(getpid()));
     std::filesystem::remove_all(*dir_);
     // Held out: seed 99 draws other object instances than the zoo's training data (seed 2026).
     const CommandResult gen = Graspctl("127.0.0.1:1", "gen-data --out " + *dir_ + "/heldout --seed 99 --classes "

@@ -4,6 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+
+#include <unistd.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -48,7 +51,9 @@ grasp::Grasp RoundTripped(grasp::Grasp g) {
 class TrainDemosTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "/graspd_demos";
+    // One directory per test and process: ctest runs the cases of this binary in parallel.
+    dir_ = ::testing::TempDir() + "/graspd_demos_" + ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+           "_" + std::to_string(getpid());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     for (const char* name : {"krylon.pcd", "table_mug.pcd"}) {

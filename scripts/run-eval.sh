@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Issue 5's evaluation of the shipped models (graspctl eval, client/eval_command.h), by hand:
+#   1. a held-out data set: graspctl gen-data with seed 7 (the zoo's training data used 2026, so
+#      every object instance is new; eval checks the instance seeds against DATA_MANIFEST.json);
+#   2. graspd on models/zoo at $GRASPD_EVAL_ADDR (default 127.0.0.1:50061);
+#   3. graspctl eval -> bench/results/eval/{report.md, report.json, *.png}.
+# Usage: scripts/run-eval.sh [--small] [DATA_DIR] [OUT_DIR]
+#   full  (default): 21 objects x 2 views, 100 k-NN splits, 10 GP splits, top 5, 10 trials
+#                    (~40 min on 2 cores)
+#   --small:         the CI configuration of tests/integration/eval_test.cc (~1 min)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+small=0
+if [ "${1:-}" = "--small" ]; then small=1; shift; fi
+data="${1:-${TMPDIR:-/tmp}/graspd-eval-data$([ $small = 1 ] && echo -small)}"
+out="${2:-bench/results/eval$([ $small = 1 ] && echo -small)}"
+addr="${GRASPD_EVAL_ADDR:-127.0.0.1:50061}"
+bash scripts/build.sh release graspd graspctl
+G=./build/bin/graspctl
+if [ ! -f "$data/manifest.json" ]; then
+  if [ $small = 1 ]; then
+    $G gen-data --out "$data" --seed 99 --classes mug,glass,knife,bottle --objects 1 --views 1 --grasps 8 --trials 2 \
+      --candidates 200 --quiet
+  else
+    $G gen-data --out "$data" --seed 7 --objects 3 --views 2 --grasps 16 --trials 5 --quiet
+  fi
+fi
+log="${TMPDIR:-/tmp}/graspd-eval.log"
+./build/bin/graspd --listen "$addr" --models models/zoo >"$log" 2>&1 &
+pid=$!
+trap 'kill -TERM $pid 2>/dev/null || true' EXIT
+for _ in $(seq 1 100); do
+  if $G --target "$addr" health >/dev/null 2>&1; then break; fi
+  if ! kill -0 "$pid" 2>/dev/null; then echo "graspd exited; log:"; cat "$log"; exit 1; fi
+  sleep 0.1
+done
+if [ $small = 1 ]; then
+  args=(--tasks handover,lift_up --top 2 --trials 2 --knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5)
+else
+  args=(--top 5 --trials 10 --knn-splits 100 --gp-splits 10 --seed 1 --real-cloud tests/data/krylon.pcd)
+fi
+$G --target "$addr" --timeout-ms 600000 eval --data "$data" --out "$out" \
+  --train-manifest models/zoo/pouring/1/DATA_MANIFEST.json --real-cloud tests/data/table_mug.pcd "${args[@]}"
+echo "report: $out/report.md"
