@@ -332,9 +332,14 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen
   Eigen::VectorXd s = Eigen::VectorXd::Ones(D);
   if (options.unit_variance_descent) {
     const Eigen::RowVectorXd mean = X.colwise().mean();
+    Eigen::VectorXd sd(D);
+    for (int d = 0; d < D; ++d) sd[d] = std::sqrt((X.col(d).array() - mean[d]).square().sum() / n);
+    // Columns constant up to rounding (sd below 1e-6 of the largest, e.g. a feature that only
+    // varies by 1e-16 in float noise) keep s = 1: rescaling them to unit variance would let the
+    // descent move m~ by O(1) and m = m~ / s^2 by 1e30 (seen on the zoo's tool_use data).
+    const double floor = 1e-6 * sd.maxCoeff();
     for (int d = 0; d < D; ++d) {
-      const double sd = std::sqrt((X.col(d).array() - mean[d]).square().sum() / n);
-      if (sd > 0.0 && std::isfinite(1.0 / (sd * sd))) s[d] = sd;
+      if (sd[d] > floor && std::isfinite(1.0 / (sd[d] * sd[d]))) s[d] = sd[d];
     }
   }
   const bool rescaled = (s.array() != 1.0).any();

@@ -85,6 +85,20 @@ TEST(LmnnTest, SmallScaleColumnIsLearned) {
   EXPECT_EQ(fit_plain->loss_history.front(), fit->loss_history.front());  // same E at the same start
 }
 
+// A column that is constant up to float noise (1e-16) must not be rescaled to unit variance:
+// its weight stays near its start instead of exploding (it was 7e30 on the zoo's tool_use data).
+TEST(LmnnTest, ColumnConstantUpToRoundingKeepsAFiniteWeight) {
+  const auto data = InformativeFeatures(200, 6, {0, 3}, 0.9, 22);
+  Eigen::MatrixXd X = Standardizer::Fit(data.X)->Transform(data.X);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 1e-16);
+  for (int i = 0; i < X.rows(); ++i) X(i, 2) = noise(rng);
+  auto fit = FitLmnnDiagonal(X, data.y);
+  ASSERT_TRUE(fit.ok()) << fit.status();
+  EXPECT_TRUE(fit->diagonal.allFinite());
+  EXPECT_LT(fit->diagonal[2], 10.0) << fit->diagonal.transpose();
+}
+
 TEST(LmnnTest, LossDecreasesAndSameSeedGivesIdenticalFit) {
   const auto data = InformativeFeatures(200, 12, {0, 5}, 0.8, 3);
   LmnnOptions options;
