@@ -274,7 +274,8 @@ int Answer(EvalClient& client, const grasp::v1::PointCloud& cloud, const std::ve
   return kOk;
 }
 
-// Shake-tests every distinct grasp of `answers` (same candidate id and pose = one grasp).
+// Shake-tests every distinct grasp of `answers`. Grasps are told apart by candidate id: the
+// requests of one cloud share seed and candidate count, so synthesis gives each id one pose.
 int ShakeAnswers(EvalClient& client, const grasp::v1::SimObject& object, const CloudAnswers& answers,
                  const EvalArgs& args, std::uint64_t seed, std::map<std::uint32_t, grasp::v1::GraspShakeResult>* out,
                  std::ostream& err) {
