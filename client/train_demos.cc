@@ -29,19 +29,6 @@ struct Row {
   int success = -1;  // -1 = no success column
 };
 
-grasp::PointCloud FiniteOnly(const grasp::PointCloud& in) {
-  grasp::PointCloud out;
-  out.viewpoint = in.viewpoint;
-  out.frame_id = in.frame_id;
-  for (std::size_t i = 0; i < in.points.size(); ++i) {
-    if (!in.points[i].allFinite()) continue;
-    out.points.push_back(in.points[i]);
-    if (in.has_normals()) out.normals.push_back(in.normals[i]);
-    if (in.has_rgb()) out.rgb.push_back(in.rgb[i]);
-  }
-  return out;
-}
-
 absl::StatusOr<std::vector<Row>> ReadRows(const std::filesystem::path& csv, const DemoDirOptions& options,
                                           std::size_t* skipped) {
   std::ifstream in(csv);
@@ -167,7 +154,7 @@ absl::StatusOr<models::TrainingSet> TrainingSetFromDemoDir(const std::string& di
     std::vector<grasp::Grasp> grasps;
     for (int i : by_cloud[name]) grasps.push_back((*rows)[i].grasp);
     absl::StatusOr<grasp::EvaluateResult> result =
-        grasp::EvaluateGrasps(FiniteOnly(*cloud), grasp::Scene{}, spec, grasps, plan);
+        grasp::EvaluateGrasps(*cloud, grasp::Scene{}, spec, grasps, plan);
     if (!result.ok()) return absl::InvalidArgumentError(absl::StrCat(path.string(), ": ", result.status().message()));
     for (std::size_t j = 0; j < grasps.size(); ++j, ++out_row) {
       const Row& r = (*rows)[by_cloud[name][j]];

@@ -11,7 +11,7 @@
 //   width_m                opening between the pads [m]
 //   <label column>         1 = the grasp suits the task, 0 = it does not, empty = skip the row
 //   success (optional)     1 = held in a shake test, 0 = dropped: the GP's labels (no GP without)
-// Other columns are ignored. Clouds are read once each; non-finite points are dropped.
+// Other columns are ignored. Clouds are read once each; preprocessing drops their non-finite points.
 #include <cstdint>
 #include <ostream>
 #include <string>

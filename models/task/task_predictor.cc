@@ -6,6 +6,7 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "models/eval/split_rows.h"
 #include "models/gp/logistic_gaussian_integral.h"
 
 namespace graspd::models {
@@ -126,11 +127,6 @@ absl::Status CheckPosteriorConsistency(const TrainedTaskModel& m, const ArdSeKer
   return absl::OkStatus();
 }
 
-Eigen::MatrixXd SelectColumns(const Eigen::MatrixXd& X, const std::vector<int>& cols) {
-  Eigen::MatrixXd out(X.rows(), static_cast<Eigen::Index>(cols.size()));
-  for (std::size_t c = 0; c < cols.size(); ++c) out.col(static_cast<Eigen::Index>(c)) = X.col(cols[c]);
-  return out;
-}
 
 }  // namespace
 

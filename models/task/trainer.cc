@@ -11,6 +11,7 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "models/eval/random_splits.h"
+#include "models/eval/split_rows.h"
 #include "models/metric/standardizer.h"
 #include "models/stats/pca.h"
 #include "models/task/task_predictor.h"
@@ -21,35 +22,6 @@ namespace {
 // Seeds of the independent random streams, all derived from TrainOptions::seed.
 constexpr std::uint64_t kLmnnStream = 101, kKnnSplitStream = 202, kGpStream = 303, kGpSplitStream = 404,
                         kGpSubsetStream = 505;
-
-Eigen::MatrixXd Rows(const Eigen::MatrixXd& X, const std::vector<int>& idx) {
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(idx.size()), X.cols());
-  for (std::size_t i = 0; i < idx.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = X.row(idx[i]);
-  return out;
-}
-
-Eigen::VectorXi Entries(const Eigen::VectorXi& v, const std::vector<int>& idx) {
-  Eigen::VectorXi out(static_cast<Eigen::Index>(idx.size()));
-  for (std::size_t i = 0; i < idx.size(); ++i) out[static_cast<Eigen::Index>(i)] = v[idx[i]];
-  return out;
-}
-
-Eigen::MatrixXd Columns(const Eigen::MatrixXd& X, const std::vector<int>& cols) {
-  Eigen::MatrixXd out(X.rows(), static_cast<Eigen::Index>(cols.size()));
-  for (std::size_t c = 0; c < cols.size(); ++c) out.col(static_cast<Eigen::Index>(c)) = X.col(cols[c]);
-  return out;
-}
-
-void MeanSd(const std::vector<double>& v, double* mean, double* sd) {
-  *mean = 0.0;
-  *sd = 0.0;
-  if (v.empty()) return;
-  for (double x : v) *mean += x;
-  *mean /= static_cast<double>(v.size());
-  if (v.size() < 2) return;
-  for (double x : v) *sd += (x - *mean) * (x - *mean);
-  *sd = std::sqrt(*sd / (static_cast<double>(v.size()) - 1.0));
-}
 
 // Labels must be 0/1 with both classes; `min_per_class` of each.
 absl::Status CheckBinaryLabels(const Eigen::VectorXi& labels, const char* what, int min_per_class) {
@@ -154,7 +126,7 @@ absl::StatusOr<GpPipeline> FitGpPipeline(const Eigen::MatrixXd& metrics, const E
   if (!tests.ok()) return tests.status();
   out.tests = *std::move(tests);
   out.selected = SelectSmallestP(out.tests, options.num_selected_metrics);
-  const Eigen::MatrixXd selected = Columns(metrics, out.selected);
+  const Eigen::MatrixXd selected = SelectColumns(metrics, out.selected);
   PcaOptions pca_options;
   pca_options.standardize = true;
   pca_options.num_components = options.num_components;
@@ -171,8 +143,8 @@ absl::StatusOr<GpPipeline> FitGpPipeline(const Eigen::MatrixXd& metrics, const E
     std::shuffle(order.begin(), order.end(), rng);
     order.resize(static_cast<std::size_t>(options.gp_max_points));
     std::sort(order.begin(), order.end());
-    U = Rows(U, order);
-    s = Entries(success, order);
+    U = SelectRows(U, order);
+    s = SelectEntries(success, order);
     if (absl::Status st = CheckBinaryLabels(s, "GP training subset", 1); !st.ok()) return st;
   }
   // y = 2 s - 1 in {-1, +1}.
@@ -190,7 +162,7 @@ absl::StatusOr<GpPipeline> FitGpPipeline(const Eigen::MatrixXd& metrics, const E
 }
 
 Eigen::VectorXd PredictPipeline(const GpPipeline& p, const Eigen::MatrixXd& metrics) {
-  return p.gp.Predict(p.pca.Transform(Columns(metrics, p.selected))).probability;
+  return p.gp.Predict(p.pca.Transform(SelectColumns(metrics, p.selected))).probability;
 }
 
 void Fnv1a(const void* data, std::size_t bytes, std::uint64_t* h) {
@@ -349,7 +321,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   progress.Begin("KDE");
   KdeOptions kde_options = options.kde;
   kde_options.k = options.k;
-  absl::StatusOr<KdeRanker> kde = KdeRanker::Fit(Rows(Z, positive_rows), lmnn->diagonal, kde_options);
+  absl::StatusOr<KdeRanker> kde = KdeRanker::Fit(SelectRows(Z, positive_rows), lmnn->diagonal, kde_options);
   if (!kde.ok()) return kde.status();
 
   model.task = options.task;
@@ -388,19 +360,21 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
       std::vector<int> pooled_truth;
       for (std::size_t s = 0; s < splits->size(); ++s) {
         const TrainTestSplit& split = (*splits)[s];
-        absl::StatusOr<GpPipeline> fit = FitGpPipeline(Rows(data.metrics, split.train),
-                                                       Entries(data.success_labels, split.train), options,
+        absl::StatusOr<GpPipeline> fit = FitGpPipeline(SelectRows(data.metrics, split.train),
+                                                       SelectEntries(data.success_labels, split.train), options,
                                                        options.seed + 1000 * (s + 1), progress.UnitCallback());
         if (!fit.ok()) return fit.status();
-        const Eigen::VectorXi yte = Entries(data.success_labels, split.test);
-        const Eigen::VectorXd p = PredictPipeline(*fit, Rows(data.metrics, split.test));
+        const Eigen::VectorXi yte = SelectEntries(data.success_labels, split.test);
+        const Eigen::VectorXd p = PredictPipeline(*fit, SelectRows(data.metrics, split.test));
         absl::StatusOr<double> auc = MannWhitneyAuc(p, yte);
         if (!auc.ok()) return auc.status();
         report.gp_auc.push_back(*auc);
         pooled_scores.insert(pooled_scores.end(), p.data(), p.data() + p.size());
         pooled_truth.insert(pooled_truth.end(), yte.data(), yte.data() + yte.size());
       }
-      MeanSd(report.gp_auc, &report.gp_auc_mean, &report.gp_auc_sd);
+      const MeanSd auc = MeanAndSd(report.gp_auc);
+      report.gp_auc_mean = auc.mean;
+      report.gp_auc_sd = auc.sd;
       const Eigen::Map<const Eigen::VectorXd> scores(pooled_scores.data(), static_cast<Eigen::Index>(pooled_scores.size()));
       const Eigen::Map<const Eigen::VectorXi> truth(pooled_truth.data(), static_cast<Eigen::Index>(pooled_truth.size()));
       absl::StatusOr<std::vector<RocPoint>> roc = RocCurve(scores, truth);
