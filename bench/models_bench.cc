@@ -223,9 +223,10 @@ void BM_TaskPredictorFilterAndRank(benchmark::State& state) {
 BENCHMARK(BM_TaskPredictorFilterAndRank)->Unit(benchmark::kMillisecond);
 
 // The float distance kernels alone (store mode: the full 2,000 x 1,000 matrix, 104 dims).
-// Argument: 0 = AVX-512, 1 = AVX2, 2 = portable (Eigen); a kernel the CPU lacks falls back.
+// Argument: 0 = AMX (bfloat16 inner products), 1 = AVX-512, 2 = AVX2, 3 = portable (Eigen); a
+// kernel the CPU lacks falls back (counter "kernel": the DistanceKernel value that ran).
 void BM_DistanceKernel(benchmark::State& state) {
-  const DistanceKernel kernels[] = {DistanceKernel::kAvx512, DistanceKernel::kAvx2, DistanceKernel::kPortable};
+  const DistanceKernel kernels[] = {DistanceKernel::kAmx, DistanceKernel::kAvx512, DistanceKernel::kAvx2, DistanceKernel::kPortable};
   std::mt19937_64 rng(11);
   std::normal_distribution<float> normal(0.0f, 1.0f);
   Eigen::MatrixXf X(2000, 104), Q(1000, 104);
@@ -241,7 +242,7 @@ void BM_DistanceKernel(benchmark::State& state) {
   state.counters["GFLOPs"] = benchmark::Counter(2.0 * 2000 * 1000 * 104 * static_cast<double>(state.iterations()),
                                                 benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_DistanceKernel)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DistanceKernel)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
 // Whole trainer on 500 demonstrations x 104 + 1,000 metric rows x 12 with 10 LMNN/Euclidean
 // splits and 2 GP evaluation splits (what `graspctl train` runs, scaled down).

@@ -138,9 +138,10 @@ void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k
     subset_pos[subset[p]] = p;
     if (ks > 0) penalty[subset[p]] = 0.0f;
   }
-  // margin_q = 2 e_q, e_q = c (|z_q|^2 + max_x |z_x|^2): the float error bound (header).
+  // margin_q = 2 e_q, e_q = c (|z_q|^2 + max_x |z_x|^2) + c_abs: the kernel's error bound (header).
   const Eigen::VectorXd margin =
-      2.0 * packed_.ErrorBoundFactor() * (Zq.rowwise().squaredNorm().array() + max_ref_norm2_).matrix();
+      2.0 * (packed_.ErrorBoundFactor() * (Zq.rowwise().squaredNorm().array() + max_ref_norm2_) +
+             packed_.AbsoluteErrorBound()).matrix();
   const auto identity = [](int i) { return i; };
   const auto subset_row = [&subset](int p) { return subset[p]; };
   Eigen::MatrixXf D2t;  // n x block: column r = float squared distances of query b0 + r
@@ -150,7 +151,7 @@ void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k
   // rows have arrived (they are scattered over the references, usually outside L2).
   std::vector<std::vector<Neighbour>> cand_all(kQueryBlock), cand_subset(kQueryBlock);
   std::vector<int> hits;
-  const bool simd_scan = packed_.kernel() == DistanceKernel::kAvx512;
+  const bool simd_scan = packed_.kernel() == DistanceKernel::kAvx512 || packed_.kernel() == DistanceKernel::kAmx;
   const auto prefetch_row = [this](int row) {
     const char* p = reinterpret_cast<const char*>(Zd_.data() + static_cast<std::ptrdiff_t>(row) * Zd_.cols());
     for (std::size_t byte = 0; byte < Zd_.cols() * sizeof(double); byte += 64) __builtin_prefetch(p + byte);

@@ -5,12 +5,13 @@
 // nothing to any distance, so dropping it is exact and saves work.
 // Queries are batched: the squared distances of a block of 16 queries to every reference
 // come from one blocked matrix product in single precision (|z_q|^2 + |z_x|^2 - 2 z_q . z_x;
-// PackedReferences, AVX-512 or AVX2 when the CPU has it). Per query, two vectorized passes
+// PackedReferences: AMX tiles with bfloat16 inner products, AVX-512 or AVX2, whichever the
+// CPU has; the bfloat16 pass only widens e_q below, so it selects a few more candidates). Per query, two vectorized passes
 // over its column of float distances select the candidates (column_scan.h):
 //   1. lane minima: l_j = min over i = j (mod 64) of d_i; T' = k-th smallest l_j. The l_j are
 //      k distinct entries, so T' >= T, the k-th smallest float distance;
 //   2. candidates = { i : d_i <= T' + 2 e_q } (usually about k of them).
-// Exact despite float: e_q = c (|z_q|^2 + max_x |z_x|^2) bounds the float error of every
+// Exact despite float: e_q = c (|z_q|^2 + max_x |z_x|^2) + c_abs bounds the float error of every
 // distance of query q (PackedReferences::ErrorBoundFactor). k references have true distance
 // <= T + e_q, so the k-th true distance is <= T + e_q, and the float value of each true
 // k-nearest is <= T + 2 e_q <= T' + 2 e_q: all of them are candidates. The candidates are

@@ -4,6 +4,7 @@
 #include "models/metric/metric_neighbour_index.h"
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -14,7 +15,7 @@
 namespace graspd::models {
 namespace {
 
-const DistanceKernel kKernels[] = {DistanceKernel::kAvx512, DistanceKernel::kAvx2, DistanceKernel::kPortable};
+const DistanceKernel kKernels[] = {DistanceKernel::kAmx, DistanceKernel::kAvx512, DistanceKernel::kAvx2, DistanceKernel::kPortable};
 
 // The k nearest rows of `rows` (indices into X) to q in metric m, by (double distance, index).
 std::vector<Neighbour> BruteForce(const Eigen::MatrixXd& X, const Eigen::VectorXd& m, const Eigen::RowVectorXd& q,
@@ -137,6 +138,26 @@ TEST(MetricNeighbourIndexExactTest, LargeOffsetsKeepExactOrder) {
   Eigen::MatrixXd X = Gaussian(400, 10, 12).array() * 1e-2 + 300.0;
   Eigen::MatrixXd Q = Gaussian(20, 10, 13).array() * 1e-2 + 300.0;
   CheckAgainstBruteForce(X, Eigen::VectorXd::Ones(10), Q, 5, {0, 1, 2, 3, 4, 5, 6, 7}, 3, "offset");
+}
+
+TEST(MetricNeighbourIndexExactTest, NearTiesBetweenBfloat16AndFloatResolution) {
+  // Neighbours whose distances differ by 1e-3 .. 1e-6 relative: the same in one bfloat16
+  // (8 bits), apart in float. The AMX path's split inner product and its wider margin must
+  // still return exactly the brute-force order; the other paths must too.
+  Eigen::MatrixXd X = Gaussian(640, 40, 21);
+  const Eigen::MatrixXd Q = Gaussian(32, 40, 22);
+  for (int q = 0; q < Q.rows(); ++q) {
+    for (int c = 0; c < 12; ++c) {
+      X.row(20 * q + c) = Q.row(q) + Eigen::RowVectorXd::Constant(40, 0.25);
+      X(20 * q + c, c % 40) += (c % 2 ? 1.0 : -1.0) * std::pow(10.0, -3.0 - c / 4.0);
+    }
+  }
+  Eigen::VectorXd m = Eigen::VectorXd::Ones(40);
+  m[3] = 7.5;
+  m[17] = 0.0;
+  std::vector<int> subset;
+  for (int i = 0; i < 640; i += 3) subset.push_back(i);
+  for (int k : {1, 5, 9}) CheckAgainstBruteForce(X, m, Q, k, subset, k, "bf16 near ties k " + std::to_string(k));
 }
 
 }  // namespace
