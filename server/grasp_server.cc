@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
+#include "grasp/features/feature_extractor.h"
 #include "server/grasp_planner_service.h"
 #include "server/gripper_sim_service.h"
 #include "server/request_tracker.h"
@@ -53,6 +54,14 @@ absl::StatusOr<std::unique_ptr<GraspServer>> GraspServer::Start(ServerOptions op
   self->tracker_ = std::make_unique<RequestTracker>();
   self->pool_ = std::make_unique<WorkerPool>(self->options_.ResolvedWorkerThreads(), self->options_.queue_capacity);
   if (self->options_.serve_planner) {
+    // The feature tables (FPFH codebook, OpenCV's Lab tables) are built on first use: build
+    // them now, before health says SERVING, so the first request that describes grasps does not
+    // pay for them (measured: features stage 120-200 ms on the first request after start, 5-7 ms
+    // after).
+    const auto warm_start = std::chrono::steady_clock::now();
+    grasp::WarmUpFeatureTables();
+    spdlog::debug("feature tables ready in {:.1f} ms",
+                  std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warm_start).count());
     self->service_ = std::make_unique<GraspPlannerService>(self->options_, self->registry_, self->pool_.get(),
                                                            self->tracker_.get());
   }

@@ -77,6 +77,12 @@ void Subsample(const std::vector<std::uint32_t>& region, int max_points, std::ve
 }  // namespace
 
 const std::vector<std::string>& FeatureNames() { return GetLayout().names; }
+
+void WarmUpFeatureTables() {
+  (void)FpfhCodebook::Default();
+  (void)ColourChart();
+  (void)FeatureNames();
+}
 const std::vector<FeatureGroup>& FeatureGroups() { return GetLayout().groups; }
 
 bool IsHistogramFeature(const std::string& name) {

@@ -45,6 +45,12 @@ bool IsHistogramFeature(const std::string& name);
 
 struct ObjectCells;
 
+/// Builds the process-wide tables the first ComputeFeatures call would otherwise build: the
+/// built-in FPFH codebook (seeded k-means) and OpenCV's Lab conversion tables behind
+/// ColourChart(). Together ~120-200 ms once; a server calls this before it reports SERVING.
+/// Idempotent and thread-safe (function-local statics).
+void WarmUpFeatureTables();
+
 /// One row per grasp, FeatureNames().size() columns. Pure function of its inputs.
 /// `cells`: BuildObjectCells(cloud) when the caller already has it (the request path builds it
 /// once for every stage); null = built here. Same result either way.
