@@ -12,6 +12,7 @@
 #include <grpcpp/grpcpp.h>
 #include <nlohmann/json.hpp>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "client/command_util.h"
@@ -48,7 +49,8 @@ std::uint64_t Fnv1a(const std::string& text) {
 
 // ---- items 1 and 2: models on held-out objects ----
 
-Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs& args) {
+// `shrinkage`: the served model's lmnn_shrinkage (trainer step 5a), applied to each split's LMNN.
+Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs& args, double shrinkage) {
   const EvalGraspTable& t = data.grasps;
   Json j = {{"task", task}};
   const auto it = t.task_labels.find(task);
@@ -74,6 +76,7 @@ Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs
   options.splits.seed = Mix(args.seed, 1, Fnv1a(task));
   options.lmnn.seed = args.seed;
   options.histogram_mask = t.histogram_mask;
+  options.lmnn_shrinkage = shrinkage;
   // 002 §3.2's 25 % per class where whole objects allow it, else 0.75 x the minority fraction.
   options.splits.min_class_fraction = models::FeasibleClassFloor(labels);
   j["min_class_fraction"] = options.splits.min_class_fraction;
@@ -92,6 +95,10 @@ Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs
   j["euclidean_mean"] = knn->euclidean_mean;
   j["euclidean_sd"] = knn->euclidean_sd;
   j["lmnn_accuracy"] = knn->lmnn_accuracy;
+  j["shipped_lmnn_shrinkage"] = knn->shrinkage;
+  j["shrunk_mean"] = knn->shrunk_mean;
+  j["shrunk_sd"] = knn->shrunk_sd;
+  j["shrunk_accuracy"] = knn->shrunk_accuracy;
   j["euclidean_accuracy"] = knn->euclidean_accuracy;
   // The five most relevant features (mean LMNN weight over splits, 002 Fig. 7).
   std::vector<int> order(static_cast<std::size_t>(knn->weight_mean.size()));
@@ -106,7 +113,9 @@ Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs
   return j;
 }
 
-Json GpHeldOut(const EvalDataset& data, const EvalArgs& args) {
+// `models`: ServedTasks' records; each served model's GP input variant (trainer step 5b) is
+// evaluated too when DefaultGpVariants does not contain it.
+Json GpHeldOut(const EvalDataset& data, const EvalArgs& args, const Json& models) {
   const EvalGraspTable& t = data.grasps;
   Json j = {{"rows", t.metrics.rows()}, {"positives", t.success.sum()}, {"objects", data.objects.size()},
             {"metric_names", t.metric_names}};
@@ -114,6 +123,21 @@ Json GpHeldOut(const EvalDataset& data, const EvalArgs& args) {
   options.splits.num_splits = args.gp_splits;
   options.splits.seed = Mix(args.seed, 2, 0);
   options.gp.seed = args.seed;
+  const int M = static_cast<int>(t.metrics.cols());
+  options.variants = models::DefaultGpVariants(M);
+  for (const auto& [task, m] : models.items()) {
+    if (!m.contains("gp_num_selected") || !m.contains("gp_num_components")) continue;
+    models::GpVariant v;
+    v.num_selected = std::min(M, m["gp_num_selected"].get<int>());
+    v.ttest_selection = v.num_selected < M;
+    v.num_components = std::min(v.num_selected, m["gp_num_components"].get<int>());
+    bool seen = false;
+    for (const models::GpVariant& u : options.variants) {
+      seen = seen || (u.ttest_selection == v.ttest_selection && u.num_selected == v.num_selected &&
+                      u.num_components == v.num_components);
+    }
+    if (!seen) options.variants.push_back(v);
+  }
   const auto start = std::chrono::steady_clock::now();
   absl::StatusOr<std::vector<models::GpVariantResult>> results =
       models::EvaluateGpHeldOut(t.metrics, t.success, t.object, options);
@@ -377,6 +401,16 @@ std::vector<std::string> ServedTasks(EvalClient& client, const EvalArgs& args, J
   for (const auto& t : tasks.tasks()) {
     if (t.status() != grasp::v1::SERVING) continue;
     (*models)[t.task()] = {{"version", t.version()}, {"data_hash", t.metadata().count("data_hash") ? t.metadata().at("data_hash") : ""}};
+    // Trainer step 5's choices (absent in models trained before it: unshrunk LMNN, t-test 3 x 3).
+    Json& m = (*models)[t.task()];
+    m["lmnn_shrinkage"] = t.training_metrics().count("lmnn_shrinkage") ? t.training_metrics().at("lmnn_shrinkage") : 0.0;
+    int selected = 3, components = 3;
+    if (t.metadata().count("option.num_selected_metrics")) {
+      (void)absl::SimpleAtoi(t.metadata().at("option.num_selected_metrics"), &selected);
+    }
+    if (t.metadata().count("option.num_components")) (void)absl::SimpleAtoi(t.metadata().at("option.num_components"), &components);
+    m["gp_num_selected"] = selected;
+    m["gp_num_components"] = components;
     if (args.tasks.empty() || std::find(args.tasks.begin(), args.tasks.end(), t.task()) != args.tasks.end()) {
       served.push_back(t.task());
     }
@@ -462,14 +496,16 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
     // numbers do not depend on the thread count).
     std::vector<std::future<Json>> futures;
     for (const std::string& task : tasks) {
-      futures.push_back(std::async(std::launch::async, [&, task] { return KnnHeldOut(*data, task, args); }));
+      const double shrinkage = served_models.contains(task) ? served_models[task].value("lmnn_shrinkage", 0.0) : 0.0;
+      futures.push_back(std::async(std::launch::async,
+                                   [&, task, shrinkage] { return KnnHeldOut(*data, task, args, shrinkage); }));
     }
     for (std::size_t t = 0; t < tasks.size(); ++t) knn[tasks[t]] = futures[t].get();
   }
   report["knn"] = knn;
   if (args.gp_splits > 0) {
     if (!args.quiet) err << "eval: GP AUC variants on held-out objects, " << args.gp_splits << " splits\n";
-    report["gp"] = GpHeldOut(*data, args);
+    report["gp"] = GpHeldOut(*data, args, served_models);
   }
 
   // Item 3: the service on DIR's clouds, simulated on the true meshes, judged by the teacher.

@@ -44,6 +44,22 @@ const Json* ShippedGpVariant(const Json& gp) {
   return first;
 }
 
+// The variant with `selected` metrics (all metrics = no t-test) and `components` PCs, or null.
+const Json* GpVariantOf(const Json& gp, int selected, int components) {
+  if (!gp.contains("variants")) return nullptr;
+  int M = 0;
+  for (const Json& v : gp["variants"]) M = std::max(M, v["num_selected"].get<int>());
+  selected = std::min(selected, M);
+  components = std::min(components, selected);
+  for (const Json& v : gp["variants"]) {
+    if (v["num_selected"] == selected && v["num_components"] == components &&
+        v["ttest_selection"].get<bool>() == (selected < M)) {
+      return &v;
+    }
+  }
+  return nullptr;
+}
+
 const Json* BestGpVariant(const Json& gp) {
   const Json* best = nullptr;
   if (!gp.contains("variants")) return nullptr;
@@ -78,13 +94,30 @@ void Targets(const Json& report, std::ostream& md) {
   }
   for (const auto& [task, k] : report["knn"].items()) {
     if (!k.contains("lmnn_mean")) continue;
-    const double diff = k["lmnn_mean"].get<double>() - k["euclidean_mean"].get<double>();
-    row("LMNN >= Euclidean 5-NN (accuracy difference)", task, diff, diff >= 0.0, false);
+    // The shipped configuration: LMNN shrunk by the model's lambda (equal to LMNN at lambda 0).
+    const double lmnn = k.value("shrunk_mean", k["lmnn_mean"].get<double>());
+    const double diff = lmnn - k["euclidean_mean"].get<double>();
+    row(absl::StrFormat("LMNN (shipped shrinkage %g) >= Euclidean 5-NN (accuracy difference)",
+                        k.value("shipped_lmnn_shrinkage", 0.0)),
+        task, diff, diff >= 0.0, false);
   }
   if (report.contains("gp")) {
-    if (const Json* v = ShippedGpVariant(report["gp"]); v != nullptr) {
-      row(absl::StrCat("GP AUC >= 0.90 (", VariantName(*v), ", as shipped)"), "all", (*v)["auc_mean"].get<double>(),
-          (*v)["auc_mean"].get<double>() >= kAucTarget, false);
+    bool per_task = false;
+    if (report.contains("models")) {
+      for (const auto& [task, m] : report["models"].items()) {
+        if (!m.contains("gp_num_selected")) continue;
+        const Json* v = GpVariantOf(report["gp"], m["gp_num_selected"].get<int>(), m["gp_num_components"].get<int>());
+        if (v == nullptr) continue;
+        per_task = true;
+        row(absl::StrCat("GP AUC >= 0.90 (", VariantName(*v), ", as shipped)"), task, (*v)["auc_mean"].get<double>(),
+            (*v)["auc_mean"].get<double>() >= kAucTarget, false);
+      }
+    }
+    if (!per_task) {
+      if (const Json* v = ShippedGpVariant(report["gp"]); v != nullptr) {
+        row(absl::StrCat("GP AUC >= 0.90 (", VariantName(*v), ", as shipped)"), "all", (*v)["auc_mean"].get<double>(),
+            (*v)["auc_mean"].get<double>() >= kAucTarget, false);
+      }
     }
   }
   md << "\n";
@@ -104,15 +137,16 @@ std::vector<models::RocPoint> RocFromJson(const Json& roc) {
 absl::Status Plots(const Json& report, const std::filesystem::path& dir) {
   // k-NN accuracies.
   std::vector<std::string> tasks;
-  std::vector<std::vector<double>> knn(2);
+  std::vector<std::vector<double>> knn(3);
   for (const auto& [task, k] : report["knn"].items()) {
     if (!k.contains("lmnn_mean")) continue;
     tasks.push_back(task);
     knn[0].push_back(k["lmnn_mean"].get<double>());
-    knn[1].push_back(k["euclidean_mean"].get<double>());
+    knn[1].push_back(k.value("shrunk_mean", k["lmnn_mean"].get<double>()));
+    knn[2].push_back(k["euclidean_mean"].get<double>());
   }
   if (!tasks.empty()) {
-    if (absl::Status s = PlotGroupedBars(tasks, {"LMNN 5-NN", "Euclidean 5-NN"}, knn, 1.0, 0.0,
+    if (absl::Status s = PlotGroupedBars(tasks, {"LMNN 5-NN", "LMNN shrunk (shipped lambda)", "Euclidean 5-NN"}, knn, 1.0, 0.0,
                                          "task accuracy on held-out objects", (dir / "knn.png").string());
         !s.ok()) {
       return s;
@@ -192,21 +226,28 @@ std::string EvalSummaryMarkdown(const Json& report) {
   if (!report["knn"].empty()) {
   md << "## 1. LMNN vs Euclidean 5-NN on held-out objects (" << c["knn_splits"]
      << " random 70/30 splits by object, paper 002 Fig. 4)\n\n";
-  md << "| task | rows | positives | objects | LMNN 5-NN | Euclidean 5-NN | most relevant features (LMNN weight) |\n"
-        "|---|---|---|---|---|---|---|\n";
+  md << "LMNN is refitted on each split's training objects; \"shipped lambda\" shrinks that fit toward Euclidean by the "
+        "served model's lmnn_shrinkage (chosen by the trainer's object-grouped CV on its own objects).\n\n";
+  md << "| task | rows | positives | objects | LMNN 5-NN | LMNN, shipped lambda | Euclidean 5-NN | most relevant features (LMNN weight) |\n"
+        "|---|---|---|---|---|---|---|---|\n";
   for (const auto& [task, k] : report["knn"].items()) {
     if (k.contains("error")) {
       md << "| " << task << " | " << k.value("rows", 0) << " | " << k.value("positives", 0) << " | "
-         << k.value("objects", 0) << " | not evaluated: " << k["error"].get<std::string>() << " | | |\n";
+         << k.value("objects", 0) << " | not evaluated: " << k["error"].get<std::string>() << " | | | |\n";
       continue;
     }
     std::vector<std::string> top;
     for (const Json& w : k["top_weights"]) {
       top.push_back(absl::StrFormat("%s (%.2f)", w["feature"].get<std::string>(), w["weight_mean"].get<double>()));
     }
-    md << absl::StrFormat("| %s | %d | %d | %d | %.3f ± %.3f | %.3f ± %.3f | %s |\n", task, k["rows"].get<int>(),
+    const std::string shrunk =
+        k.contains("shrunk_mean")
+            ? absl::StrFormat("%.3f ± %.3f (lambda %g)", k["shrunk_mean"].get<double>(), k["shrunk_sd"].get<double>(),
+                              k.value("shipped_lmnn_shrinkage", 0.0))
+            : std::string("—");
+    md << absl::StrFormat("| %s | %d | %d | %d | %.3f ± %.3f | %s | %.3f ± %.3f | %s |\n", task, k["rows"].get<int>(),
                           k["positives"].get<int>(), k["objects"].get<int>(), k["lmnn_mean"].get<double>(),
-                          k["lmnn_sd"].get<double>(), k["euclidean_mean"].get<double>(), k["euclidean_sd"].get<double>(),
+                          k["lmnn_sd"].get<double>(), shrunk, k["euclidean_mean"].get<double>(), k["euclidean_sd"].get<double>(),
                           absl::StrJoin(top, ", "));
   }
   md << "\n";

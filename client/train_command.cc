@@ -28,6 +28,8 @@
 namespace graspd::client {
 namespace {
 
+constexpr char kObjectIndexColumn[] = "object_index";  // gen-data's per-task tables
+
 nlohmann::json ConfusionJson(const models::ConfusionMatrix& m) {
   nlohmann::json rows = nlohmann::json::array();
   for (Eigen::Index r = 0; r < m.counts.rows(); ++r) {
@@ -65,6 +67,7 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
         {"lmnn_confusion", ConfusionJson(r.knn.lmnn_confusion)},
         {"euclidean_confusion", ConfusionJson(r.knn.euclidean_confusion)}}},
       {"lmnn_feature_weights", weights},
+      {"lmnn_shrinkage", r.lmnn_shrinkage},
       {"has_gp", r.has_gp}};  // no wall time here: the report is part of the reproducible model directory
   if (r.has_gp) {
     out["gp"] = {{"auc_mean", r.gp_auc_mean},
@@ -75,6 +78,29 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
                  {"selected_metrics", selected},
                  {"log_marginal_likelihood", r.gp_log_marginal}};
   }
+  // Object-grouped model selection (trainer step 5, our addition).
+  nlohmann::json selection = {{"knn_folds_used", r.knn_selection_folds_used}, {"gp_folds_used", r.gp_selection_folds_used}};
+  if (r.knn_selection_folds_used > 0) {
+    nlohmann::json c = nlohmann::json::array();
+    for (std::size_t i = 0; i < r.shrinkage_grid.size(); ++i) {
+      c.push_back({{"lambda", r.shrinkage_grid[i]}, {"grouped_cv_accuracy", r.shrinkage_cv_accuracy[i]}});
+    }
+    selection["lmnn_shrinkage_candidates"] = c;
+  }
+  if (r.gp_selection_folds_used > 0) {
+    nlohmann::json c = nlohmann::json::array();
+    for (std::size_t i = 0; i < r.gp_variants.size(); ++i) {
+      nlohmann::json e = {{"num_selected_metrics", r.gp_variants[i].num_selected_metrics},
+                          {"num_components", r.gp_variants[i].num_components}};
+      e["grouped_cv_auc"] = std::isfinite(r.gp_variant_cv_auc[i]) ? nlohmann::json(r.gp_variant_cv_auc[i]) : nlohmann::json();
+      c.push_back(e);
+    }
+    selection["gp_variant_candidates"] = c;
+  }
+  selection["lmnn_shrinkage"] = r.lmnn_shrinkage;
+  selection["gp_num_selected_metrics"] = r.gp_variant.num_selected_metrics;
+  selection["gp_num_components"] = r.gp_variant.num_components;
+  out["grouped_selection"] = selection;
   return out;
 }
 
@@ -131,6 +157,19 @@ static absl::StatusOr<models::TrainingSet> TrainingSetFromCsv(const TrainArgs& a
   if (table->ColumnIndex(args.success_column) >= 0) columns.success_column = args.success_column;
   else columns.success_column.clear();
   for (absl::string_view c : absl::StrSplit(args.ignore, ',', absl::SkipEmpty())) columns.ignore_columns.emplace_back(c);
+  // The group column, and gen-data's object_index even without --group, are never features.
+  int group_index = -1;
+  if (!args.group_column.empty()) {
+    group_index = table->ColumnIndex(args.group_column);
+    if (group_index < 0) {
+      return absl::InvalidArgumentError(absl::StrCat("--group column '", args.group_column, "' is not a column of ",
+                                                     args.csv_path, " (gen-data's tables have 'object_index')"));
+    }
+    columns.ignore_columns.push_back(args.group_column);
+  }
+  if (args.group_column != kObjectIndexColumn && table->ColumnIndex(kObjectIndexColumn) >= 0) {
+    columns.ignore_columns.push_back(kObjectIndexColumn);
+  }
   for (const std::string& c : table->columns) {
     if (!args.metric_prefix.empty() && absl::StartsWith(c, args.metric_prefix)) columns.metric_columns.push_back(c);
     else if (grasp::IsHistogramFeature(c)) columns.histogram_columns.push_back(c);
@@ -141,12 +180,29 @@ static absl::StatusOr<models::TrainingSet> TrainingSetFromCsv(const TrainArgs& a
   for (std::string& m : data->metric_names) {
     if (absl::StartsWith(m, args.metric_prefix)) m = m.substr(args.metric_prefix.size());
   }
+  if (group_index >= 0) {
+    data->groups.resize(table->values.rows());
+    for (Eigen::Index r = 0; r < table->values.rows(); ++r) {
+      const double g = table->values(r, group_index);
+      if (g != std::floor(g) || std::abs(g) > 2e9) {
+        return absl::InvalidArgumentError(absl::StrCat(args.csv_path, " line ", table->lines[static_cast<std::size_t>(r)],
+                                                       ": --group column '", args.group_column, "' is ", g,
+                                                       ", need an integer id"));
+      }
+      data->groups[r] = static_cast<int>(g);
+    }
+    if (data->metrics.size() > 0) data->metric_groups = data->groups;  // metrics come from the same rows
+  }
   return data;
 }
 
 int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   if (args.task.empty()) {
     err << "graspctl train: --task is required (the model's task name)\n";
+    return kLocalError;
+  }
+  if (!args.demos_dir.empty() && !args.group_column.empty()) {
+    err << "graspctl train: --group works with --csv only\n";
     return kLocalError;
   }
   absl::StatusOr<models::TrainingSet> data;
@@ -185,6 +241,7 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
     err << "graspctl train: " << result.status().message() << "\n";
     return kLocalError;
   }
+  if (!args.group_column.empty()) result->model.training_options["group_column"] = args.group_column;
   const std::filesystem::path dir = std::filesystem::path(args.out_root) / args.task / args.version;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -220,6 +277,22 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
     out << absl::StrFormat("  5-NN accuracy over %d random 70/30 splits: LMNN %.3f +- %.3f, Euclidean %.3f +- %.3f\n",
                            report.knn.lmnn_accuracy.size(), report.knn.lmnn_mean, report.knn.lmnn_sd,
                            report.knn.euclidean_mean, report.knn.euclidean_sd);
+  }
+  if (report.knn_selection_folds_used > 0) {
+    out << "  grouped CV (" << report.knn_selection_folds_used << " folds by " << args.group_column
+        << ") 5-NN accuracy by LMNN shrinkage:";
+    for (std::size_t i = 0; i < report.shrinkage_grid.size(); ++i) {
+      out << absl::StrFormat(" %g:%.3f", report.shrinkage_grid[i], report.shrinkage_cv_accuracy[i]);
+    }
+    out << absl::StrFormat(" -> lambda %g\n", report.lmnn_shrinkage);
+  }
+  if (report.gp_selection_folds_used > 0) {
+    out << "  grouped CV GP AUC by metrics x components:";
+    for (std::size_t i = 0; i < report.gp_variants.size(); ++i) {
+      out << absl::StrFormat(" %dx%d:%.3f", report.gp_variants[i].num_selected_metrics, report.gp_variants[i].num_components,
+                             report.gp_variant_cv_auc[i]);
+    }
+    out << absl::StrFormat(" -> %dx%d\n", report.gp_variant.num_selected_metrics, report.gp_variant.num_components);
   }
   if (report.has_gp) out << absl::StrFormat("  GP AUC %.3f +- %.3f\n", report.gp_auc_mean, report.gp_auc_sd);
   out << absl::StrFormat("  trained in %.1f s\n", report.seconds);

@@ -1,12 +1,16 @@
 #pragma once
 // graspctl train / predict (local, no server): task models from CSV tables.
 //   graspctl train --csv FILE --label COLUMN --task T --out ROOT [--success COLUMN] [--metric-prefix m_]
-//                  [--ignore a,b] [--version V] [--seed S] [--splits N]
+//                  [--ignore a,b] [--group COLUMN] [--version V] [--seed S] [--splits N]
 //     writes ROOT/T/V/{model.pb, report.json, MODEL_CARD.md, roc.png, confusion.png, weights.png}.
 //     Columns: `label` (0/1 task label), `success` (0/1 shake-test label, optional: no GP without
 //     it), metric columns (named "<prefix><metric>", the GP's inputs), ignored columns; every other
 //     column is a feature. Histogram features (not standardized, paper 002 §3.2) are recognised
-//     by the grasp feature layout's names.
+//     by the grasp feature layout's names. --group COLUMN: integer group ids (the object instance,
+//     gen-data's `object_index`), not a feature; with it the trainer picks the LMNN shrinkage and
+//     the GP's t-test count x PCA components by object-grouped cross-validation
+//     (models/task/trainer.h step 5). A column named `object_index` is never a feature, with or
+//     without --group (older tables without it train as before).
 //   graspctl train --demos DIR --label COLUMN --task T --out ROOT [--remove-plane] ...
 //     the same from demonstration clouds + grasps: features and metrics computed by the core
 //     (format in client/train_demos.h; a `graspctl gen-data` directory works as it is).
@@ -28,6 +32,7 @@ struct TrainArgs {
   std::string success_column = "success";
   std::string metric_prefix = "m_";
   std::string ignore;        ///< comma-separated columns
+  std::string group_column;  ///< mode a: group ids (object instance); empty = no grouped selection
   std::string task;
   std::string out_root;
   std::string version = "1";

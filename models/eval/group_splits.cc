@@ -169,4 +169,32 @@ absl::StatusOr<std::vector<TrainTestSplit>> RepeatedGroupSplits(const Eigen::Vec
   return splits;
 }
 
+absl::StatusOr<std::vector<TrainTestSplit>> GroupKFolds(const Eigen::VectorXi& groups, int num_folds,
+                                                        std::uint64_t seed) {
+  if (num_folds < 2) {
+    return absl::InvalidArgumentError(absl::StrCat("GroupKFolds: num_folds = ", num_folds, ", need >= 2"));
+  }
+  std::vector<int> ids(groups.data(), groups.data() + groups.size());
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (ids.size() < 2) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("GroupKFolds: ", ids.size(), " distinct group(s), need >= 2 to hold whole groups out"));
+  }
+  std::mt19937_64 rng(seed);
+  std::shuffle(ids.begin(), ids.end(), rng);
+  const int K = std::min(num_folds, static_cast<int>(ids.size()));
+  std::map<int, int> fold_of;
+  for (std::size_t g = 0; g < ids.size(); ++g) fold_of[ids[g]] = static_cast<int>(g) % K;
+  std::vector<TrainTestSplit> folds(static_cast<std::size_t>(K));
+  for (Eigen::Index i = 0; i < groups.size(); ++i) {
+    const int f = fold_of[groups[i]];
+    for (int k = 0; k < K; ++k) {
+      (k == f ? folds[static_cast<std::size_t>(k)].test : folds[static_cast<std::size_t>(k)].train)
+          .push_back(static_cast<int>(i));
+    }
+  }
+  return folds;
+}
+
 }  // namespace graspd::models

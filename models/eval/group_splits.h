@@ -46,6 +46,17 @@ absl::StatusOr<std::vector<TrainTestSplit>> RepeatedGroupSplits(const Eigen::Vec
                                                                 const Eigen::VectorXi& labels,
                                                                 const GroupSplitOptions& options = {});
 
+/// K-fold cross-validation by group (our addition for model selection in the trainer; papers 002
+/// §3.2 and 003 §V.A evaluate on random row splits): the distinct groups (ascending ids) are
+/// shuffled with std::mt19937_64(seed) and dealt round-robin into min(num_folds, G) folds; fold f
+/// tests on the rows of its groups and trains on all other rows. Every row is tested exactly
+/// once; no group has rows on both sides of a fold. Classes are not balanced (a fold's training
+/// part may lack a class; callers skip such folds).
+/// @return folds with ascending row indices. INVALID_ARGUMENT for num_folds < 2 or fewer than 2
+///         distinct groups.
+absl::StatusOr<std::vector<TrainTestSplit>> GroupKFolds(const Eigen::VectorXi& groups, int num_folds,
+                                                        std::uint64_t seed);
+
 /// True if every class of `labels` is >= min_class_fraction of the split's train rows and of
 /// its test rows (false when the fallback of RepeatedGroupSplits was used).
 /// @pre the split's indices are rows of labels.

@@ -48,6 +48,9 @@ struct HeldOutKnnOptions {
   LmnnOptions lmnn;                  ///< split s uses seed lmnn.seed + s
   int k = 5;                         ///< k-NN neighbours (002 §3.2)
   std::vector<bool> histogram_mask;  ///< empty = no histogram columns
+  /// lambda of the shrunk-LMNN arm (KnnComparison::shrunk_*): e.g. the shipped model's
+  /// lmnn_shrinkage, chosen by the trainer on its own (disjoint) objects.
+  double lmnn_shrinkage = 0.0;
 };
 
 /// @param X raw feature rows (n x D), @param labels n task labels, @param groups n object ids.

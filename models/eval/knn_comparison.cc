@@ -22,7 +22,10 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
 absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
                                                  const std::vector<TrainTestSplit>& splits,
                                                  const LmnnOptions& lmnn, int k,
-                                                 const std::vector<bool>& histogram_mask) {
+                                                 const std::vector<bool>& histogram_mask, double shrinkage) {
+  if (!(shrinkage >= 0.0 && shrinkage <= 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat("CompareKnnOnSplits: shrinkage = ", shrinkage, ", need [0, 1]"));
+  }
   if (labels.size() != X.rows()) {
     return absl::InvalidArgumentError(
         absl::StrCat("CompareKnnOnSplits: ", X.rows(), " rows, ", labels.size(), " labels"));
@@ -51,6 +54,13 @@ absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const
     absl::StatusOr<KnnClassifier> euclid = KnnClassifier::Create(Xtr, ytr, Eigen::VectorXd::Ones(D), k);
     if (!learned.ok()) return learned.status();
     if (!euclid.ok()) return euclid.status();
+    if (shrinkage > 0.0) {
+      absl::StatusOr<KnnClassifier> shrunk =
+          KnnClassifier::Create(Xtr, ytr, ShrinkTowardEuclidean(fit->diagonal, Xtr, shrinkage), k);
+      if (!shrunk.ok()) return shrunk.status();
+      const Eigen::VectorXi ps = shrunk->Predict(Xte).labels;
+      out.shrunk_accuracy.push_back(static_cast<double>((ps.array() == yte.array()).count()) / yte.size());
+    }
     const Eigen::VectorXi pl = learned->Predict(Xte).labels;
     const Eigen::VectorXi pe = euclid->Predict(Xte).labels;
     pooled_truth.insert(pooled_truth.end(), yte.data(), yte.data() + yte.size());
@@ -58,7 +68,12 @@ absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const
     pooled_euclidean.insert(pooled_euclidean.end(), pe.data(), pe.data() + pe.size());
     out.lmnn_accuracy.push_back(static_cast<double>((pl.array() == yte.array()).count()) / yte.size());
     out.euclidean_accuracy.push_back(static_cast<double>((pe.array() == yte.array()).count()) / yte.size());
+    if (shrinkage == 0.0) out.shrunk_accuracy.push_back(out.lmnn_accuracy.back());
   }
+  out.shrinkage = shrinkage;
+  const MeanSd shrunk_stats = MeanAndSd(out.shrunk_accuracy);
+  out.shrunk_mean = shrunk_stats.mean;
+  out.shrunk_sd = shrunk_stats.sd;
   const auto as_vector = [](const std::vector<int>& v) {
     return Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size())).eval();
   };

@@ -36,6 +36,12 @@ struct KnnComparison {
   Eigen::VectorXd weight_sd;
   ConfusionMatrix lmnn_confusion;       ///< pooled over every split's test part
   ConfusionMatrix euclidean_confusion;  ///< same for Euclidean k-NN
+  /// The split's LMNN diagonal shrunk toward Euclidean, ShrinkTowardEuclidean(m, X_train,
+  /// shrinkage) (lmnn.h; our addition — the trainer picks the shrinkage by object-grouped CV);
+  /// equal to lmnn_* when shrinkage = 0.
+  double shrinkage = 0.0;
+  std::vector<double> shrunk_accuracy;
+  double shrunk_mean = 0.0, shrunk_sd = 0.0;
 };
 
 /// Random 70/30 splits by row (options.splits), then CompareKnnOnSplits.
@@ -46,12 +52,13 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
 
 /// The per-split procedure above on given splits; split s fits LMNN with seed lmnn.seed + s.
 /// @param X raw feature rows (n x D), @param labels n class labels,
-/// @param histogram_mask empty or D flags (true = not standardized).
+/// @param histogram_mask empty or D flags (true = not standardized),
+/// @param shrinkage lambda in [0, 1] of the shrunk arm (KnnComparison::shrunk_*).
 /// @return INVALID_ARGUMENT for size mismatch, no splits, an empty part or an index outside
 ///         [0, n); LMNN / k-NN errors as is.
 absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
                                                  const std::vector<TrainTestSplit>& splits,
                                                  const LmnnOptions& lmnn, int k,
-                                                 const std::vector<bool>& histogram_mask);
+                                                 const std::vector<bool>& histogram_mask, double shrinkage = 0.0);
 
 }  // namespace graspd::models

@@ -356,4 +356,16 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen
   return result;
 }
 
+Eigen::VectorXd ShrinkTowardEuclidean(const Eigen::VectorXd& m, const Eigen::MatrixXd& X, double lambda) {
+  if (lambda == 0.0) return m;  // the same k-NN as c m, and the unshrunk model bit for bit
+  const Eigen::Index D = m.size();
+  if (X.rows() < 2) return (1.0 - lambda) * m + lambda * Eigen::VectorXd::Ones(D);
+  const Eigen::RowVectorXd mean = X.colwise().mean();
+  const Eigen::VectorXd var = ((X.rowwise() - mean).array().square().colwise().sum() / (X.rows() - 1.0)).transpose();
+  const double spread = m.dot(var);
+  if (!(spread > 0.0) || !std::isfinite(spread)) return Eigen::VectorXd::Ones(D);
+  const double c = var.sum() / spread;
+  return ((1.0 - lambda) * c) * m + lambda * Eigen::VectorXd::Ones(D);
+}
+
 }  // namespace graspd::models

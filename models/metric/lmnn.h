@@ -95,4 +95,17 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X,
                                            const Eigen::VectorXi& labels,
                                            const LmnnOptions& options = {});
 
+/// Shrinkage of a learned diagonal toward the Euclidean metric (our addition, not in paper
+/// 002: a regulariser against weights that fit the training objects only; the trainer picks
+/// `lambda` by object-grouped cross-validation, models/task/trainer.h):
+///   m_lambda = (1 - lambda) c m + lambda 1,   c = sum_d var_d / sum_d m_d var_d
+/// with var_d the variance of column d of X (the rows m was learned on). c scales m so that the
+/// mean squared distance between two rows, 2 sum_d w_d var_d, equals the Euclidean one; the
+/// interpolation then runs between two metrics of the same spread. (Normalising by mean(m)
+/// instead would let the unstandardized histogram columns, whose m_d are large only because
+/// their variance is ~1e-4, set the scale.) lambda = 0 -> c m (the same k-NN as m: k-NN is
+/// invariant to a global scale; m itself is returned), lambda = 1 -> all ones (Euclidean k-NN).
+/// A degenerate m (sum_d m_d var_d = 0) gives all ones. @pre lambda in [0, 1], m.size() == X.cols().
+Eigen::VectorXd ShrinkTowardEuclidean(const Eigen::VectorXd& m, const Eigen::MatrixXd& X, double lambda);
+
 }  // namespace graspd::models

@@ -1,6 +1,7 @@
 #include "models/task/model_card.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <vector>
 
@@ -34,9 +35,38 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
                   m.demonstration_labels.sum(), " task-compatible), ", m.feature_names.size(), " features\n");
   absl::StrAppend(&out, "- k-NN filter k = ", m.knn_k, ", KDE k = ", m.kde_k, "\n- training options:");
   for (const auto& [k, v] : m.training_options) absl::StrAppend(&out, " ", k, "=", v);
-  absl::StrAppend(&out, "\n\n## Task filter (paper 002 §3.2)\n\n");
+  absl::StrAppend(&out, "\n\n## Object-grouped model selection (our addition, trainer step 5)\n\n");
+  if (rep.knn_selection_folds_used > 0) {
+    absl::StrAppend(&out, "LMNN shrinkage toward Euclidean, m_lambda = (1 - lambda) c m + lambda 1 (lambda = 1: "
+                          "Euclidean), by pooled out-of-fold ", m.knn_k, "-NN accuracy over ", rep.knn_selection_folds_used,
+                    " folds that hold whole objects out:\n\n| lambda | grouped-CV accuracy | |\n|---|---|---|\n");
+    for (std::size_t c = 0; c < rep.shrinkage_grid.size(); ++c) {
+      absl::StrAppend(&out, absl::StrFormat("| %g | %.3f | %s |\n", rep.shrinkage_grid[c], rep.shrinkage_cv_accuracy[c],
+                                            rep.shrinkage_grid[c] == rep.lmnn_shrinkage ? "chosen" : ""));
+    }
+    absl::StrAppend(&out, "\n");
+  } else {
+    absl::StrAppend(&out, absl::StrFormat("No grouped selection of the LMNN shrinkage (no groups); lambda = %g.\n\n",
+                                          rep.lmnn_shrinkage));
+  }
+  if (rep.gp_selection_folds_used > 0) {
+    absl::StrAppend(&out, "GP inputs (t-test count x PCA components, 003 §V.B, §V.C) by pooled out-of-fold AUC over ",
+                    rep.gp_selection_folds_used, " object-grouped folds:\n\n| metrics | components | grouped-CV AUC | |\n|---|---|---|---|\n");
+    for (std::size_t v = 0; v < rep.gp_variants.size(); ++v) {
+      absl::StrAppend(&out, absl::StrFormat("| %d | %d | %s | %s |\n", rep.gp_variants[v].num_selected_metrics,
+                                            rep.gp_variants[v].num_components,
+                                            std::isfinite(rep.gp_variant_cv_auc[v]) ? absl::StrFormat("%.3f", rep.gp_variant_cv_auc[v])
+                                                                                    : std::string("(fit failed)"),
+                                            static_cast<int>(v) == rep.gp_variant_chosen ? "chosen" : ""));
+    }
+    absl::StrAppend(&out, "\n");
+  } else if (m.has_gp()) {
+    absl::StrAppend(&out, "No grouped selection of the GP inputs.\n\n");
+  }
+  absl::StrAppend(&out, "## Task filter (paper 002 §3.2)\n\n");
   if (!rep.knn.lmnn_accuracy.empty()) {
-    absl::StrAppend(&out, absl::StrFormat("%d random %.0f/%.0f splits, k = %d:\n\n| metric | accuracy (mean +- sd) |\n"
+    absl::StrAppend(&out, absl::StrFormat("%d random %.0f/%.0f splits by row (grasps of one object on both sides; unshrunk "
+                                          "LMNN), k = %d:\n\n| metric | accuracy (mean +- sd) |\n"
                                           "|---|---|\n| LMNN k-NN | %.3f +- %.3f |\n| Euclidean k-NN | %.3f +- %.3f |\n\n",
                                           static_cast<int>(rep.knn.lmnn_accuracy.size()), 70.0, 30.0, m.knn_k,
                                           rep.knn.lmnn_mean, rep.knn.lmnn_sd, rep.knn.euclidean_mean,
@@ -51,7 +81,7 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return m.metric_diagonal[a] > m.metric_diagonal[b]; });
-  absl::StrAppend(&out, "## Feature relevance (LMNN diagonal, Fig. 7)\n\n| feature | weight | mean over splits | sd |\n|---|---|---|---|\n");
+  absl::StrAppend(&out, "## Feature relevance (final LMNN diagonal after shrinkage; splits: unshrunk, Fig. 7)\n\n| feature | weight | mean over splits | sd |\n|---|---|---|---|\n");
   const bool have_splits = rep.knn.weight_mean.size() == m.metric_diagonal.size();
   for (int i = 0; i < std::min<int>(top_features, static_cast<int>(order.size())); ++i) {
     const int d = order[i];
@@ -80,7 +110,7 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
   }
   absl::StrAppend(&out, absl::StrFormat(", sigma_f %.4g, log q(y|X) %.4g\n\n", m.gp_signal_sd, rep.gp_log_marginal));
   if (!rep.gp_auc.empty()) {
-    absl::StrAppend(&out, absl::StrFormat("AUC over %d random 80/20 splits: %.3f +- %.3f\n\nConfusion matrix (P >= 0.5), pooled:\n\n",
+    absl::StrAppend(&out, absl::StrFormat("AUC over %d random 80/20 splits by row (the GP inputs were chosen on all rows): %.3f +- %.3f\n\nConfusion matrix (P >= 0.5), pooled:\n\n",
                                           static_cast<int>(rep.gp_auc.size()), rep.gp_auc_mean, rep.gp_auc_sd),
                     ConfusionTable(rep.gp_confusion));
   }

@@ -4,14 +4,17 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <random>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "models/eval/group_splits.h"
 #include "models/eval/random_splits.h"
 #include "models/eval/split_rows.h"
+#include "models/metric/knn_classifier.h"
 #include "models/metric/standardizer.h"
 #include "models/stats/pca.h"
 #include "models/task/task_predictor.h"
@@ -21,7 +24,7 @@ namespace {
 
 // Seeds of the independent random streams, all derived from TrainOptions::seed.
 constexpr std::uint64_t kLmnnStream = 101, kKnnSplitStream = 202, kGpStream = 303, kGpSplitStream = 404,
-                        kGpSubsetStream = 505;
+                        kGpSubsetStream = 505, kKnnFoldStream = 606, kGpFoldStream = 707;
 
 // Labels must be 0/1 with both classes; `min_per_class` of each.
 absl::Status CheckBinaryLabels(const Eigen::VectorXi& labels, const char* what, int min_per_class) {
@@ -165,6 +168,128 @@ Eigen::VectorXd PredictPipeline(const GpPipeline& p, const Eigen::MatrixXd& metr
   return p.gp.Predict(p.pca.Transform(SelectColumns(metrics, p.selected))).probability;
 }
 
+bool HasBothClasses(const Eigen::VectorXi& labels, int min_per_class) {
+  const int ones = labels.sum();
+  return ones >= min_per_class && labels.size() - ones >= min_per_class;
+}
+
+// Step 5a (our addition, see the header): pooled out-of-fold k-NN accuracy of every shrinkage
+// candidate on object-grouped folds; LMNN (002 §2.1) fitted per fold on the training part.
+absl::Status SelectShrinkage(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels, const Eigen::VectorXi& groups,
+                             const std::vector<bool>& mask, const LmnnOptions& lmnn, const TrainOptions& options,
+                             TrainingReport* report) {
+  absl::StatusOr<std::vector<TrainTestSplit>> folds =
+      GroupKFolds(groups, options.selection_folds, options.seed + kKnnFoldStream);
+  if (!folds.ok()) return folds.status();
+  const std::vector<double>& grid = options.lmnn_shrinkage_grid;
+  std::vector<long> correct(grid.size(), 0);
+  long tested = 0;
+  for (std::size_t f = 0; f < folds->size(); ++f) {
+    const TrainTestSplit& fold = (*folds)[f];
+    const Eigen::VectorXi ytr = SelectEntries(labels, fold.train);
+    if (!HasBothClasses(ytr, 1) || static_cast<int>(fold.train.size()) < options.k) {
+      if (lmnn.progress) lmnn.progress(1.0);  // the planned unit is done
+      continue;
+    }
+    const Eigen::VectorXi yte = SelectEntries(labels, fold.test);
+    const Eigen::MatrixXd Xtr_raw = SelectRows(X, fold.train);
+    absl::StatusOr<Standardizer> standardizer = Standardizer::Fit(Xtr_raw, mask);
+    if (!standardizer.ok()) return standardizer.status();
+    const Eigen::MatrixXd Ztr = standardizer->Transform(Xtr_raw);
+    const Eigen::MatrixXd Zte = standardizer->Transform(SelectRows(X, fold.test));
+    LmnnOptions o = lmnn;
+    o.seed = lmnn.seed + 7919 * (f + 1);
+    absl::StatusOr<LmnnResult> fit = FitLmnnDiagonal(Ztr, ytr, o);
+    if (!fit.ok()) return fit.status();
+    for (std::size_t c = 0; c < grid.size(); ++c) {
+      absl::StatusOr<KnnClassifier> knn =
+          KnnClassifier::Create(Ztr, ytr, ShrinkTowardEuclidean(fit->diagonal, Ztr, grid[c]), options.k);
+      if (!knn.ok()) return knn.status();
+      correct[c] += (knn->Predict(Zte).labels.array() == yte.array()).count();
+    }
+    tested += static_cast<long>(yte.size());
+    ++report->knn_selection_folds_used;
+  }
+  report->shrinkage_grid = grid;
+  report->shrinkage_cv_accuracy.assign(grid.size(), std::numeric_limits<double>::quiet_NaN());
+  if (tested == 0) return absl::OkStatus();  // no usable fold: keep options.lmnn_shrinkage
+  int best = 0;
+  for (std::size_t c = 0; c < grid.size(); ++c) {
+    report->shrinkage_cv_accuracy[c] = static_cast<double>(correct[c]) / static_cast<double>(tested);
+    if (correct[c] > correct[static_cast<std::size_t>(best)]) best = static_cast<int>(c);  // ties: smaller lambda
+  }
+  report->lmnn_shrinkage = grid[static_cast<std::size_t>(best)];
+  return absl::OkStatus();
+}
+
+// Step 5b (our addition): pooled out-of-fold AUC of every GP input variant (003 §V.B, §V.C) on
+// object-grouped folds of the metric rows.
+absl::Status SelectGpVariant(const Eigen::MatrixXd& metrics, const Eigen::VectorXi& success,
+                             const Eigen::VectorXi& groups, const TrainOptions& options,
+                             const std::function<void(double)>& progress, TrainingReport* report) {
+  const int M = static_cast<int>(metrics.cols());
+  report->gp_variants.clear();
+  for (GpInputVariant v : options.gp_variant_grid) {
+    v.num_selected_metrics = std::min(v.num_selected_metrics, M);
+    v.num_components = std::min(v.num_components, v.num_selected_metrics);
+    bool seen = false;
+    for (const GpInputVariant& u : report->gp_variants) {
+      seen = seen || (u.num_selected_metrics == v.num_selected_metrics && u.num_components == v.num_components);
+    }
+    if (!seen) report->gp_variants.push_back(v);
+  }
+  report->gp_variant_cv_auc.assign(report->gp_variants.size(), std::numeric_limits<double>::quiet_NaN());
+  absl::StatusOr<std::vector<TrainTestSplit>> folds =
+      GroupKFolds(groups, options.selection_folds, options.seed + kGpFoldStream);
+  if (!folds.ok()) return folds.status();
+  std::vector<bool> usable(folds->size());
+  for (std::size_t f = 0; f < folds->size(); ++f) {
+    usable[f] = HasBothClasses(SelectEntries(success, (*folds)[f].train), 2);
+    report->gp_selection_folds_used += usable[f] ? 1 : 0;
+  }
+  double best_auc = -1.0;
+  for (std::size_t v = 0; v < report->gp_variants.size(); ++v) {
+    TrainOptions o = options;
+    o.num_selected_metrics = report->gp_variants[v].num_selected_metrics;
+    o.num_components = report->gp_variants[v].num_components;
+    std::vector<double> scores;
+    std::vector<int> truth;
+    bool failed = false;
+    for (std::size_t f = 0; f < folds->size(); ++f) {
+      if (!usable[f] || failed) {
+        if (progress) progress(1.0);
+        continue;
+      }
+      const TrainTestSplit& fold = (*folds)[f];
+      absl::StatusOr<GpPipeline> fit =
+          FitGpPipeline(SelectRows(metrics, fold.train), SelectEntries(success, fold.train), o,
+                        options.seed + 100000 + 1000 * f, progress);
+      if (!fit.ok()) {
+        failed = true;
+        continue;
+      }
+      const Eigen::VectorXd p = PredictPipeline(*fit, SelectRows(metrics, fold.test));
+      const Eigen::VectorXi y = SelectEntries(success, fold.test);
+      scores.insert(scores.end(), p.data(), p.data() + p.size());
+      truth.insert(truth.end(), y.data(), y.data() + y.size());
+    }
+    if (failed || scores.empty()) continue;
+    absl::StatusOr<double> auc =
+        MannWhitneyAuc(Eigen::Map<const Eigen::VectorXd>(scores.data(), static_cast<Eigen::Index>(scores.size())),
+                       Eigen::Map<const Eigen::VectorXi>(truth.data(), static_cast<Eigen::Index>(truth.size())));
+    if (!auc.ok()) continue;
+    report->gp_variant_cv_auc[v] = *auc;
+    if (*auc > best_auc) {  // ties: the earlier grid entry
+      best_auc = *auc;
+      report->gp_variant_chosen = static_cast<int>(v);
+    }
+  }
+  if (report->gp_variant_chosen >= 0) {
+    report->gp_variant = report->gp_variants[static_cast<std::size_t>(report->gp_variant_chosen)];
+  }
+  return absl::OkStatus();
+}
+
 void Fnv1a(const void* data, std::size_t bytes, std::uint64_t* h) {
   const auto* b = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < bytes; ++i) {
@@ -207,6 +332,28 @@ absl::Status TrainOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("TrainOptions: fpfh_codebook has ", fpfh_codebook.cols(), " columns, need 33"));
   }
+  if (selection_folds < 2) {
+    return absl::InvalidArgumentError(absl::StrCat("TrainOptions: selection_folds = ", selection_folds, ", need >= 2"));
+  }
+  if (!(lmnn_shrinkage >= 0.0 && lmnn_shrinkage <= 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat("TrainOptions: lmnn_shrinkage = ", lmnn_shrinkage, ", need [0, 1]"));
+  }
+  if (lmnn_shrinkage_grid.empty()) return absl::InvalidArgumentError("TrainOptions: lmnn_shrinkage_grid is empty");
+  for (std::size_t i = 0; i < lmnn_shrinkage_grid.size(); ++i) {
+    const double l = lmnn_shrinkage_grid[i];
+    if (!(l >= 0.0 && l <= 1.0) || (i > 0 && !(l > lmnn_shrinkage_grid[i - 1]))) {
+      return absl::InvalidArgumentError(absl::StrCat("TrainOptions: lmnn_shrinkage_grid[", i, "] = ", l,
+                                                     ", need strictly ascending values in [0, 1]"));
+    }
+  }
+  if (gp_variant_grid.empty()) return absl::InvalidArgumentError("TrainOptions: gp_variant_grid is empty");
+  for (std::size_t i = 0; i < gp_variant_grid.size(); ++i) {
+    if (gp_variant_grid[i].num_selected_metrics < 1 || gp_variant_grid[i].num_components < 1) {
+      return absl::InvalidArgumentError(absl::StrCat("TrainOptions: gp_variant_grid[", i, "] = ",
+                                                     gp_variant_grid[i].num_selected_metrics, " x ",
+                                                     gp_variant_grid[i].num_components, ", need >= 1 x >= 1"));
+    }
+  }
   if (absl::Status s = lmnn.Validate(); !s.ok()) return s;
   if (absl::Status s = gp.Validate(); !s.ok()) return s;
   return kde.Validate();
@@ -225,6 +372,9 @@ std::string TrainingDataHash(const TrainingSet& data) {
     const unsigned char c = b ? 1 : 0;
     Fnv1a(&c, 1, &h);
   }
+  // Groups change the model (step 5); hashed only when present, so older hashes stay valid.
+  if (data.groups.size() > 0) HashMatrix(data.groups, &h);
+  if (data.metric_groups.size() > 0) HashMatrix(data.metric_groups, &h);
   return absl::StrFormat("fnv1a64:%016x", h);
 }
 
@@ -247,6 +397,9 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     return absl::InvalidArgumentError(absl::StrCat("Train: histogram mask has ", data.histogram_mask.size(),
                                                    " entries for ", D, " columns"));
   }
+  if (data.groups.size() != 0 && data.groups.size() != n) {
+    return absl::InvalidArgumentError(absl::StrCat("Train: ", n, " feature rows but ", data.groups.size(), " groups"));
+  }
   const std::vector<std::string> feature_names = NamesOr(data.feature_names, D, "feature_");
   if (absl::Status s = CheckFiniteRows(data.features, "features", feature_names); !s.ok()) return s;
   if (absl::Status s = CheckBinaryLabels(data.task_labels, "task labels", 2); !s.ok()) return s;
@@ -261,6 +414,10 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     if (!data.metric_names.empty() && static_cast<Eigen::Index>(data.metric_names.size()) != data.metrics.cols()) {
       return absl::InvalidArgumentError(absl::StrCat("Train: ", data.metric_names.size(), " metric names for ",
                                                      data.metrics.cols(), " columns"));
+    }
+    if (data.metric_groups.size() != 0 && data.metric_groups.size() != data.metrics.rows()) {
+      return absl::InvalidArgumentError(absl::StrCat("Train: ", data.metrics.rows(), " metric rows but ",
+                                                     data.metric_groups.size(), " metric groups"));
     }
     metric_names = NamesOr(data.metric_names, data.metrics.cols(), "metric_");
     if (absl::Status s = CheckFiniteRows(data.metrics, "metrics", metric_names); !s.ok()) return s;
@@ -281,13 +438,43 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
       options.gp_max_points > 0 ? std::min(rows_gp, static_cast<double>(options.gp_max_points)) : rows_gp;
   const double gp_unit =
       train_gp ? 0.4 * std::max(0.5, gp_rows_final / std::max(1.0, static_cast<double>(n))) : 0.0;
+  const bool group_knn = data.groups.size() > 0;
+  const bool group_gp = train_gp && data.metric_groups.size() > 0;
+  const double fold_fraction = 1.0 - 1.0 / options.selection_folds;
   TrainProgress progress(options.progress,
-                         {{"k-NN evaluation", options.evaluation_splits, std::pow(options.train_fraction, 1.5)},
+                         {{"LMNN selection", group_knn ? options.selection_folds : 0, std::pow(fold_fraction, 1.5)},
+                          {"GP selection", group_gp ? options.selection_folds * static_cast<int>(options.gp_variant_grid.size()) : 0,
+                           gp_unit * fold_fraction},
+                          {"k-NN evaluation", options.evaluation_splits, std::pow(options.train_fraction, 1.5)},
                           {"LMNN", 1, 1.0},
                           {"KDE", 1, 0.02},
                           {"GP evaluation", train_gp ? options.gp_evaluation_splits : 0, gp_unit * options.gp_train_fraction},
                           {"GP", train_gp ? 1 : 0, gp_unit}});
   lmnn_options.progress = progress.UnitCallback();
+
+  // 5a. Object-grouped choice of the LMNN shrinkage (our addition; header step 5).
+  report.lmnn_shrinkage = options.lmnn_shrinkage;
+  if (group_knn) {
+    progress.Begin("LMNN selection");
+    if (absl::Status s = SelectShrinkage(data.features, data.task_labels, data.groups, mask, lmnn_options, options, &report);
+        !s.ok()) {
+      return s;
+    }
+  }
+  // 5b. Object-grouped choice of the GP inputs (our addition; 003 §V.B, §V.C choose them on
+  // random splits).
+  TrainOptions gp_train_options = options;
+  report.gp_variant = {options.num_selected_metrics, options.num_components};
+  if (group_gp) {
+    progress.Begin("GP selection");
+    if (absl::Status s = SelectGpVariant(data.metrics, data.success_labels, data.metric_groups, options,
+                                         progress.UnitCallback(), &report);
+        !s.ok()) {
+      return s;
+    }
+  }
+  gp_train_options.num_selected_metrics = report.gp_variant.num_selected_metrics;
+  gp_train_options.num_components = report.gp_variant.num_components;
 
   // 2. LMNN k-NN vs Euclidean k-NN over random splits (002 §3.2).
   if (options.evaluation_splits > 0) {
@@ -313,7 +500,9 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   absl::StatusOr<LmnnResult> lmnn = FitLmnnDiagonal(Z, data.task_labels, lmnn_options);
   if (!lmnn.ok()) return lmnn.status();
   report.lmnn = *lmnn;
-  report.feature_weights = lmnn->diagonal;
+  // The final diagonal: the all-rows fit shrunk by the chosen lambda (step 5a; lambda = 0 -> m).
+  const Eigen::VectorXd diagonal = ShrinkTowardEuclidean(lmnn->diagonal, Z, report.lmnn_shrinkage);
+  report.feature_weights = diagonal;
   std::vector<int> positive_rows;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (data.task_labels[i] == 1) positive_rows.push_back(static_cast<int>(i));
@@ -321,7 +510,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   progress.Begin("KDE");
   KdeOptions kde_options = options.kde;
   kde_options.k = options.k;
-  absl::StatusOr<KdeRanker> kde = KdeRanker::Fit(SelectRows(Z, positive_rows), lmnn->diagonal, kde_options);
+  absl::StatusOr<KdeRanker> kde = KdeRanker::Fit(SelectRows(Z, positive_rows), diagonal, kde_options);
   if (!kde.ok()) return kde.status();
 
   model.task = options.task;
@@ -335,7 +524,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   model.histogram_mask = mask;
   model.feature_mean = standardizer->mean();
   model.feature_sd = standardizer->sd();
-  model.metric_diagonal = lmnn->diagonal;
+  model.metric_diagonal = diagonal;
   model.knn_k = options.k;
   model.demonstrations = Z;
   model.demonstration_labels = data.task_labels;
@@ -361,7 +550,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
       for (std::size_t s = 0; s < splits->size(); ++s) {
         const TrainTestSplit& split = (*splits)[s];
         absl::StatusOr<GpPipeline> fit = FitGpPipeline(SelectRows(data.metrics, split.train),
-                                                       SelectEntries(data.success_labels, split.train), options,
+                                                       SelectEntries(data.success_labels, split.train), gp_train_options,
                                                        options.seed + 1000 * (s + 1), progress.UnitCallback());
         if (!fit.ok()) return fit.status();
         const Eigen::VectorXi yte = SelectEntries(data.success_labels, split.test);
@@ -387,7 +576,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     }
     progress.Begin("GP");
     absl::StatusOr<GpPipeline> fit =
-        FitGpPipeline(data.metrics, data.success_labels, options, options.seed, progress.UnitCallback());
+        FitGpPipeline(data.metrics, data.success_labels, gp_train_options, options.seed, progress.UnitCallback());
     if (!fit.ok()) return fit.status();
     report.metric_tests = fit->tests;
     report.selected_metrics = fit->selected;
@@ -418,15 +607,45 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   opt["kde_cross_validate"] = options.kde.cross_validate ? "true" : "false";
   opt["evaluation_splits"] = absl::StrCat(options.evaluation_splits);
   opt["train_fraction"] = absl::StrCat(options.train_fraction);
-  opt["num_selected_metrics"] = absl::StrCat(options.num_selected_metrics);
-  opt["num_components"] = absl::StrCat(options.num_components);
+  opt["num_selected_metrics"] = absl::StrCat(gp_train_options.num_selected_metrics);
+  opt["num_components"] = absl::StrCat(gp_train_options.num_components);
+  opt["lmnn_shrinkage"] = absl::StrCat(report.lmnn_shrinkage);
+  opt["grouped_selection"] = group_knn ? "true" : "false";
+  if (group_knn || group_gp) opt["selection_folds"] = absl::StrCat(options.selection_folds);
+  if (group_knn) {
+    std::string grid;
+    for (double l : options.lmnn_shrinkage_grid) absl::StrAppend(&grid, grid.empty() ? "" : ",", l);
+    opt["lmnn_shrinkage_grid"] = grid;
+  }
+  if (group_gp) {
+    std::string grid;
+    for (const GpInputVariant& v : report.gp_variants) {
+      absl::StrAppend(&grid, grid.empty() ? "" : ",", v.num_selected_metrics, "x", v.num_components);
+    }
+    opt["gp_variant_grid"] = grid;
+  }
   opt["gp_restarts"] = absl::StrCat(options.gp.restarts);
   opt["gp_max_points"] = absl::StrCat(options.gp_max_points);
   opt["gp_evaluation_splits"] = absl::StrCat(options.gp_evaluation_splits);
   auto& met = model.training_metrics;
   met["num_demonstrations"] = static_cast<double>(n);
   met["num_positive_demonstrations"] = static_cast<double>(positive_rows.size());
-  met["lmnn_active_features"] = static_cast<double>((lmnn->diagonal.array() > 0.0).count());
+  met["lmnn_active_features"] = static_cast<double>((diagonal.array() > 0.0).count());
+  met["lmnn_shrinkage"] = report.lmnn_shrinkage;
+  if (group_knn && report.knn_selection_folds_used > 0) {
+    met["grouped_cv_folds_used"] = report.knn_selection_folds_used;
+    for (std::size_t c = 0; c < report.shrinkage_grid.size(); ++c) {
+      met[absl::StrCat("grouped_cv_knn_accuracy/lambda_", report.shrinkage_grid[c])] = report.shrinkage_cv_accuracy[c];
+    }
+  }
+  if (group_gp && report.gp_selection_folds_used > 0) {
+    met["grouped_cv_gp_folds_used"] = report.gp_selection_folds_used;
+    for (std::size_t v = 0; v < report.gp_variants.size(); ++v) {
+      if (!std::isfinite(report.gp_variant_cv_auc[v])) continue;  // a failed fit: no number
+      met[absl::StrCat("grouped_cv_gp_auc/", report.gp_variants[v].num_selected_metrics, "x",
+                       report.gp_variants[v].num_components)] = report.gp_variant_cv_auc[v];
+    }
+  }
   if (options.evaluation_splits > 0) {
     met["lmnn_knn_accuracy_mean"] = report.knn.lmnn_mean;
     met["lmnn_knn_accuracy_sd"] = report.knn.lmnn_sd;

@@ -15,6 +15,25 @@
 //      random 80/20 splits (§V.A) with the whole step-4 pipeline refitted on each training part:
 //      AUC per split, ROC and confusion matrix (threshold P = 0.5) of the pooled test
 //      predictions. The final GP uses all rows, or a seeded subset of `gp_max_points`.
+//   5. Object-grouped model selection (our addition; runs before steps 2-4 use its choices, and
+//      only when TrainingSet::groups is given — e.g. the object instance of each row). The
+//      papers select on random row splits (002 §3.2, 003 §V.A), which put grasps of one object
+//      on both sides; LMNN then learns weights that identify the training objects (on the zoo
+//      data a histogram bin got weight 141 and held-out 5-NN fell below Euclidean). Here whole
+//      groups are held out: GroupKFolds(groups, selection_folds, seed) (group_splits.h), per
+//      fold the standardizer and LMNN are fitted on the training part only, then
+//        a. LMNN shrinkage: for every lambda of lmnn_shrinkage_grid the diagonal
+//           ShrinkTowardEuclidean(m, Z_train, lambda) (lmnn.h; lambda = 1 is Euclidean) labels
+//           the held-out fold by k-NN; the lambda with the highest pooled out-of-fold accuracy
+//           wins, ties to the smaller lambda (the LMNN side). The final diagonal is the
+//           all-rows LMNN fit shrunk by that lambda (used by the k-NN filter and the KDE).
+//        b. GP inputs: for every (t-test count, PCA components) of gp_variant_grid (003 §V.C,
+//           §V.B) the step-4 pipeline is refitted per fold on the metric rows' groups
+//           (metric_groups); the variant with the highest pooled out-of-fold AUC (Mann-Whitney,
+//           003 §III.C) wins, ties to the earlier (smaller) grid entry. A variant whose fit
+//           fails in a fold is out of the running.
+//      A fold whose training part lacks a class is skipped (for every candidate alike). Without
+//      groups: lambda = lmnn_shrinkage and the GP uses num_selected_metrics x num_components.
 // Same data + options + seed -> same model (created_time aside; set it for byte-identical files).
 
 #include <cstdint>
@@ -47,6 +66,16 @@ struct TrainingSet {
   Eigen::MatrixXd metrics;                ///< g x M raw grasp-quality metric rows (may be empty)
   Eigen::VectorXi success_labels;         ///< g, 1 = held in the shake test, 0 = dropped
   std::vector<std::string> metric_names;  ///< M (empty: "metric_<j>")
+  /// Optional group (object instance) of each feature row / metric row, for the grouped model
+  /// selection of step 5; never a feature. Empty = no grouped selection.
+  Eigen::VectorXi groups;                 ///< n or empty
+  Eigen::VectorXi metric_groups;          ///< g or empty
+};
+
+/// One GP input variant of the grouped selection (step 5b).
+struct GpInputVariant {
+  int num_selected_metrics = 3;  ///< t-test count (003 §V.C); clamped to M
+  int num_components = 3;        ///< PCA components (003 §V.B); clamped to the metrics kept
 };
 
 struct TrainOptions {
@@ -62,6 +91,11 @@ struct TrainOptions {
   int num_selected_metrics = 3;     ///< t-test selection (003 §V.C)
   int num_components = 3;           ///< PCA components kept (003 §V.B)
   GpClassifierOptions gp;           ///< its seed is replaced by one derived from `seed`
+  /// Step 5 (grouped selection, only with TrainingSet::groups). Fixed shrinkage without groups.
+  double lmnn_shrinkage = 0.0;
+  std::vector<double> lmnn_shrinkage_grid = {0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 1.0};  ///< ascending, in [0, 1]
+  std::vector<GpInputVariant> gp_variant_grid = {{3, 3}, {6, 3}, {6, 6}, {12, 3}, {12, 6}, {12, 9}, {12, 12}};
+  int selection_folds = 5;          ///< grouped CV folds (<= number of groups)
   int gp_max_points = 1000;         ///< final GP training-set cap (0 = all rows)
   int gp_evaluation_splits = 5;     ///< random 80/20 splits for AUC / ROC (0 = skip)
   double gp_train_fraction = 0.8;
@@ -93,6 +127,16 @@ struct TrainingReport {
   ConfusionMatrix gp_confusion;                ///< pooled, P >= 0.5 -> 1
   double gp_log_marginal = 0.0;                ///< final model's log q(y | X, theta)
   double seconds = 0.0;                        ///< wall time of Train
+  // Step 5 (grouped selection); *_folds_used = 0 when it did not run.
+  double lmnn_shrinkage = 0.0;                 ///< the lambda of the final diagonal
+  std::vector<double> shrinkage_grid;          ///< candidates, ascending
+  std::vector<double> shrinkage_cv_accuracy;   ///< pooled out-of-fold 5-NN accuracy per candidate
+  int knn_selection_folds_used = 0;
+  std::vector<GpInputVariant> gp_variants;     ///< candidates (clamped to M)
+  std::vector<double> gp_variant_cv_auc;       ///< pooled out-of-fold AUC per candidate (NaN: a fit failed)
+  int gp_variant_chosen = -1;                  ///< index into gp_variants, -1 = none chosen
+  int gp_selection_folds_used = 0;
+  GpInputVariant gp_variant;                   ///< what the final GP uses
 };
 
 struct TrainResult {

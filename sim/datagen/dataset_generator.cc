@@ -64,6 +64,7 @@ absl::Status EnsureDir(const std::filesystem::path& dir) {
 
 struct Row {
   std::string object;  // "o3"
+  int object_index = 0;  // 3
   ObjectClass object_class = ObjectClass::kUnknown;
   std::uint64_t object_seed = 0;
   int view = 0;
@@ -93,7 +94,7 @@ class CsvFiles {
       std::string h;
       for (const auto& f : features) absl::StrAppend(&h, h.empty() ? "" : ",", f);
       for (const auto& m : metrics) absl::StrAppend(&h, ",m_", m);
-      out << h << ",label,success\n";
+      out << h << ",label,success,object_index\n";
     }
     success_.open(dir / "train" / "success.csv");
     std::string h;
@@ -119,7 +120,8 @@ class CsvFiles {
     all_ << line << "," << features << "," << metrics << "\n";
     for (int t = 0; t < kNumTasks; ++t) {
       if (r.labels[t] >= 0) {
-        per_task_[t] << features << "," << metrics << "," << r.labels[t] << "," << (r.success ? 1 : 0) << "\n";
+        per_task_[t] << features << "," << metrics << "," << r.labels[t] << "," << (r.success ? 1 : 0) << ","
+                     << r.object_index << "\n";
       }
     }
     success_ << metrics << "," << (r.success ? 1 : 0) << "\n";
@@ -271,6 +273,7 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
                 const grasp::PlannedGrasp& planned = plan->grasps[pick[i]];
                 Row& row = rows[i];
                 row.object = name;
+                row.object_index = object_index;
                 row.object_class = object_class;
                 row.object_seed = object_seed;
                 row.view = v;

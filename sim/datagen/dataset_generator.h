@@ -18,8 +18,10 @@
 //                            ("f_<name>") and metrics ("m_<name>")
 //   train/<task>.csv         the rows where the task applies: features (named as
 //                            grasp::FeatureNames()), metrics ("m_<name>"), `label` (the task
-//                            label) and `success` — the input of
-//                            `graspctl train --csv train/<task>.csv --label label --task <task>`
+//                            label), `success` and `object_index` (k of the object "o<k>", the
+//                            group for object-grouped model selection, never a feature) — the
+//                            input of `graspctl train --csv train/<task>.csv --label label
+//                            --task <task> --group object_index`
 //   train/success.csv        metrics + `success` (the GP's training set)
 //   clouds/o<k>_v<j>.pcd     the rendered clouds (table included, as a sensor sees it)
 //   meshes/o<k>.ply          the labelled meshes (face labels, class and colours in the header)

@@ -201,10 +201,28 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   const CommandResult gen = Graspctl(none, "gen-data --out " + dir + "/ds --seed 2 --classes mug,bottle --objects 1 "
                                            "--views 1 --grasps 16 --trials 2 --candidates 300 --quiet");
   ASSERT_EQ(gen.exit_code, 0) << gen.err;
+  // gen-data's tables carry object_index (the group column, never a feature).
+  {
+    std::ifstream csv(dir + "/ds/train/handover.csv");
+    std::string header;
+    std::getline(csv, header);
+    EXPECT_THAT(header, ::testing::EndsWith(",label,success,object_index"));
+  }
   const CommandResult train = Graspctl(none, "train --csv " + dir + "/ds/train/handover.csv --label label --task "
-                                             "handover --out " + dir + "/zoo --splits 3 --quiet");
+                                             "handover --out " + dir + "/zoo --splits 3 --group object_index --quiet");
   ASSERT_EQ(train.exit_code, 0) << train.err << train.out;
   EXPECT_THAT(train.out, HasSubstr("5-NN accuracy over 3 random 70/30 splits"));
+  EXPECT_THAT(train.out, HasSubstr("grouped CV (2 folds by object_index)"));
+  {
+    std::ifstream card(dir + "/zoo/handover/1/MODEL_CARD.md");
+    const std::string text((std::istreambuf_iterator<char>(card)), std::istreambuf_iterator<char>());
+    EXPECT_THAT(text, HasSubstr("## Object-grouped model selection"));
+    EXPECT_THAT(text, HasSubstr("group_column=object_index"));
+    std::ifstream report(dir + "/zoo/handover/1/report.json");
+    const std::string json((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+    EXPECT_THAT(json, HasSubstr("\"grouped_selection\""));
+    EXPECT_THAT(json, ::testing::Not(HasSubstr("\"object_index\"")));  // not among the feature weights
+  }
   for (const char* f : {"model.pb", "report.json", "MODEL_CARD.md", "weights.png", "confusion.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/zoo/handover/1/" + f)) << f;
   }
@@ -297,6 +315,12 @@ TEST(GraspctlTrainTest, BadTablesNameTheRowAndColumn) {
   const CommandResult one = Graspctl("127.0.0.1:1", "train --csv " + dir + "/one.csv --task t --out " + dir + "/zoo --quiet");
   EXPECT_EQ(one.exit_code, 2);
   EXPECT_FALSE(one.err.empty());
+  // --group names a column the table lacks: the message names it.
+  std::ofstream(dir + "/ok.csv") << "a,b,label\n1,2,0\n3,4,1\n5,6,0\n7,8,1\n";
+  const CommandResult group =
+      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --group objekt --quiet");
+  EXPECT_EQ(group.exit_code, 2);
+  EXPECT_THAT(group.err, HasSubstr("--group column 'objekt' is not a column of"));
 }
 
 }  // namespace

@@ -230,5 +230,36 @@ TEST(GroupSplitsTest, BadOptionsAndInputsNameTheValue) {
   EXPECT_THAT(std::string(below.status().message()), HasSubstr("class 1 has 1 of"));
 }
 
+TEST(GroupSplitsTest, GroupKFoldsTestEveryRowOnceWithWholeGroups) {
+  Eigen::VectorXi groups(23);
+  for (int i = 0; i < 23; ++i) groups[i] = (i * 7) % 8 + 100;  // 8 groups, interleaved
+  auto folds = GroupKFolds(groups, 5, 3);
+  ASSERT_TRUE(folds.ok()) << folds.status();
+  ASSERT_EQ(folds->size(), 5u);
+  std::vector<int> tested(23, 0);
+  for (const TrainTestSplit& f : *folds) {
+    EXPECT_EQ(f.train.size() + f.test.size(), 23u);
+    std::set<int> train_groups, test_groups;
+    for (int i : f.train) train_groups.insert(groups[i]);
+    for (int i : f.test) test_groups.insert(groups[i]), ++tested[i];
+    for (int g : test_groups) EXPECT_EQ(train_groups.count(g), 0u) << g;
+    EXPECT_TRUE(std::is_sorted(f.test.begin(), f.test.end()));
+  }
+  for (int t : tested) EXPECT_EQ(t, 1);
+  auto again = GroupKFolds(groups, 5, 3);
+  auto other = GroupKFolds(groups, 5, 4);
+  ASSERT_TRUE(again.ok() && other.ok());
+  bool same = true, differs = false;
+  for (std::size_t f = 0; f < 5; ++f) {
+    same = same && (*again)[f].test == (*folds)[f].test;
+    differs = differs || (*other)[f].test != (*folds)[f].test;
+  }
+  EXPECT_TRUE(same);
+  EXPECT_TRUE(differs);
+  EXPECT_EQ(GroupKFolds(groups, 20, 3)->size(), 8u);  // at most one fold per group
+  EXPECT_FALSE(GroupKFolds(Eigen::VectorXi::Constant(5, 1), 5, 3).ok());
+  EXPECT_FALSE(GroupKFolds(groups, 1, 3).ok());
+}
+
 }  // namespace
 }  // namespace graspd::models

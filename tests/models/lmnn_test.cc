@@ -199,5 +199,21 @@ TEST(LmnnTest, RejectsSingleClassAndBadOptions) {
   EXPECT_EQ(FitLmnnDiagonal(X, y, bad).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST(LmnnShrinkageTest, InterpolatesBetweenLearnedAndEuclideanAtEqualSpread) {
+  Eigen::MatrixXd X(4, 3);
+  X << 0, 0, 0.00, 1, 2, 0.01, 2, 0, 0.03, 3, 2, 0.02;
+  const Eigen::VectorXd m = (Eigen::VectorXd(3) << 0.5, 0.0, 900.0).finished();
+  EXPECT_EQ(ShrinkTowardEuclidean(m, X, 0.0), m);  // lambda 0: the learned diagonal itself
+  EXPECT_EQ(ShrinkTowardEuclidean(m, X, 1.0), Eigen::VectorXd::Ones(3));
+  const Eigen::VectorXd half = ShrinkTowardEuclidean(m, X, 0.5);
+  // The scaled learned part has the Euclidean spread: sum_d w_d var_d is the same for both ends.
+  const Eigen::RowVectorXd mean = X.colwise().mean();
+  const Eigen::VectorXd var = ((X.rowwise() - mean).array().square().colwise().sum() / 3.0).transpose();
+  const Eigen::VectorXd scaled = 2.0 * (half - 0.5 * Eigen::VectorXd::Ones(3));
+  EXPECT_NEAR(scaled.dot(var), var.sum(), 1e-12);
+  EXPECT_NEAR(half[1], 0.5, 1e-15);  // a zero weight moves to lambda
+  EXPECT_EQ(ShrinkTowardEuclidean(Eigen::VectorXd::Zero(3), X, 0.5), Eigen::VectorXd::Ones(3));  // degenerate m
+}
+
 }  // namespace
 }  // namespace graspd::models

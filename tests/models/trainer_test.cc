@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "models/metric/knn_classifier.h"
 #include "models/task/model_card.h"
 #include "models/task/task_predictor.h"
 #include "tests/models/task_data.h"
@@ -141,6 +143,125 @@ TEST(TrainerTest, GpSubsetCapAndFeatureOnlyModel) {
   auto pred = p->Predict(data.features.topRows(5), data.metrics.topRows(5));
   ASSERT_TRUE(pred.ok());
   EXPECT_FALSE(pred->has_gp);
+}
+
+// Objects (groups) of 24 rows. Feature 0 carries the class in every object (+-0.9 + N(0, 1));
+// features 1..3 are N(0, 1) noise; features 4..6 are small-scale histogram-like columns (not
+// standardized, sd ~0.03, so Euclidean k-NN hardly sees them). Without `identifying` they are
+// noise too; with it they are the object's own centroid (they identify the object) plus a class
+// shift of +-0.06 whose sign each object draws at random, + tiny noise: within an object they
+// separate the classes (LMNN weights them up), across objects the shift means nothing, so they
+// carry nothing to a new object.
+TrainingSet MakeGroupedSet(int objects, std::uint64_t seed, bool identifying, int first_group = 0) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  constexpr int kRows = 24, D = 7;
+  TrainingSet data;
+  data.features.resize(objects * kRows, D);
+  data.task_labels.resize(objects * kRows);
+  data.groups.resize(objects * kRows);
+  data.histogram_mask = {false, false, false, false, true, true, true};
+  for (int g = 0; g < objects; ++g) {
+    Eigen::VectorXd centroid(D);
+    std::vector<bool> signs(D);
+    for (int d = 0; d < D; ++d) centroid[d] = 0.03 * normal(rng), signs[d] = uniform(rng) < 0.5;
+    const double rate = 0.5;
+    for (int r = 0; r < kRows; ++r) {
+      const int i = g * kRows + r;
+      const int label = uniform(rng) < rate ? 1 : 0;
+      data.task_labels[i] = label;
+      data.groups[i] = first_group + g;
+      data.features(i, 0) = (label ? 0.9 : -0.9) + normal(rng);
+      for (int d = 1; d < 4; ++d) data.features(i, d) = normal(rng);
+      for (int d = 4; d < D; ++d) {
+        data.features(i, d) = identifying ? centroid[d] + (signs[d] ? 0.06 : -0.06) * (label ? 1 : -1) + 0.002 * normal(rng)
+                                          : 0.03 * normal(rng);
+      }
+    }
+  }
+  return data;
+}
+
+double HeldOutAccuracy(const TrainedTaskModel& m, const TrainingSet& test) {
+  Eigen::MatrixXd Z = (test.features.rowwise() - m.feature_mean.transpose()).array().rowwise() /
+                      m.feature_sd.transpose().array();
+  auto knn = KnnClassifier::Create(m.demonstrations, m.demonstration_labels, m.metric_diagonal, m.knn_k);
+  EXPECT_TRUE(knn.ok()) << knn.status();
+  return static_cast<double>((knn->Predict(Z).labels.array() == test.task_labels.array()).count()) /
+         test.task_labels.size();
+}
+
+TEST(TrainerTest, GroupedSelectionShrinksObjectIdentifyingLmnnWeightsAndGeneralizes) {
+  TrainOptions o = FastTrainOptions();
+  o.evaluation_splits = 0;
+  o.task = "lift_up";
+  const TrainingSet plain = MakeGroupedSet(20, 3, false);
+  const TrainingSet identifying = MakeGroupedSet(20, 3, true);
+  auto a = Train(plain, o);
+  auto b = Train(identifying, o);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  ASSERT_EQ(a->report.knn_selection_folds_used, 5);
+  ASSERT_EQ(b->report.shrinkage_cv_accuracy.size(), o.lmnn_shrinkage_grid.size());
+  EXPECT_GT(b->report.lmnn_shrinkage, a->report.lmnn_shrinkage)
+      << "plain " << a->report.lmnn_shrinkage << ", identifying " << b->report.lmnn_shrinkage << " cv "
+      << ::testing::PrintToString(a->report.shrinkage_cv_accuracy) << " / "
+      << ::testing::PrintToString(b->report.shrinkage_cv_accuracy) << " w " << b->report.lmnn.diagonal.transpose();
+  // The chosen lambda is the best candidate.
+  const auto& acc = b->report.shrinkage_cv_accuracy;
+  EXPECT_EQ(*std::max_element(acc.begin(), acc.end()),
+            acc[std::find(o.lmnn_shrinkage_grid.begin(), o.lmnn_shrinkage_grid.end(), b->report.lmnn_shrinkage) -
+                o.lmnn_shrinkage_grid.begin()]);
+  // Recorded in the model metadata and the card.
+  EXPECT_EQ(b->model.training_metrics.at("lmnn_shrinkage"), b->report.lmnn_shrinkage);
+  EXPECT_TRUE(b->model.training_metrics.count("grouped_cv_knn_accuracy/lambda_1"));
+  EXPECT_NE(ModelCardMarkdown(b->model, b->report).find("Object-grouped model selection"), std::string::npos);
+  // On 40 new objects the selected model is at least as accurate as pure LMNN (grid {0}).
+  TrainOptions pure = o;
+  pure.lmnn_shrinkage_grid = {0.0};
+  auto c = Train(identifying, pure);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->report.lmnn_shrinkage, 0.0);
+  const TrainingSet fresh = MakeGroupedSet(40, 99, true, 1000);
+  const double selected = HeldOutAccuracy(b->model, fresh), unshrunk = HeldOutAccuracy(c->model, fresh);
+  std::string cv;
+  for (double v : b->report.shrinkage_cv_accuracy) cv += " " + std::to_string(v);
+  EXPECT_GE(selected, unshrunk) << "selected " << selected << " (lambda " << b->report.lmnn_shrinkage
+                                << "), pure LMNN " << unshrunk << "; grouped CV:" << cv;
+  // Deterministic for a seed.
+  auto again = Train(identifying, o);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->report.shrinkage_cv_accuracy, b->report.shrinkage_cv_accuracy);
+  EXPECT_EQ(again->model.metric_diagonal, b->model.metric_diagonal);
+}
+
+TEST(TrainerTest, GroupedSelectionChoosesTheGpVariantAndRecordsIt) {
+  TrainingSet data = MakeTaskTrainingSet(160, 5);
+  data.groups.resize(160);
+  for (int i = 0; i < 160; ++i) data.groups[i] = i / 10;  // 16 objects
+  data.metric_groups = data.groups;
+  TrainOptions o = FastTrainOptions();
+  o.gp_variant_grid = {{1, 1}, {2, 2}, {6, 6}};
+  auto r = Train(data, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const TrainingReport& rep = r->report;
+  ASSERT_EQ(rep.gp_variants.size(), 3u);
+  ASSERT_GE(rep.gp_variant_chosen, 0);
+  EXPECT_EQ(rep.gp_selection_folds_used, 5);
+  // success depends on m1 and m4: one metric cannot carry it, so 1 x 1 loses.
+  EXPECT_NE(rep.gp_variant_chosen, 0) << rep.gp_variant_cv_auc[0] << " " << rep.gp_variant_cv_auc[1];
+  for (std::size_t v = 0; v < 3; ++v) EXPECT_LE(rep.gp_variant_cv_auc[v], rep.gp_variant_cv_auc[rep.gp_variant_chosen]);
+  EXPECT_EQ(static_cast<int>(r->model.selected_metrics.size()), rep.gp_variant.num_selected_metrics);
+  EXPECT_EQ(r->model.pca_components.cols(), rep.gp_variant.num_components);
+  EXPECT_EQ(r->model.training_options.at("num_components"), std::to_string(rep.gp_variant.num_components));
+  EXPECT_TRUE(r->model.training_metrics.count("grouped_cv_gp_auc/1x1"));
+  // Groups of the wrong size are rejected.
+  TrainingSet bad = data;
+  bad.groups.resize(5);
+  auto e = Train(bad, o);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.status().message().find("5 groups"), std::string::npos) << e.status();
 }
 
 TEST(TrainerTest, RejectsBadInputWithClearMessages) {
