@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Regenerates the shipped task models in models/zoo/ from seeds, bit for bit on the same build:
 #   1. graspctl gen-data (procedural objects, virtual camera, teacher labels, ODE shake tests);
-#   2. graspctl train for each task with data (fixed seed and created time).
-# Usage: scripts/make-models.sh [DATA_DIR]   (default /tmp/graspd-zoo-data; ~5-10 min on 2 cores)
+#   2. graspctl train for each task with data (fixed seed and created time), --group object_index:
+#      the LMNN shrinkage and the GP inputs chosen by object-grouped cross-validation
+#      (models/task/trainer.h step 5); two tasks at a time (each fit is single-threaded).
+# Usage: scripts/make-models.sh [DATA_DIR]   (default /tmp/graspd-zoo-data; gen-data ~4.5 min,
+#        training ~7 min on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data="${1:-${TMPDIR:-/tmp}/graspd-zoo-data}"
@@ -12,10 +15,19 @@ bash scripts/build.sh release graspctl
 G=./build/bin/graspctl
 rm -rf "$data"
 $G gen-data --out "$data" --seed "$seed" --objects 3 --views 2 --grasps 16 --trials 5
-for task in pouring handover tool_use lift_up cap; do
+train() {
+  local task=$1
   rm -rf "models/zoo/$task"
   $G train --csv "$data/train/$task.csv" --label label --task "$task" --out models/zoo --version 1 \
-    --seed "$seed" --splits 20 --created-time "$created" --quiet
+    --seed "$seed" --splits 20 --created-time "$created" --group object_index --quiet > "$data/train-$task.log"
   cp "$data/manifest.json" "models/zoo/$task/1/DATA_MANIFEST.json"
-done
+}
+# The biggest two first; every train is independent of the others (same files either way).
+train handover & p1=$!
+train lift_up & p2=$!
+wait $p1; train pouring & p1=$!
+wait $p2; train tool_use & p2=$!
+wait $p1; train cap & p1=$!
+wait $p2; wait $p1
+cat "$data"/train-*.log
 echo "models in models/zoo/: $(ls models/zoo | tr '\n' ' ')"
