@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <optional>
 
@@ -140,9 +141,32 @@ absl::Status Describe(const PreparedCloud& cloud, const ObjectCells& cells, cons
   }
   if (options.compute_metrics && !grasps.empty()) {
     const Clock::time_point t = Clock::now();
-    absl::StatusOr<Eigen::MatrixXd> m = ComputeQualityMetrics(cloud, grasps, spec, options.metrics, &cells);
-    if (!m.ok()) return m.status();
-    *metrics = *std::move(m);
+    if (options.compute_features && options.metric_rows) {
+      absl::StatusOr<std::vector<int>> rows = options.metric_rows(*features);
+      if (!rows.ok()) return rows.status();
+      std::vector<Grasp> subset;
+      subset.reserve(rows->size());
+      for (std::size_t k = 0; k < rows->size(); ++k) {
+        const int r = (*rows)[k];
+        if (r < 0 || r >= static_cast<int>(grasps.size()) || (k > 0 && r <= (*rows)[k - 1])) {
+          return absl::InternalError(absl::StrCat("metric row selector returned row ", r, " at position ", k,
+                                                  " (need ascending rows in [0, ", grasps.size(), "))"));
+        }
+        subset.push_back(grasps[static_cast<std::size_t>(r)]);
+      }
+      *metrics = Eigen::MatrixXd::Constant(static_cast<Eigen::Index>(grasps.size()),
+                                           static_cast<Eigen::Index>(QualityMetricNames().size()),
+                                           std::numeric_limits<double>::quiet_NaN());
+      if (!subset.empty()) {
+        absl::StatusOr<Eigen::MatrixXd> m = ComputeQualityMetrics(cloud, subset, spec, options.metrics, &cells);
+        if (!m.ok()) return m.status();
+        for (std::size_t k = 0; k < rows->size(); ++k) metrics->row((*rows)[k]) = m->row(static_cast<Eigen::Index>(k));
+      }
+    } else {
+      absl::StatusOr<Eigen::MatrixXd> m = ComputeQualityMetrics(cloud, grasps, spec, options.metrics, &cells);
+      if (!m.ok()) return m.status();
+      *metrics = *std::move(m);
+    }
     timings->metrics_ms = MsSince(t);
   }
   return absl::OkStatus();

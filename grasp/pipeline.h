@@ -20,6 +20,12 @@ namespace grasp {
 /// Checked between stages.
 using StopCheck = std::function<absl::Status()>;
 
+/// Given the feature matrix of the described grasps, the rows whose quality metrics a later
+/// stage needs (ascending, each in [0, rows)). Lets a task model that filters on features skip
+/// the costly hull metrics of the grasps it will reject (DESIGN.md: hull metrics only for the
+/// candidates that survive the task filter).
+using MetricRowSelector = std::function<absl::StatusOr<std::vector<int>>(const Eigen::MatrixXd& features)>;
+
 struct PlanOptions {
   PreprocessOptions preprocess;
   SynthesisOptions synthesis;
@@ -29,6 +35,9 @@ struct PlanOptions {
   int max_grasps = 10;              ///< 0 = all surviving candidates
   bool compute_features = true;     ///< features are needed by task models
   bool compute_metrics = true;
+  /// With compute_features and compute_metrics: when set, metrics are computed only for the
+  /// rows it returns; the other rows of PlanResult::metrics are NaN.
+  MetricRowSelector metric_rows;
 };
 
 /// Wall time per stage in milliseconds.

@@ -59,6 +59,13 @@ class TaskModel {
   virtual absl::StatusOr<std::vector<TaskScores>> Score(const grasp::PlanResult& plan) const = 0;
   /// Same for EvaluateGrasps (rows of result.features / result.metrics).
   virtual absl::StatusOr<std::vector<TaskScores>> Score(const grasp::EvaluateResult& result) const = 0;
+  /// The rows of `features` (ascending) whose quality metrics Score will read; the service
+  /// computes metrics only for those (grasp::PlanOptions::metric_rows). Default: every row.
+  virtual absl::StatusOr<std::vector<int>> MetricRows(const Eigen::MatrixXd& features) const {
+    std::vector<int> rows(static_cast<std::size_t>(features.rows()));
+    for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
+    return rows;
+  }
   /// Explanations (models/task/explanation.h) of the feature rows `rows` of `features`, with
   /// `top_features` contributions each. Default: UNIMPLEMENTED (a model without demonstrations).
   virtual absl::StatusOr<std::vector<models::GraspExplanation>> Explain(const Eigen::MatrixXd& features,

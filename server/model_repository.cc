@@ -121,6 +121,13 @@ absl::StatusOr<std::vector<TaskScores>> RepositoryTaskModel::ScoreRows(const Eig
   return out;
 }
 
+absl::StatusOr<std::vector<int>> RepositoryTaskModel::MetricRows(const Eigen::MatrixXd& features) const {
+  if (!predictor_.has_gp()) return std::vector<int>();
+  absl::StatusOr<models::TaskPredictionBatch> filtered = predictor_.Predict(features, Eigen::MatrixXd(), predict_options_);
+  if (!filtered.ok()) return filtered.status();
+  return predictor_.GpRows(*filtered, predict_options_);
+}
+
 absl::StatusOr<std::vector<TaskScores>> RepositoryTaskModel::Score(const grasp::PlanResult& plan) const {
   std::vector<int> rows;
   rows.reserve(plan.grasps.size());

@@ -60,6 +60,9 @@ class RepositoryTaskModel final : public TaskModel {
   /// FAILED_PRECONDITION when the plan has grasps but no feature matrix.
   absl::StatusOr<std::vector<TaskScores>> Score(const grasp::PlanResult& plan) const override;
   absl::StatusOr<std::vector<TaskScores>> Score(const grasp::EvaluateResult& result) const override;
+  /// The k-NN filter and KDE on the features alone, then the rows the GP will score
+  /// (models::TaskPredictor::GpRows with this model's prediction options); none without a GP.
+  absl::StatusOr<std::vector<int>> MetricRows(const Eigen::MatrixXd& features) const override;
   /// models::ExplainGrasps on the given feature rows.
   absl::StatusOr<std::vector<models::GraspExplanation>> Explain(const Eigen::MatrixXd& features,
                                                                 const std::vector<int>& rows,

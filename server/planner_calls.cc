@@ -128,7 +128,13 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
   response->mutable_timings()->set_decode_ms(MsSince(decode_start));
   if (absl::Status s = stop(); !s.ok()) return s;
 
-  absl::StatusOr<grasp::PlanResult> plan = grasp::PlanGrasps(*cloud, v.scene, v.gripper, v.plan, stop);
+  // With a task model, the costly (hull) metrics are computed only for the grasps its GP will
+  // score (DESIGN.md performance budget), unless the client asked for every grasp's metrics.
+  grasp::PlanOptions plan_options = v.plan;
+  if (v.model && !request.return_metrics()) {
+    plan_options.metric_rows = [model = v.model](const Eigen::MatrixXd& features) { return model->MetricRows(features); };
+  }
+  absl::StatusOr<grasp::PlanResult> plan = grasp::PlanGrasps(*cloud, v.scene, v.gripper, plan_options, stop);
   if (!plan.ok()) return plan.status();
   ToProto(plan->timings, response->mutable_timings());
 

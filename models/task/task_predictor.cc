@@ -191,6 +191,25 @@ absl::StatusOr<TaskPredictor> TaskPredictor::Create(const TrainedTaskModel& mode
   return p;
 }
 
+std::vector<int> TaskPredictor::GpRows(const TaskPredictionBatch& filtered, const PredictOptions& options) const {
+  std::vector<int> rows;
+  if (!has_gp()) return rows;
+  const Eigen::Index m = filtered.knn_label.size();
+  rows.reserve(static_cast<std::size_t>(m));
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (options.score_rejected || filtered.knn_label[i] == 1) rows.push_back(static_cast<int>(i));
+  }
+  if (options.max_scored > 0 && static_cast<int>(rows.size()) > options.max_scored) {
+    // Keep the max_scored best-ranked rows (KDE log-likelihood, descending), in row order.
+    std::stable_sort(rows.begin(), rows.end(), [&](int a, int b) {
+      return filtered.kde_log_likelihood[a] > filtered.kde_log_likelihood[b];
+    });
+    rows.resize(static_cast<std::size_t>(options.max_scored));
+    std::sort(rows.begin(), rows.end());
+  }
+  return rows;
+}
+
 absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd& features,
                                                            const Eigen::MatrixXd& metrics,
                                                            const PredictOptions& options) const {
@@ -207,9 +226,6 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
                                                    metric_dimension()));
   }
   if (absl::Status s = CheckFiniteRows(features, "features", model_.feature_names); !s.ok()) return s;
-  if (use_metrics) {
-    if (absl::Status s = CheckFiniteRows(metrics, "metrics", model_.metric_names); !s.ok()) return s;
-  }
 
   TaskPredictionBatch out;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -241,18 +257,15 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
   out.has_gp = use_metrics;
   out.p_success = out.latent_mean = out.latent_variance = Eigen::VectorXd::Constant(m, nan);
   if (use_metrics) {
-    std::vector<int> rows;
-    rows.reserve(static_cast<std::size_t>(m));
-    for (Eigen::Index i = 0; i < m; ++i) {
-      if (options.score_rejected || out.knn_label[i] == 1) rows.push_back(static_cast<int>(i));
-    }
-    if (options.max_scored > 0 && static_cast<int>(rows.size()) > options.max_scored) {
-      // Keep the max_scored best-ranked rows (KDE log-likelihood, descending), in row order.
-      std::stable_sort(rows.begin(), rows.end(), [&](int a, int b) {
-        return out.kde_log_likelihood[a] > out.kde_log_likelihood[b];
-      });
-      rows.resize(static_cast<std::size_t>(options.max_scored));
-      std::sort(rows.begin(), rows.end());
+    const std::vector<int> rows = GpRows(out, options);
+    for (int r : rows) {
+      for (Eigen::Index c = 0; c < metrics.cols(); ++c) {
+        if (std::isfinite(metrics(r, c))) continue;
+        const std::string name = c < static_cast<Eigen::Index>(model_.metric_names.size())
+                                     ? absl::StrCat(" (", model_.metric_names[c], ")")
+                                     : "";
+        return absl::InvalidArgumentError(absl::StrCat("metrics row ", r, " column ", c, name, " is ", metrics(r, c)));
+      }
     }
     Eigen::MatrixXd selected(static_cast<Eigen::Index>(rows.size()), metrics.cols());
     for (std::size_t r = 0; r < rows.size(); ++r) selected.row(static_cast<Eigen::Index>(r)) = metrics.row(rows[r]);

@@ -64,10 +64,18 @@ class TaskPredictor {
   /// @param metrics  candidates x metric_dimension(), raw metric rows; may be empty (0 rows or
   ///                 0 columns), then the GP stage is skipped (has_gp = false)
   /// @return INVALID_ARGUMENT for wrong column counts, row counts that differ, or non-finite
-  ///         entries (naming row and column).
+  ///         entries (naming row and column). Metric rows are read (and checked) only where
+  ///         the GP scores (GpRows): the others may hold anything, e.g. NaN for metrics that
+  ///         were never computed.
   absl::StatusOr<TaskPredictionBatch> Predict(const Eigen::MatrixXd& features,
                                               const Eigen::MatrixXd& metrics,
                                               const PredictOptions& options = {}) const;
+
+  /// The rows whose metrics the GP stage reads, ascending, from a batch's filter and KDE
+  /// results: the accepted rows (every row with score_rejected), cut to the max_scored with the
+  /// highest KDE log-likelihood. Empty when the model has no GP. A caller can predict on
+  /// features alone, compute metrics only for these rows, then predict again.
+  std::vector<int> GpRows(const TaskPredictionBatch& filtered, const PredictOptions& options) const;
 
   int feature_dimension() const { return standardizer_.dimension(); }
   int metric_dimension() const { return static_cast<int>(model_.metric_names.size()); }

@@ -266,6 +266,53 @@ TEST(PipelineTest, ApproachPathIsCollisionChecked) {
   }
 }
 
+// metric_rows: metrics only for the selected rows, equal to the full computation there, NaN
+// elsewhere; features and grasps unchanged; a selector that breaks its contract is INTERNAL.
+TEST(PipelineTest, MetricRowSelectorComputesOnlyTheSelectedRows) {
+  const PointCloud cloud = AnalyticSolids()[1].cloud;
+  const PlanOptions full_options = DefaultOptions(5, 120);
+  absl::StatusOr<PlanResult> full = PlanGrasps(cloud, Scene{}, GripperSpec{}, full_options);
+  ASSERT_TRUE(full.ok()) << full.status();
+  ASSERT_GE(full->grasps.size(), 6u);
+  PlanOptions lazy_options = full_options;
+  int calls = 0;
+  lazy_options.metric_rows = [&](const Eigen::MatrixXd& features) -> absl::StatusOr<std::vector<int>> {
+    ++calls;
+    EXPECT_EQ(features.rows(), static_cast<Eigen::Index>(full->grasps.size()));
+    std::vector<int> rows;
+    for (int r = 1; r < features.rows(); r += 3) rows.push_back(r);
+    return rows;
+  };
+  absl::StatusOr<PlanResult> lazy = PlanGrasps(cloud, Scene{}, GripperSpec{}, lazy_options);
+  ASSERT_TRUE(lazy.ok()) << lazy.status();
+  EXPECT_EQ(calls, 1);
+  ASSERT_EQ(lazy->grasps.size(), full->grasps.size());
+  EXPECT_EQ(lazy->features, full->features);
+  ASSERT_EQ(lazy->metrics.rows(), full->metrics.rows());
+  for (Eigen::Index r = 0; r < full->metrics.rows(); ++r) {
+    if (r % 3 == 1) {
+      EXPECT_EQ(lazy->metrics.row(r), full->metrics.row(r)) << r;
+    } else {
+      EXPECT_TRUE(lazy->metrics.row(r).array().isNaN().all()) << r;
+    }
+  }
+  // Rows out of range or not ascending.
+  for (const std::vector<int>& broken : {std::vector<int>{0, 99999}, std::vector<int>{2, 1}, std::vector<int>{-1}}) {
+    PlanOptions bad = full_options;
+    bad.metric_rows = [broken](const Eigen::MatrixXd&) -> absl::StatusOr<std::vector<int>> { return broken; };
+    absl::StatusOr<PlanResult> r = PlanGrasps(cloud, Scene{}, GripperSpec{}, bad);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInternal);
+    EXPECT_THAT(std::string(r.status().message()), testing::HasSubstr("metric row selector returned row"));
+  }
+  // A selector's error is the request's error.
+  PlanOptions failing = full_options;
+  failing.metric_rows = [](const Eigen::MatrixXd&) -> absl::StatusOr<std::vector<int>> {
+    return absl::FailedPreconditionError("model says no");
+  };
+  EXPECT_EQ(PlanGrasps(cloud, Scene{}, GripperSpec{}, failing).status().code(), absl::StatusCode::kFailedPrecondition);
+}
+
 TEST(PipelineTest, BadInputsAreInvalidArgument) {
   const GripperSpec spec;
   EXPECT_EQ(PlanGrasps(PointCloud{}, Scene{}, spec, DefaultOptions(1)).status().code(),

@@ -52,6 +52,49 @@ TEST(ShippedModelsTest, EveryTaskServesAndScoresTheRealMug) {
   }
 }
 
+// With a task, graspd computes the (hull) quality metrics only for the grasps the model's GP
+// scores (RepositoryTaskModel::MetricRows), unless the client asks for metrics. Both ways give
+// the same grasps, order and scores, on every shipped task and both real clouds.
+TEST(ShippedModelsTest, MetricsOnlyForScoredGraspsGiveTheSameAnswer) {
+  auto repository = server::ModelRepository::Open(
+      server::ModelRepositoryOptions::ForFeatureExtractor(std::string(GRASPD_SOURCE_DIR) + "/models/zoo"));
+  ASSERT_TRUE(repository.ok()) << repository.status();
+  TestServer t = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*repository)));
+  int compared = 0;
+  for (const std::string cloud : {"table_mug.pcd", "krylon.pcd"}) {
+    for (const std::string task : {"pouring", "handover", "tool_use", "lift_up", "cap"}) {
+      grasp::v1::ScoreGraspsRequest request;
+      *request.mutable_cloud() = PackedCloud(LoadCoreCloud(cloud));
+      request.set_task(task);
+      request.set_max_grasps(20);
+      request.set_seed(3);
+      request.set_order(grasp::v1::GRASP_ORDER_COMBINED);
+      request.mutable_preprocessing()->set_remove_table_plane(true);
+      grasp::v1::ScoreGraspsResponse lazy, full;
+      auto c1 = Context();
+      ASSERT_TRUE(t.planner->ScoreGrasps(c1.get(), request, &lazy).ok()) << cloud << " " << task;
+      request.set_return_metrics(true);
+      auto c2 = Context();
+      ASSERT_TRUE(t.planner->ScoreGrasps(c2.get(), request, &full).ok()) << cloud << " " << task;
+      ASSERT_EQ(lazy.grasps_size(), full.grasps_size()) << cloud << " " << task;
+      EXPECT_EQ(lazy.counts().rejected_by_task(), full.counts().rejected_by_task());
+      for (int i = 0; i < lazy.grasps_size(); ++i) {
+        const auto& a = lazy.grasps(i);
+        const auto& b = full.grasps(i);
+        EXPECT_EQ(a.id(), b.id()) << cloud << " " << task << " rank " << i;
+        EXPECT_EQ(a.scores().kde_log_likelihood(), b.scores().kde_log_likelihood());
+        EXPECT_EQ(a.scores().has_p_success(), b.scores().has_p_success());
+        EXPECT_EQ(a.scores().p_success(), b.scores().p_success()) << cloud << " " << task << " rank " << i;
+        EXPECT_EQ(a.scores().p_success_variance(), b.scores().p_success_variance());
+        EXPECT_EQ(a.metrics_size(), 0);
+        EXPECT_EQ(b.metrics_size(), 12);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 20);
+}
+
 // Per-grasp explanations (issue 5): ScoreGrasps and EvaluateGrasps with explain_features name
 // the nearest positive demonstration and the features that separate the grasp from it.
 TEST(ShippedModelsTest, ExplanationsNameTheNearestDemonstrationAndTheLeadingFeatures) {

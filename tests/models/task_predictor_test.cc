@@ -8,6 +8,8 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
+
 #include "models/task/trainer.h"
 #include "tests/models/gp_test_util.h"
 #include "tests/models/task_data.h"
@@ -157,6 +159,49 @@ TEST(TaskPredictorTest, BatchEqualsRowByRowAndFilterOnlyScoresAccepted) {
   ASSERT_TRUE(no_metrics.ok());
   EXPECT_FALSE(no_metrics->has_gp);
   EXPECT_EQ(no_metrics->knn_vote, batch->knn_vote);
+}
+
+// GpRows names exactly the rows the GP scores; metrics outside them are never read, so a caller
+// may leave them uncomputed (NaN), while a non-finite metric inside them is still an error.
+TEST(TaskPredictorTest, GpRowsAreTheScoredRowsAndOnlyTheyAreRead) {
+  auto predictor = TaskPredictor::Create(Trained().model);
+  ASSERT_TRUE(predictor.ok());
+  const TrainingSet queries = MakeTaskTrainingSet(30, 5);
+  for (const auto& [score_rejected, max_scored] : std::vector<std::pair<bool, int>>{{false, 0}, {true, 0}, {false, 3}}) {
+    PredictOptions options;
+    options.score_rejected = score_rejected;
+    options.max_scored = max_scored;
+    auto filtered = predictor->Predict(queries.features, Eigen::MatrixXd(), options);
+    ASSERT_TRUE(filtered.ok());
+    const std::vector<int> rows = predictor->GpRows(*filtered, options);
+    auto full = predictor->Predict(queries.features, queries.metrics, options);
+    ASSERT_TRUE(full.ok());
+    std::vector<int> scored;
+    for (int q = 0; q < 30; ++q) {
+      if (!std::isnan(full->p_success[q])) scored.push_back(q);
+    }
+    EXPECT_EQ(rows, scored) << score_rejected << " " << max_scored;
+    EXPECT_FALSE(rows.empty());
+    // Metrics only for `rows`: the same answer.
+    Eigen::MatrixXd sparse = Eigen::MatrixXd::Constant(30, queries.metrics.cols(), std::nan(""));
+    for (int r : rows) sparse.row(r) = queries.metrics.row(r);
+    auto lazy = predictor->Predict(queries.features, sparse, options);
+    ASSERT_TRUE(lazy.ok()) << lazy.status();
+    for (int q = 0; q < 30; ++q) {
+      if (std::isnan(full->p_success[q])) {
+        EXPECT_TRUE(std::isnan(lazy->p_success[q]));
+      } else {
+        EXPECT_EQ(lazy->p_success[q], full->p_success[q]) << q;
+        EXPECT_EQ(lazy->latent_variance[q], full->latent_variance[q]) << q;
+      }
+    }
+    // A NaN inside the scored rows is still reported with its row and column.
+    sparse(rows.back(), 1) = std::nan("");
+    auto bad = predictor->Predict(queries.features, sparse, options);
+    ASSERT_FALSE(bad.ok());
+    EXPECT_NE(bad.status().message().find(absl::StrCat("metrics row ", rows.back(), " column 1")), std::string::npos)
+        << bad.status();
+  }
 }
 
 TEST(TaskPredictorTest, RejectsBadQueries) {
