@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   score->add_flag("--features", score_args.features, "return the feature vector of each grasp");
   score->add_flag("--metrics", score_args.metrics, "return the 12 quality metrics of each grasp");
   score->add_flag("--json", score_args.json, "print the ScoreGraspsResponse as proto3 JSON");
-  score->add_option("--order", score_args.order, "task-aware order: kde (default), p (P(success)), combined")
+  score->add_option("--order", score_args.order, "task-aware order: combined (default: Borda count of KDE and P(success)), kde, p (P(success))")
       ->check(CLI::IsMember({"kde", "p", "combined"}));
   score->add_option("--explain", score_args.explain,
                     "with --task: list the N features that separate each grasp from its nearest demonstration")

@@ -87,6 +87,7 @@ void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& sco
   };
   switch (how) {
     case grasp::v1::GRASP_ORDER_P_SUCCESS: std::stable_sort(order->begin(), order->end(), by_p); return;
+    case grasp::v1::GRASP_ORDER_DEFAULT:
     case grasp::v1::GRASP_ORDER_COMBINED: {
       std::vector<std::size_t> kde = *order, p = *order;
       std::stable_sort(kde.begin(), kde.end(), by_kde);
@@ -99,7 +100,7 @@ void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& sco
       });
       return;
     }
-    default: std::stable_sort(order->begin(), order->end(), by_kde); return;
+    default: std::stable_sort(order->begin(), order->end(), by_kde); return;  // GRASP_ORDER_KDE
   }
 }
 

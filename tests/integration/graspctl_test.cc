@@ -280,8 +280,12 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
     EXPECT_GE(g.scores().p_success(), 0.0);
     EXPECT_LE(g.scores().p_success(), 1.0);
   }
-  for (int i = 1; i < response.grasps_size(); ++i) {  // default order: KDE
-    EXPECT_GE(response.grasps(i - 1).scores().kde_log_likelihood(), response.grasps(i).scores().kde_log_likelihood());
+  request.set_order(grasp::v1::GRASP_ORDER_KDE);
+  grasp::v1::ScoreGraspsResponse by_kde;
+  auto context_kde = Context();
+  ASSERT_TRUE(t.planner->ScoreGrasps(context_kde.get(), request, &by_kde).ok());
+  for (int i = 1; i < by_kde.grasps_size(); ++i) {
+    EXPECT_GE(by_kde.grasps(i - 1).scores().kde_log_likelihood(), by_kde.grasps(i).scores().kde_log_likelihood());
   }
   request.set_order(grasp::v1::GRASP_ORDER_P_SUCCESS);
   grasp::v1::ScoreGraspsResponse by_p;
@@ -294,7 +298,9 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   grasp::v1::ScoreGraspsResponse combined;
   auto context3 = Context();
   ASSERT_TRUE(t.planner->ScoreGrasps(context3.get(), request, &combined).ok());
-  EXPECT_EQ(combined.grasps_size(), response.grasps_size());
+  // The default order (unset) is the combined one: same grasps in the same order.
+  ASSERT_EQ(combined.grasps_size(), response.grasps_size());
+  for (int i = 0; i < combined.grasps_size(); ++i) EXPECT_EQ(combined.grasps(i).id(), response.grasps(i).id()) << i;
   request.set_order(static_cast<grasp::v1::GraspOrder>(17));
   grasp::v1::ScoreGraspsResponse bad;
   auto context4 = Context();
