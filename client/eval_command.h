@@ -43,7 +43,7 @@ struct EvalArgs {
   int gp_splits = 10;                   ///< item 2 (0 = skip)
   std::vector<std::string> real_clouds; ///< item 4
   std::string reconstruction = "hull";  ///< hull | pieces | spheres
-  /// Task-aware orders compared (ScoreGrasps order: kde = the server default, p, combined);
+  /// Task-aware orders compared (ScoreGrasps order: kde, p, combined = the server default);
   /// each is a method "task:<order>" next to "geometric" and "random".
   std::vector<std::string> orders = {"kde", "combined"};
   std::int64_t sim_timeout_ms = 600'000;
