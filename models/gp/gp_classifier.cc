@@ -232,6 +232,7 @@ absl::StatusOr<GpClassifier> GpClassifier::Fit(const Eigen::MatrixXd& X, const E
   gp.X_ = X;
   gp.kernel_ = *kernel;
   gp.posterior_ = *std::move(post);
+  gp.Pack();
   if (options.progress) options.progress(1.0);
   return gp;
 }
@@ -262,10 +263,17 @@ absl::StatusOr<GpClassifier> GpClassifier::FromPosterior(const Eigen::MatrixXd& 
   gp.posterior_.sqrt_w = sqrt_w;
   gp.posterior_.L = L.triangularView<Eigen::Lower>();
   gp.posterior_.converged = true;
+  gp.Pack();
   return gp;
 }
 
-GpPrediction GpClassifier::Predict(const Eigen::MatrixXd& Xs) const {
+void GpClassifier::Pack() {
+  if (PackedGpMoments::CpuSupported()) {
+    packed_ = PackedGpMoments(X_, kernel_, posterior_.grad_log_lik, posterior_.sqrt_w, posterior_.L);
+  }
+}
+
+GpPrediction GpClassifier::Predict(const Eigen::MatrixXd& Xs, Backend backend) const {
   const int m = static_cast<int>(Xs.rows());
   GpPrediction out;
   if (m == 0) {
@@ -274,15 +282,19 @@ GpPrediction GpClassifier::Predict(const Eigen::MatrixXd& Xs) const {
     out.latent_variance.resize(0);
     return out;
   }
-  // K*^T (n x m) = K(X, X*)
-  const Eigen::MatrixXd Kst = kernel_.Cross(X_, Xs);
-  // f* = K* grad log p(y | f-hat)
-  out.latent_mean = Kst.transpose() * posterior_.grad_log_lik;
-  // V = L \ (W^1/2 K*^T); V* = k(x*, x*) - colsum(V .* V)
-  Eigen::MatrixXd V = posterior_.sqrt_w.asDiagonal() * Kst;
-  posterior_.L.triangularView<Eigen::Lower>().solveInPlace(V);
-  out.latent_variance =
-      (kernel_.signal_variance() - V.colwise().squaredNorm().array()).cwiseMax(0.0).matrix().transpose();
+  if (backend == Backend::kAuto && !packed_.empty()) {
+    packed_.Compute(Xs, &out.latent_mean, &out.latent_variance);
+  } else {
+    // K*^T (n x m) = K(X, X*)
+    const Eigen::MatrixXd Kst = kernel_.Cross(X_, Xs);
+    // f* = K* grad log p(y | f-hat)
+    out.latent_mean = Kst.transpose() * posterior_.grad_log_lik;
+    // V = L \ (W^1/2 K*^T); V* = k(x*, x*) - colsum(V .* V)
+    Eigen::MatrixXd V = posterior_.sqrt_w.asDiagonal() * Kst;
+    posterior_.L.triangularView<Eigen::Lower>().solveInPlace(V);
+    out.latent_variance =
+        (kernel_.signal_variance() - V.colwise().squaredNorm().array()).cwiseMax(0.0).matrix().transpose();
+  }
   out.probability.resize(m);
   for (int i = 0; i < m; ++i) {
     out.probability[i] = LogisticGaussianIntegral(out.latent_mean[i], out.latent_variance[i]);

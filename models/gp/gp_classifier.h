@@ -23,6 +23,8 @@
 //   mean     f*  = K* grad log p(y | f-hat)
 //   variance V*  = sigma_f^2 - colsum(V .* V),  V = L \ (W^1/2 K*^T)
 //   P(y* = +1)   = integral sigma(f) N(f; f*, V*) df   (LogisticGaussianIntegral, not sigma(f*))
+// On CPUs with AVX-512F, f* and V* come from PackedGpMoments (packed_gp_moments.h: the solve
+// folded into a precomputed L^-1 W^1/2), which agrees with this Eigen form to rounding.
 //
 // Copyable value type.
 
@@ -35,6 +37,7 @@
 #include "absl/status/statusor.h"
 #include "models/gp/ard_se_kernel.h"
 #include "models/gp/laplace_posterior.h"
+#include "models/gp/packed_gp_moments.h"
 
 namespace graspd::models {
 
@@ -83,8 +86,12 @@ class GpClassifier {
                                                     const Eigen::VectorXd& sqrt_w,
                                                     const Eigen::MatrixXd& L);
 
+  /// How Predict computes f* and V*: kAuto = the AVX-512F kernel (packed_gp_moments.h) when
+  /// the CPU has it, else Eigen; kPortable = always Eigen. Both agree to rounding.
+  enum class Backend { kAuto, kPortable };
+
   /// Batched Alg. 3.2. @pre Xs.cols() == dimension().
-  GpPrediction Predict(const Eigen::MatrixXd& Xs) const;
+  GpPrediction Predict(const Eigen::MatrixXd& Xs, Backend backend = Backend::kAuto) const;
 
   int dimension() const { return kernel_.dimension(); }
   const ArdSeKernel& kernel() const { return kernel_; }
@@ -94,9 +101,12 @@ class GpClassifier {
   int optimizer_evaluations() const { return evaluations_; }
 
  private:
+  void Pack();  // builds packed_ when the CPU supports it
+
   Eigen::MatrixXd X_;
   ArdSeKernel kernel_;
   LaplacePosterior posterior_;  // f, a, L, ... (f/a empty when built FromPosterior)
+  PackedGpMoments packed_;      // empty without AVX-512F
   int evaluations_ = 0;
 };
 

@@ -2,11 +2,14 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
 #include "models/gp/ard_se_kernel.h"
+#include "models/gp/gp_moments_internal.h"
 #include "models/gp/laplace_marginal_gradient.h"
 #include "models/gp/laplace_posterior.h"
 #include "models/gp/logistic_gaussian_integral.h"
@@ -189,7 +192,9 @@ TEST(GpClassifierTest, PredictionMatchesDirectFormulas) {
   Eigen::MatrixXd Xs;
   Eigen::VectorXd unused;
   RandomProblem(7, 2, 22, &Xs, &unused);
-  const GpPrediction pred = gp->Predict(Xs);
+  for (const auto backend : {GpClassifier::Backend::kAuto, GpClassifier::Backend::kPortable}) {
+  SCOPED_TRACE(backend == GpClassifier::Backend::kAuto ? "auto" : "portable");
+  const GpPrediction pred = gp->Predict(Xs, backend);
 
   // GPML Eq. 3.21 / 3.24: mean k*^T grad log p, variance k** - k*^T (K + W^-1)^-1 k*.
   const Eigen::MatrixXd K = kernel.Gram(X);
@@ -215,9 +220,67 @@ TEST(GpClassifierTest, PredictionMatchesDirectFormulas) {
   }
   // Batched == one at a time.
   for (int s = 0; s < Xs.rows(); ++s) {
-    const GpPrediction one = gp->Predict(Xs.row(s));
+    const GpPrediction one = gp->Predict(Xs.row(s), backend);
     EXPECT_NEAR(one.probability[0], pred.probability[s], 1e-12);
     EXPECT_NEAR(one.latent_variance[0], pred.latent_variance[s], 1e-12);
+  }
+  }
+}
+
+// The vectorized exp of the AVX-512 moments kernel against std::exp over the kernel's whole
+// argument range (x = -d2 / 2 <= 0), including exact powers of two and the underflow cut.
+TEST(PackedGpMomentsTest, VectorExpMatchesStdExp) {
+  if (!PackedGpMoments::CpuSupported()) GTEST_SKIP() << "no AVX-512F on this CPU";
+  std::vector<double> x;
+  for (double v = 0.0; v > -707.9; v -= 0.0137) x.push_back(v);
+  for (int k = 0; k < 60; ++k) x.push_back(-k * 0.69314718055994530942);  // n ln2: r near 0
+  for (double v : {-1e-300, -1e-17, -0.3465735902799726, -0.34657359027997270, -707.0, -707.99}) x.push_back(v);
+  std::vector<double> y(x.size());
+  gp_internal::ExpAvx512(x.data(), y.data(), static_cast<int>(x.size()));
+  double worst = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double ref = std::exp(x[i]);
+    worst = std::max(worst, std::abs(y[i] - ref) / ref);
+  }
+  EXPECT_LT(worst, 4.5e-16);  // two ulps of the result
+  // Below -708 the kernel returns 0 rather than a subnormal; odd tails are masked.
+  const double tail[3] = {-708.5, -1e4, -3.0};
+  double out[3] = {1.0, 1.0, 1.0};
+  gp_internal::ExpAvx512(tail, out, 3);
+  EXPECT_EQ(out[0], 0.0);
+  EXPECT_EQ(out[1], 0.0);
+  EXPECT_NEAR(out[2], std::exp(-3.0), 1e-16);
+}
+
+// The AVX-512 kernel (M = L^-1 W^1/2 in 4-row panels, 24 candidates a block) against Eigen's
+// solve, with sizes that leave partial panels and blocks, candidates on training points (V*
+// near 0: the subtraction sigma_f^2 - |v|^2 cancels) and far away (V* = sigma_f^2), and a large
+// sigma_f (the explicit inverse's worst conditioning within the trainer's bounds).
+TEST(PackedGpMomentsTest, AgreesWithPortableSolve) {
+  if (!PackedGpMoments::CpuSupported()) GTEST_SKIP() << "no AVX-512F on this CPU";
+  for (const auto& [n, D, sf] : {std::tuple{37, 5, 2.0}, std::tuple{4, 1, 0.5}, std::tuple{301, 12, 30.0}}) {
+    SCOPED_TRACE(::testing::Message() << "n " << n << " D " << D << " sigma_f " << sf);
+    Eigen::MatrixXd X, Xs;
+    Eigen::VectorXd y, unused;
+    RandomProblem(n, D, 51 + n, &X, &y);
+    RandomProblem(53, D, 52 + n, &Xs, &unused);
+    Xs.topRows(5) = X.topRows(std::min(5, n)).replicate(5, 1).topRows(5);
+    Xs.row(6).setConstant(40.0);
+    GpClassifierOptions options;
+    options.optimize_hyperparameters = false;
+    const ArdSeKernel kernel = MakeKernel(Eigen::VectorXd::LinSpaced(D, 0.7, 1.6), sf);
+    auto gp = GpClassifier::Fit(X, y, options, &kernel);
+    ASSERT_TRUE(gp.ok()) << gp.status();
+    const GpPrediction fast = gp->Predict(Xs, GpClassifier::Backend::kAuto);
+    const GpPrediction ref = gp->Predict(Xs, GpClassifier::Backend::kPortable);
+    ASSERT_EQ(fast.latent_mean.size(), Xs.rows());
+    const double scale = kernel.signal_variance();
+    EXPECT_LT((fast.latent_mean - ref.latent_mean).cwiseAbs().maxCoeff(), 1e-11 * scale * n);
+    EXPECT_LT((fast.latent_variance - ref.latent_variance).cwiseAbs().maxCoeff(), 1e-11 * scale * n);
+    EXPECT_LT((fast.probability - ref.probability).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_NEAR(fast.latent_variance[6], scale, 1e-12 * scale);  // far from every training point
+    EXPECT_LT(fast.latent_variance[0], 0.9 * scale);             // on a training point
+    EXPECT_GE(fast.latent_variance.minCoeff(), 0.0);
   }
 }
 
