@@ -3,7 +3,8 @@
 // protocol), grasps that hold (so every trial runs the full 4 s). One trial per iteration;
 // items/s = trials/s. Second argument: 0 = default physics (50 QuickStep iterations, 4 contacts
 // per finger, contacts within 4 mm merged), 1 = fast physics (20 iterations, 3 contacts; weaker
-// friction convergence, see PhysicsParams::solver_iterations).
+// friction convergence, see PhysicsParams::solver_iterations), 2 = pad model (one contact per
+// pad, finger rotational inertia x100, 20 iterations; PhysicsParams::pad_contacts).
 //
 //   sim_bench --benchmark_format=json --benchmark_out=bench/results/sim_bench.json
 //   sim_bench --outcomes [--iterations=N --contacts=K --merge=M ...]
@@ -64,12 +65,18 @@ const char* KindName(int kind) {
   return names[kind];
 }
 
-ShakeOptions BenchOptions(bool fast = false) {
+// physics: 0 = default, 1 = fast (20 iterations, 3 contacts), 2 = pad model (one contact per
+// pad, finger rotational inertia x100, 20 iterations: PhysicsParams::pad_contacts).
+ShakeOptions BenchOptions(int physics = 0) {
   ShakeOptions o;
   o.num_trials = 1;
-  if (fast) {
+  if (physics == 1) {
     o.physics.solver_iterations = 20;
     o.physics.max_contacts_per_finger = 3;
+  } else if (physics == 2) {
+    o.physics.pad_contacts = true;
+    o.physics.finger_inertia_scale = 100.0;
+    o.physics.solver_iterations = 20;
   }
   // The voxel-sphere surface lies 2.5 mm outside the points: open a little wider so that the
   // benchmark measures held trials, not early approach collisions.
@@ -79,9 +86,9 @@ ShakeOptions BenchOptions(bool fast = false) {
 
 void BM_ShakeTrial(benchmark::State& state) {
   const int kind = static_cast<int>(state.range(0));
-  const bool fast = state.range(1) != 0;
+  const int physics = static_cast<int>(state.range(1));
   const grasp::GripperSpec spec;
-  const ShakeOptions options = BenchOptions(fast);
+  const ShakeOptions options = BenchOptions(physics);
   absl::StatusOr<PreparedObject> object = PrepareObject(MakeObject(kind), options.limits);
   if (!object.ok()) {
     state.SkipWithError(std::string(object.status().message()).c_str());
@@ -103,7 +110,8 @@ void BM_ShakeTrial(benchmark::State& state) {
     contacts += r->stats.contacts;
     steps += r->stats.steps;
   }
-  state.SetLabel(std::string(KindName(kind)) + (fast ? "/fast_physics" : "/default_physics"));
+  static const char* physics_names[] = {"/default_physics", "/fast_physics", "/pad_physics"};
+  state.SetLabel(std::string(KindName(kind)) + physics_names[physics]);
   state.SetItemsProcessed(state.iterations());
   state.counters["held_fraction"] = static_cast<double>(held) / state.iterations();
   state.counters["simulated_s_per_trial"] = simulated / state.iterations();
@@ -111,8 +119,8 @@ void BM_ShakeTrial(benchmark::State& state) {
   state.counters["trials_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ShakeTrial)
-    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})
-    ->ArgNames({"object", "fast"})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1, 2}})
+    ->ArgNames({"object", "physics"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.5);
 
@@ -235,6 +243,10 @@ int RunOutcomeTable(int argc, char** argv) {
     if (std::sscanf(argv[i], "--finger_mass=%lf", &options.physics.finger_mass_kg) == 1) continue;
     if (std::sscanf(argv[i], "--merge=%lf", &options.physics.contact_merge_distance_m) == 1) continue;
     if (std::sscanf(argv[i], "--reuse=%lf", &options.physics.contact_reuse_tolerance_m) == 1) continue;
+    if (std::sscanf(argv[i], "--pair=%d", &options.physics.max_contacts_per_pair) == 1) continue;
+    if (std::sscanf(argv[i], "--finger_inertia=%lf", &options.physics.finger_inertia_scale) == 1) continue;
+    int pad = 0;
+    if (std::sscanf(argv[i], "--pad=%d", &pad) == 1) options.physics.pad_contacts = pad != 0;
   }
   std::printf("| grasp | held | outcomes | mean final drift (mm) | mean max rot (deg) | contacts/step | CPU ms/trial |\n");
   std::printf("|---|---|---|---|---|---|---|\n");

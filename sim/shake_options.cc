@@ -120,6 +120,7 @@ absl::Status PhysicsParams::Validate() const {
   }
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.contact_merge_distance_m", contact_merge_distance_m));
   GRASPD_RETURN_IF_ERROR(Positive("physics.finger_mass_kg", finger_mass_kg));
+  GRASPD_RETURN_IF_ERROR(Positive("physics.finger_inertia_scale", finger_inertia_scale));
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.soft_finger_patch_radius_m", soft_finger_patch_radius_m));
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.finger_coupling_gain_per_s", finger_coupling_gain_per_s));
   GRASPD_RETURN_IF_ERROR(NonNegative("physics.contact_reuse_tolerance_m", contact_reuse_tolerance_m));

@@ -133,13 +133,15 @@ TrialResult ShakeSimulator::Impl::Trial(const OdeObjectGeometry& geometry, const
   dBodyID body = internal::CreateObjectBody(world, object, X_CB, pert.mass_kg / object.mass.mass_kg);
   dBodySetGravityMode(body, 0);  // the object floats in place until the lift starts
   dGeomID object_geom = geometry.CreateGeoms(space, body);
-  auto rig = std::make_unique<GripperRig>(world, space, spec, trajectory.Pose(0.0), opening, physics.finger_mass_kg);
+  auto rig = std::make_unique<GripperRig>(world, space, spec, trajectory.Pose(0.0), opening, physics.finger_mass_kg,
+                                          physics.finger_inertia_scale);
 
   ContactManager contacts_mgr(world, contacts, rig->geoms(), object_geom, body, physics.max_contacts_per_pair,
                               physics.max_contacts_per_finger, physics.contact_merge_distance_m,
                               physics.contact_reuse_tolerance_m);
   contacts_mgr.set_surface(internal::MakeSurface(pert.friction, physics.contact_soft_erp, physics.contact_soft_cfm,
                                                  physics.soft_finger_patch_radius_m));
+  contacts_mgr.set_pad_model(physics.pad_contacts, 2.0 / 3.0 * physics.soft_finger_patch_radius_m);
 
   // Integer step boundaries (t_k = k dt): no accumulated floating-point time.
   auto steps_until = [dt](double t) { return static_cast<long>(std::llround(t / dt)); };

@@ -1,8 +1,9 @@
 #include "sim/internal/contact_callback.h"
 
 #include <algorithm>
-#include <mutex>
+#include <cmath>
 #include <cstdint>
+#include <mutex>
 
 #include "sim/internal/ode_object.h"
 
@@ -51,6 +52,101 @@ dSurfaceParameters MakeSurface(double mu, double soft_erp, double soft_cfm, doub
     s.rhoN = 2.0 / 3.0 * mu * patch_radius_m;
   }
   return s;
+}
+
+namespace {
+
+// Integral of sqrt(1 + x^2) (the polar integral of r over a triangle, below).
+double SecCubedIntegral(double x) { return 0.5 * (x * std::sqrt(1.0 + x * x) + std::asinh(x)); }
+
+double Cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Convex hull (Andrew's monotone chain), counter-clockwise, collinear points dropped.
+std::vector<Eigen::Vector2d> ConvexHull2(std::vector<Eigen::Vector2d> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (pts.size() < 3) return pts;
+  std::vector<Eigen::Vector2d> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && Cross2(hull[k - 1] - hull[k - 2], pts[i] - hull[k - 2]) <= 0.0) --k;
+    hull[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && Cross2(hull[k - 1] - hull[k - 2], pts[i - 1] - hull[k - 2]) <= 0.0) --k;
+    hull[k++] = pts[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+}  // namespace
+
+PadPatch ComputePadPatch(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                         const std::vector<double>& depths) {
+  PadPatch pad;
+  const std::size_t n = points.size();
+  double wsum = 0.0;
+  for (double d : depths) wsum += d;
+  const bool equal = !(wsum > 1e-12);
+  Eigen::Vector3d nsum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = equal ? 1.0 / static_cast<double>(n) : depths[i] / wsum;
+    pad.p += w * points[i];
+    nsum += w * normals[i];
+    pad.depth = std::max(pad.depth, depths[i]);
+  }
+  pad.n = nsum.norm() > 1e-12 ? Eigen::Vector3d(nsum.normalized()) : normals[0];
+  // Plane basis e1, e2 (deterministic), then the principal axis u of the points in it.
+  int k = 0;
+  for (int i = 1; i < 3; ++i) {
+    if (std::abs(pad.n[i]) < std::abs(pad.n[k])) k = i;
+  }
+  const Eigen::Vector3d e1 = pad.n.cross(Eigen::Vector3d::Unit(k)).normalized();
+  const Eigen::Vector3d e2 = pad.n.cross(e1);
+  double cxx = 0.0, cyy = 0.0, cxy = 0.0;
+  for (const Eigen::Vector3d& x : points) {
+    const double a = (x - pad.p).dot(e1), b = (x - pad.p).dot(e2);
+    cxx += a * a, cyy += b * b, cxy += a * b;
+  }
+  const double angle = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
+  pad.u = std::cos(angle) * e1 + std::sin(angle) * e2;
+  const Eigen::Vector3d v = pad.n.cross(pad.u);
+  std::vector<Eigen::Vector2d> q(n);
+  double umin = 0.0, umax = 0.0, vmin = 0.0, vmax = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    q[i] = Eigen::Vector2d((points[i] - pad.p).dot(pad.u), (points[i] - pad.p).dot(v));
+    umin = std::min(umin, q[i].x()), umax = std::max(umax, q[i].x());
+    vmin = std::min(vmin, q[i].y()), vmax = std::max(vmax, q[i].y());
+  }
+  pad.tilt_u = std::min(umax, -umin);
+  pad.tilt_v = std::min(vmax, -vmin);
+  // Mean distance from p over the hull: sum over edges A->B of the triangle (p, A, B), in polar
+  // coordinates about p: area h (t_B - t_A) / 2, integral of r = h^3 / 3 [S(t/h)]_{t_A}^{t_B},
+  // h = distance of p from the edge's line, t = position along it from the foot of the normal.
+  const std::vector<Eigen::Vector2d> hull = ConvexHull2(q);
+  double area = 0.0, moment = 0.0;
+  for (std::size_t i = 0; hull.size() >= 3 && i < hull.size(); ++i) {
+    const Eigen::Vector2d& A = hull[i];
+    const Eigen::Vector2d& B = hull[(i + 1) % hull.size()];
+    const double L = (B - A).norm();
+    if (L < 1e-12) continue;
+    const Eigen::Vector2d e = (B - A) / L;
+    const double h = Cross2(A, e);
+    if (h < 1e-9) continue;  // p on this edge (it is inside the hull: a weighted mean of its points)
+    const double ta = A.dot(e), tb = B.dot(e);
+    area += 0.5 * h * (tb - ta);
+    moment += h * h * h / 3.0 * (SecCubedIntegral(tb / h) - SecCubedIntegral(ta / h));
+  }
+  const double extent = std::max(umax - umin, vmax - vmin);
+  if (area > 1e-3 * extent * extent && area > 0.0) {
+    pad.spin_radius = moment / area;
+  } else if (umax - umin > 1e-9) {
+    // A segment along u (a line contact): mean |s| over [umin, umax].
+    pad.spin_radius = (umin * umin + umax * umax) / (2.0 * (umax - umin));
+  }
+  return pad;
 }
 
 ContactManager::ContactManager(dWorldID world, dJointGroupID group, std::array<dGeomID, 3> gripper_geoms,
@@ -117,7 +213,7 @@ void ContactManager::HandlePair(dGeomID gripper_geom, dGeomID object_geom) {
     NarrowCallback(this, gripper_geom, object_geom);
   }
   collecting_slot_ = -1;
-  ReduceContacts(&cache.contacts, max_per_geom_, merge_distance_);
+  if (!pad_model_) ReduceContacts(&cache.contacts, max_per_geom_, merge_distance_);
   cache.T_BG = T_BG_now;
   cache.valid = true;
   Emit(slot, X_CB_, T_BG_now, create_joints_);
@@ -202,11 +298,18 @@ void ContactManager::Emit(int slot, const Eigen::Isometry3d& X_CB, const Eigen::
   const std::intptr_t role = reinterpret_cast<std::intptr_t>(dGeomGetData(gripper_geoms_[slot]));
   // Finger points move by delta = T_now T_cache^-1 (in B) since the narrowphase.
   const Eigen::Isometry3d delta = T_BG_now * cache.T_BG.inverse();
+  pad_live_.clear();
+  pad_depths_.clear();
   for (const CachedContact& c : cache.contacts) {
     const Eigen::Vector3d d_B = delta * c.p_B - c.p_B;
     // ODE's normal points into body 1: moving body 1 by d along n reduces the depth by d.n.
     const double depth = c.depth + (c.gripper_is_g1 ? -1.0 : 1.0) * d_B.dot(c.n_B);
     if (depth < 0.0) continue;  // separated since
+    if (pad_model_) {
+      pad_live_.push_back(c);
+      pad_depths_.push_back(depth);
+      continue;
+    }
     if (role >= 0 && role < static_cast<std::intptr_t>(touched_.size())) touched_[role] = true;
     ++num_contacts_;
     ++stats_.contacts_emitted;
@@ -224,6 +327,54 @@ void ContactManager::Emit(int slot, const Eigen::Isometry3d& X_CB, const Eigen::
     dJointID j = dJointCreateContact(world_, group_, &contact);
     dJointAttach(j, dGeomGetBody(c.geom.g1), dGeomGetBody(c.geom.g2));
   }
+  if (pad_model_ && !pad_live_.empty()) {
+    if (role >= 0 && role < static_cast<std::intptr_t>(touched_.size())) touched_[role] = true;
+    ++num_contacts_;
+    ++stats_.contacts_emitted;
+    if (create_joints) EmitPad(slot, pad_live_, pad_depths_, X_CB);
+  }
+}
+
+void ContactManager::EmitPad(int slot, const std::vector<CachedContact>& live, const std::vector<double>& depths,
+                             const Eigen::Isometry3d& X_CB) {
+  // In B, normals turned to point into the gripper (ODE: into body 1; the pad's body 1 is the finger).
+  pad_points_.clear();
+  pad_normals_.clear();
+  for (const CachedContact& c : live) {
+    pad_points_.push_back(c.p_B);
+    pad_normals_.push_back(c.gripper_is_g1 ? c.n_B : Eigen::Vector3d(-c.n_B));
+  }
+  const PadPatch pad = ComputePadPatch(pad_points_, pad_normals_, depths);
+  const CachedContact& first = live.front();
+  dGeomID gripper = gripper_geoms_[slot];
+  dGeomID object = first.gripper_is_g1 ? first.geom.g2 : first.geom.g1;
+  dContact contact{};
+  contact.geom = first.geom;
+  contact.geom.g1 = gripper;
+  contact.geom.g2 = object;
+  contact.geom.side1 = -1;
+  contact.geom.side2 = -1;
+  const Eigen::Vector3d p_C = X_CB * pad.p;
+  const Eigen::Vector3d n_C = X_CB.linear() * pad.n;
+  const Eigen::Vector3d u_C = X_CB.linear() * pad.u;
+  for (int k = 0; k < 3; ++k) {
+    contact.geom.pos[k] = p_C[k];
+    contact.geom.normal[k] = n_C[k];
+    contact.fdir1[k] = u_C[k];
+  }
+  contact.geom.depth = pad.depth;
+  contact.surface = surface_;
+  // Rows: normal, two Approx1 friction rows (t1 = u, t2 = n x u), tilt about u and about v
+  // (limits f_n tilt_v, f_n tilt_u: a rigid pad pivots on the patch edge beyond them), spin
+  // (mu f_n r_mean). Negative coefficients add no row (ODE's contact getInfo1).
+  contact.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM | dContactMu2 | dContactFDir1 | dContactRolling;
+  contact.surface.mu2 = surface_.mu;
+  contact.surface.rho = pad.tilt_v > 1e-6 ? pad.tilt_v : -1.0;
+  contact.surface.rho2 = pad.tilt_u > 1e-6 ? pad.tilt_u : -1.0;
+  const double spin = surface_.mu * std::max(pad.spin_radius, min_spin_radius_);
+  contact.surface.rhoN = spin > 0.0 ? spin : -1.0;
+  dJointID j = dJointCreateContact(world_, group_, &contact);
+  dJointAttach(j, dGeomGetBody(gripper), dGeomGetBody(object));
 }
 
 }  // namespace graspd::sim::internal

@@ -24,6 +24,10 @@
 // contact lies within `merge_distance_m` of a kept one: such near-duplicates (a trimesh returns
 // several per facet under a pad) add constraint rows, and QuickStep's cost is proportional to the
 // rows, but barely move the patch's extent.
+//
+// Pad model (opt-in): the whole contact set of a gripper geom becomes ONE contact whose tilt and
+// spin limits come from the patch's extent (ComputePadPatch): 5-6 rows per pad instead of 4 per
+// kept point, and the twist capacity of a uniformly pressed pad instead of the corners'.
 
 #include <array>
 #include <vector>
@@ -38,6 +42,30 @@ namespace graspd::sim::internal {
 /// Surface parameters for friction coefficient `mu`; soft-finger spinning friction
 /// rhoN = (2/3) mu a for a uniform circular patch of radius a (0 disables it).
 dSurfaceParameters MakeSurface(double mu, double soft_erp, double soft_cfm, double patch_radius_m);
+
+/// One pad's contact patch reduced to a single contact (the pad model). Points and normals in any
+/// one frame; normals all oriented the same way (into the gripper).
+///   p = pressure centroid: contact points weighted by depth (a rigid pad on a linear-elastic
+///       layer presses in proportion to penetration); n = normalised weighted mean normal;
+///       depth = the deepest contact.
+///   u = principal axis of the points in the pad plane, v = n x u.
+///   spin_radius = mean distance from p over the patch (the points' convex hull in the plane,
+///       uniform pressure): the twist a pad resists is mu f_n spin_radius (a segment if the hull
+///       has no area; a point gives 0).
+///   tilt_u / tilt_v = distance from p to the patch edge along u / v (the smaller side): the tilt
+///       about v / u a rigid pad resists before it lifts off one edge is f_n times that.
+struct PadPatch {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX();
+  double depth = 0.0;
+  double spin_radius = 0.0;
+  double tilt_u = 0.0;
+  double tilt_v = 0.0;
+};
+/// `points`, `normals`, `depths` of equal, non-zero length; depths >= 0.
+PadPatch ComputePadPatch(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                         const std::vector<double>& depths);
 
 struct ContactStats {
   long narrowphase_runs = 0;  ///< gripper-geom vs object narrowphases computed
@@ -57,6 +85,13 @@ class ContactManager {
                  double reuse_tolerance_m);
 
   void set_surface(const dSurfaceParameters& s) { surface_ = s; }
+  /// Pad model (PhysicsParams::pad_contacts): each gripper geom's unreduced contact set becomes
+  /// one contact (ComputePadPatch; rows normal, 2 friction, 2 tilt, spin) instead of the reduced
+  /// patch; `min_spin_radius_m` floors the patch's mean radius (a point or short line contact).
+  void set_pad_model(bool enabled, double min_spin_radius_m) {
+    pad_model_ = enabled;
+    min_spin_radius_ = min_spin_radius_m;
+  }
 
   /// Broadphase over `space`, then narrowphase or reuse per gripper geom. Creates contact
   /// joints in the group when `create_joints`. Afterwards touched_*() tell who touched.
@@ -89,6 +124,8 @@ class ContactManager {
   static void NarrowCallback(void* data, dGeomID o1, dGeomID o2);
   void HandlePair(dGeomID gripper_geom, dGeomID object_geom);
   void Emit(int slot, const Eigen::Isometry3d& X_CB, const Eigen::Isometry3d& T_BG_now, bool create_joints);
+  void EmitPad(int slot, const std::vector<CachedContact>& live, const std::vector<double>& depths,
+               const Eigen::Isometry3d& X_CB);
 
   dWorldID world_;
   dJointGroupID group_;
@@ -100,6 +137,8 @@ class ContactManager {
   double merge_distance_;
   double tolerance_;
   dSurfaceParameters surface_{};
+  bool pad_model_ = false;
+  double min_spin_radius_ = 0.0;
 
   std::array<Cache, 3> caches_;
   std::array<bool, 5> touched_{};
@@ -110,6 +149,10 @@ class ContactManager {
   // Narrowphase scratch.
   int collecting_slot_ = -1;
   std::array<dContactGeom, 64> buffer_{};
+  // Pad-model scratch.
+  std::vector<CachedContact> pad_live_;
+  std::vector<double> pad_depths_;
+  std::vector<Eigen::Vector3d> pad_points_, pad_normals_;
 };
 
 }  // namespace graspd::sim::internal

@@ -31,7 +31,8 @@ dJointID MakeSlider(dWorldID world, dBodyID finger, dBodyID palm, const Eigen::V
 }  // namespace
 
 GripperRig::GripperRig(dWorldID world, dSpaceID space, const grasp::GripperSpec& spec,
-                       const Eigen::Isometry3d& X_CG, double opening_m, double finger_mass_kg)
+                       const Eigen::Isometry3d& X_CG, double opening_m, double finger_mass_kg,
+                       double finger_inertia_scale)
     : opening_m_(opening_m) {
   const double t = spec.finger_thickness_m, fw = spec.finger_width_m, L = spec.finger_length_m;
   palm_ = dBodyCreate(world);
@@ -43,6 +44,7 @@ GripperRig::GripperRig(dWorldID world, dSpaceID space, const grasp::GripperSpec&
   const Eigen::Vector3d closing_C = X_CG.linear().col(0);
   dMass m;
   dMassSetBoxTotal(&m, finger_mass_kg, t, fw, L);
+  for (int i = 0; i < 12; ++i) m.I[i] *= finger_inertia_scale;
   auto make_finger = [&](double side, GeomRole role, dBodyID* body, dGeomID* geom) {
     *body = dBodyCreate(world);
     dBodySetMass(*body, &m);

@@ -23,9 +23,10 @@ namespace graspd::sim::internal {
 
 class GripperRig {
  public:
-  /// Creates the palm at X_CG, fingers opened to `opening_m`.
+  /// Creates the palm at X_CG, fingers opened to `opening_m`; finger boxes of `finger_mass_kg`
+  /// with their rotational inertia times `finger_inertia_scale` (PhysicsParams).
   GripperRig(dWorldID world, dSpaceID space, const grasp::GripperSpec& spec, const Eigen::Isometry3d& X_CG,
-             double opening_m, double finger_mass_kg);
+             double opening_m, double finger_mass_kg, double finger_inertia_scale = 1.0);
   ~GripperRig();
   GripperRig(const GripperRig&) = delete;
   GripperRig& operator=(const GripperRig&) = delete;

@@ -17,6 +17,8 @@ namespace graspd::sim {
 namespace {
 
 using testing::CentredSideGrasp;
+using testing::LongBar;
+using testing::RunOk;
 using testing::SideGrasp;
 using testing::TestOptions;
 using testing::TopDownGrasp;
@@ -62,18 +64,6 @@ void ExpectIdentical(const ShakeResult& a, const ShakeResult& b) {
   }
 }
 
-ShakeResult RunOk(const SimObject& object, const grasp::Grasp& grasp, const ShakeOptions& options) {
-  absl::StatusOr<ShakeResult> r = RunShakeTest(object, grasp, grasp::GripperSpec{}, options);
-  EXPECT_TRUE(r.ok()) << r.status();
-  return r.ok() ? *r : ShakeResult{};
-}
-
-// A 30 cm x 3 cm x 3 cm bar along x (0.27 kg), for off-centre grasps.
-SimObject LongBar() {
-  SimObject bar = SimObject::Box({0.30, 0.03, 0.03});
-  bar.density_kg_m3 = 1000.0;
-  return bar;
-}
 
 TEST(ShakeSimulatorTest, CentredGraspOnBoxHoldsInAtLeastNineOfTen) {
   // 5 x 5 x 12 cm box, 500 kg/m^3 -> 0.15 kg, side grasp at mid-height, 20 N per finger.

@@ -2,10 +2,13 @@
 // Shared scenes of the sim tests: objects at the origin of C (gravity -z) and grasps on them.
 
 #include <Eigen/Core>
+#include <gtest/gtest.h>
 
 #include "grasp/types.h"
 #include "sim/shake_options.h"
 #include "sim/shake_result.h"
+#include "sim/shake_simulator.h"
+#include "sim/sim_object.h"
 
 namespace graspd::sim::testing {
 
@@ -46,6 +49,20 @@ inline ShakeOptions TestOptions(int trials = 10, std::uint64_t seed = 1) {
   o.num_trials = trials;
   o.seed = seed;
   return o;
+}
+
+/// A 30 cm x 3 cm x 3 cm bar along x (0.27 kg), for off-centre grasps.
+inline SimObject LongBar() {
+  SimObject bar = SimObject::Box({0.30, 0.03, 0.03});
+  bar.density_kg_m3 = 1000.0;
+  return bar;
+}
+
+/// RunShakeTest with the default gripper; a failed status fails the test (empty result).
+inline ShakeResult RunOk(const SimObject& object, const grasp::Grasp& grasp, const ShakeOptions& options) {
+  absl::StatusOr<ShakeResult> r = RunShakeTest(object, grasp, grasp::GripperSpec{}, options);
+  EXPECT_TRUE(r.ok()) << r.status();
+  return r.ok() ? *r : ShakeResult{};
 }
 
 }  // namespace graspd::sim::testing
