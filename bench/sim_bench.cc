@@ -192,14 +192,17 @@ grasp::Grasp Side(double half_depth, double width) {
   return g;
 }
 
-std::vector<OutcomeCase> OutcomeCases() {
+// side = -1 mirrors the off-centre grasps to -x (the other phase of gravity vs the rotational
+// shake: bench/README.md, "Correction").
+std::vector<OutcomeCase> OutcomeCases(int side = 1) {
   std::vector<OutcomeCase> cases;
   cases.push_back({"box 5x5x12 centred", SimObject::Box({0.05, 0.05, 0.12}), Side(0.025, 0.05)});
   cases.push_back({"cylinder r3 h12 centred", SimObject::Cylinder(0.03, 0.12), Side(0.03, 0.06)});
   SimObject bar = SimObject::Box({0.30, 0.03, 0.03});
   bar.density_kg_m3 = 1000.0;
   for (int cm : {0, 2, 4, 6, 8, 10, 12, 14}) {
-    cases.push_back({"bar 30 cm, x=" + std::to_string(cm) + " cm", bar, TopDown({0.01 * cm, 0.0, 0.004}, 0.03)});
+    cases.push_back({"bar 30 cm, x=" + std::to_string(side * cm) + " cm", bar,
+                     TopDown({0.01 * side * cm, 0.0, 0.004}, 0.03)});
   }
   cases.push_back({"mesh cylinder 2k tris", SimObject::Mesh(BenchMesh()), Side(0.03, 0.06)});
   // The bar as a 12-triangle mesh, and a lying 30 cm rod (r 1.5 cm, 2k triangles) off-centre:
@@ -211,10 +214,12 @@ std::vector<OutcomeCase> OutcomeCases() {
   SimObject rod_mesh = SimObject::Mesh(rod);
   rod_mesh.density_kg_m3 = 1000.0;
   for (int cm : {0, 4, 6, 8, 10}) {
-    cases.push_back({"mesh bar, x=" + std::to_string(cm) + " cm", bar_mesh, TopDown({0.01 * cm, 0.0, 0.004}, 0.03)});
+    cases.push_back({"mesh bar, x=" + std::to_string(side * cm) + " cm", bar_mesh,
+                     TopDown({0.01 * side * cm, 0.0, 0.004}, 0.03)});
   }
   for (int cm : {0, 4, 6, 8, 10}) {
-    cases.push_back({"mesh rod, x=" + std::to_string(cm) + " cm", rod_mesh, TopDown({0.01 * cm, 0.0, 0.004}, 0.03)});
+    cases.push_back({"mesh rod, x=" + std::to_string(side * cm) + " cm", rod_mesh,
+                     TopDown({0.01 * side * cm, 0.0, 0.004}, 0.03)});
   }
   MugParams mp;
   mp.radius_bottom_m = 0.034;
@@ -227,12 +232,14 @@ std::vector<OutcomeCase> OutcomeCases() {
 }
 
 // Physics variants from the command line: --iterations=N --contacts=K --merge=M --sor=W --patch=R
-// --finger_mass=KG --reuse=M --trials=N; --only=SUBSTRING selects cases by name.
+// --finger_mass=KG --reuse=M --trials=N --pad=0/1 --finger_inertia=S --pair=N; --only=SUBSTRING
+// selects cases by name; --mirror puts the off-centre grasps at -x.
 int RunOutcomeTable(int argc, char** argv) {
   ShakeOptions options;
   options.num_trials = 10;
   options.seed = 1;
   std::string only;
+  int side = 1;
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--only=", 7) == 0) only = argv[i] + 7;
     if (std::sscanf(argv[i], "--iterations=%d", &options.physics.solver_iterations) == 1) continue;
@@ -245,6 +252,7 @@ int RunOutcomeTable(int argc, char** argv) {
     if (std::sscanf(argv[i], "--reuse=%lf", &options.physics.contact_reuse_tolerance_m) == 1) continue;
     if (std::sscanf(argv[i], "--pair=%d", &options.physics.max_contacts_per_pair) == 1) continue;
     if (std::sscanf(argv[i], "--finger_inertia=%lf", &options.physics.finger_inertia_scale) == 1) continue;
+    if (std::strcmp(argv[i], "--mirror") == 0) side = -1;
     int pad = 0;
     if (std::sscanf(argv[i], "--pad=%d", &pad) == 1) options.physics.pad_contacts = pad != 0;
   }
@@ -252,7 +260,7 @@ int RunOutcomeTable(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|\n");
   const grasp::GripperSpec spec;
   double total_cpu = 0.0;
-  for (const OutcomeCase& c : OutcomeCases()) {
+  for (const OutcomeCase& c : OutcomeCases(side)) {
     if (!only.empty() && c.name.find(only) == std::string::npos) continue;
     ShakeOptions o = options;
     o.protocol.open_clearance_m = c.open_clearance_m;

@@ -106,16 +106,17 @@ struct PhysicsParams {
   /// Pad model (opt-in; bench/README.md "Pad model"): each finger's contact patch becomes ONE
   /// contact at its pressure centroid (points weighted by depth), with the mean normal and the
   /// deepest depth, and 6 rows instead of 4 per patch point: normal, two Approx1 friction rows
-  /// (mu f_n), spin mu f_n r_mean (r_mean = mean distance from the centroid over the patch, the
-  /// twist capacity of a uniformly pressed pad; floored at 2/3 soft_finger_patch_radius_m) and
+  /// (mu f_n), spin mu f_n r_mean (r_mean = mean distance from the area centroid over the patch,
+  /// the twist capacity of a uniformly pressed pad; floored at 2/3 soft_finger_patch_radius_m) and
   /// two tilt rows f_n d (d = distance to the patch edge: a rigid pad pivots on it). Unlike the
   /// point patch (whose twist capacity mu f_n r_corner is ~2x a pressed pad's and is reached
   /// only as far as the solver converges), its slip point does not move with solver_iterations
   /// once the fingers' rotational inertia is raised (finger_inertia_scale = 100): on the 30 cm bar
-  /// it holds at 8 cm (9/10) and slips at 10-12 cm with 10 to 50 iterations alike, where the peak
-  /// shake torque crosses 2 mu F r_mean = 0.32 N m. sim_bench "pad_physics" (20 iterations):
-  /// ~33 trials/s for the primitive, ~27 for the 2k-triangle mesh. Off by default: it moves the
-  /// default bar slip point from 8-10 cm to 10-12 cm (a change of the training labels).
+  /// it holds at 8 cm (9-10/10), is borderline at 10 cm (5-7/10) and slips at 12 cm (0/10) with
+  /// 10 to 50 iterations alike, where the peak shake torque crosses 2 mu F r_mean = 0.31 N m
+  /// (and at 6-8 cm on the -x side, where the peak is larger). sim_bench "pad_physics" (20
+  /// iterations): ~32 trials/s for the primitive, ~27 for the 2k-triangle mesh. Off by default:
+  /// it moves the default bar slip point from 8-10 cm to 10-12 cm (a change of the training labels).
   bool pad_contacts = false;
   /// Multiplies the fingers' rotational inertia (a finger box of finger_mass_kg otherwise). The
   /// slider locks a finger's rotation to the kinematic palm, so the exact solution does not depend

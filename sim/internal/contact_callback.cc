@@ -122,29 +122,40 @@ PadPatch ComputePadPatch(const std::vector<Eigen::Vector3d>& points, const std::
   }
   pad.tilt_u = std::min(umax, -umin);
   pad.tilt_v = std::min(vmax, -vmin);
-  // Mean distance from p over the hull: sum over edges A->B of the triangle (p, A, B), in polar
-  // coordinates about p: area h (t_B - t_A) / 2, integral of r = h^3 / 3 [S(t/h)]_{t_A}^{t_B},
-  // h = distance of p from the edge's line, t = position along it from the foot of the normal.
-  const std::vector<Eigen::Vector2d> hull = ConvexHull2(q);
-  double area = 0.0, moment = 0.0;
+  // Spin rows are pure torques about n: the pad twists about whichever centre resists least,
+  // for uniform pressure about the patch's area centroid g (not the pressure centroid p).
+  // r_mean = mean distance from g over the hull: sum over edges A->B of the triangle (g, A, B),
+  // in polar coordinates about g: area h (t_B - t_A) / 2, integral of r = h^3 / 3 [S(t/h)]
+  // from t_A to t_B, h = distance of g from the edge's line, t = position along it from the foot
+  // of the normal, S(x) = integral of sqrt(1 + x^2).
+  std::vector<Eigen::Vector2d> hull = ConvexHull2(q);
+  double area = 0.0;
+  Eigen::Vector2d g = Eigen::Vector2d::Zero();
   for (std::size_t i = 0; hull.size() >= 3 && i < hull.size(); ++i) {
     const Eigen::Vector2d& A = hull[i];
     const Eigen::Vector2d& B = hull[(i + 1) % hull.size()];
-    const double L = (B - A).norm();
-    if (L < 1e-12) continue;
-    const Eigen::Vector2d e = (B - A) / L;
-    const double h = Cross2(A, e);
-    if (h < 1e-9) continue;  // p on this edge (it is inside the hull: a weighted mean of its points)
-    const double ta = A.dot(e), tb = B.dot(e);
-    area += 0.5 * h * (tb - ta);
-    moment += h * h * h / 3.0 * (SecCubedIntegral(tb / h) - SecCubedIntegral(ta / h));
+    const double a2 = Cross2(A, B);  // twice the signed area of (0, A, B)
+    area += 0.5 * a2;
+    g += a2 / 6.0 * (A + B);
   }
   const double extent = std::max(umax - umin, vmax - vmin);
   if (area > 1e-3 * extent * extent && area > 0.0) {
+    g /= area;
+    double moment = 0.0;
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      const Eigen::Vector2d A = hull[i] - g;
+      const Eigen::Vector2d B = hull[(i + 1) % hull.size()] - g;
+      const double L = (B - A).norm();
+      if (L < 1e-12) continue;
+      const Eigen::Vector2d e = (B - A) / L;
+      const double h = Cross2(A, e);
+      if (h < 1e-12) continue;  // g on this edge's line: a triangle of no area
+      moment += h * h * h / 3.0 * (SecCubedIntegral(B.dot(e) / h) - SecCubedIntegral(A.dot(e) / h));
+    }
     pad.spin_radius = moment / area;
   } else if (umax - umin > 1e-9) {
-    // A segment along u (a line contact): mean |s| over [umin, umax].
-    pad.spin_radius = (umin * umin + umax * umax) / (2.0 * (umax - umin));
+    // A segment along u (a line contact): mean distance from its midpoint, a quarter of its length.
+    pad.spin_radius = 0.25 * (umax - umin);
   }
   return pad;
 }

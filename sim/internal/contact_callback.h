@@ -49,9 +49,9 @@ dSurfaceParameters MakeSurface(double mu, double soft_erp, double soft_cfm, doub
 ///       layer presses in proportion to penetration); n = normalised weighted mean normal;
 ///       depth = the deepest contact.
 ///   u = principal axis of the points in the pad plane, v = n x u.
-///   spin_radius = mean distance from p over the patch (the points' convex hull in the plane,
-///       uniform pressure): the twist a pad resists is mu f_n spin_radius (a segment if the hull
-///       has no area; a point gives 0).
+///   spin_radius = mean distance from the patch's area centroid over the patch (the points'
+///       convex hull in the plane, uniform pressure): the twist a pad resists is
+///       mu f_n spin_radius (a quarter of the length if the hull is a segment; a point gives 0).
 ///   tilt_u / tilt_v = distance from p to the patch edge along u / v (the smaller side): the tilt
 ///       about v / u a rigid pad resists before it lifts off one edge is f_n times that.
 struct PadPatch {

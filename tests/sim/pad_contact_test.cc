@@ -65,9 +65,21 @@ TEST(PadPatchTest, PressureCentroidFollowsTheDepths) {
   const PadPatch pad = Patch({{0, 0, 0}, {0.02, 0, 0}}, {1e-3, 3e-3});
   EXPECT_NEAR(pad.p.x(), 0.015, 1e-12);
   EXPECT_NEAR(pad.depth, 3e-3, 1e-15);
-  // Mean |s - 0.015| over [0, 0.02]: (0.015^2 + 0.005^2) / (2 * 0.02).
-  EXPECT_NEAR(pad.spin_radius, (0.015 * 0.015 + 0.005 * 0.005) / 0.04, 1e-12);
-  EXPECT_NEAR(pad.tilt_u, 0.005, 1e-12);  // the nearer edge
+  // Twist about the segment's middle, whatever the pressure centroid: a quarter of its length.
+  EXPECT_NEAR(pad.spin_radius, 0.005, 1e-12);
+  EXPECT_NEAR(pad.tilt_u, 0.005, 1e-12);  // the edge nearer the pressure centroid
+}
+
+TEST(PadPatchTest, UnevenDepthsDoNotChangeTheTwistRadius) {
+  // The same rectangle pressed harder on one side: the pressure centroid moves, the spin radius
+  // (about the area centroid) does not.
+  const double a = 0.01, b = 0.015;
+  const std::vector<Eigen::Vector3d> corners = {{-a, -b, 0}, {a, -b, 0}, {a, b, 0}, {-a, b, 0}};
+  const PadPatch even = Patch(corners, {5e-4, 5e-4, 5e-4, 5e-4});
+  const PadPatch uneven = Patch(corners, {2e-4, 8e-4, 8e-4, 2e-4});
+  EXPECT_NEAR(uneven.p.x(), 0.006, 1e-12);
+  EXPECT_NEAR(uneven.spin_radius, even.spin_radius, 1e-12);
+  EXPECT_NEAR(uneven.tilt_v, a - 0.006, 1e-9);  // 4 mm to the edge it would pivot on
 }
 
 TEST(PadPatchTest, OnePointHasNoExtent) {
@@ -107,7 +119,7 @@ TEST(PadContactTest, ZeroFrictionFails) {
 }
 
 TEST(PadContactTest, BarSlipPointDoesNotDependOnTheIterationCount) {
-  // The pad's twist capacity 2 mu F r_mean (0.32 N m) against the peak torque of the shake
+  // The pad's twist capacity 2 mu F r_mean (0.31 N m) against the peak torque of the shake
   // (0.26 N m at 8 cm, 0.40 N m at 12 cm; bench/README.md): holds at 8 cm and slips at 12 cm
   // with 15 and with 40 QuickStep iterations alike.
   for (int iterations : {15, 40}) {
