@@ -28,10 +28,15 @@ int RunServerMain(int argc, char** argv, ServerKind kind) {
   CLI::App app{sim_only ? "gripper-simd: the ODE shake test of parallel-jaw grasps over gRPC (grasp.v1.GripperSim)"
                         : "graspd: grasp synthesis, scoring and shake tests over gRPC (grasp.v1.GraspPlanner, grasp.v1.GripperSim)"};
   std::string listen, models, config, log_format, log_level;
-  int workers = -1, queue = -1;
+  int workers = -1, queue = -1, gp_max_scored = -1;
   double drain_timeout_s = -1;
   app.add_option("--listen", listen, "HOST:PORT to listen on (port 0 = any free port)");
   if (!sim_only) app.add_option("--models", models, "task model directory (models/zoo/<task>/<version>/)");
+  if (!sim_only) {
+    app.add_option("--gp-max-scored", gp_max_scored,
+                   "task models: the GP scores at most this many accepted grasps a request, the best by KDE "
+                   "(0 = all)");
+  }
   app.add_option("--config", config, "JSON config file (see deploy/example-config.json)")->check(CLI::ExistingFile);
   app.add_option("--log-format", log_format, "text or json")->check(CLI::IsMember({"text", "json"}));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
@@ -52,6 +57,7 @@ int RunServerMain(int argc, char** argv, ServerKind kind) {
   if (!models.empty()) options.models_dir = models;
   if (!log_format.empty()) options.log_format = log_format;
   if (!log_level.empty()) options.log_level = log_level;
+  if (gp_max_scored >= 0) options.gp_max_scored = gp_max_scored;
   if (workers >= 0) options.worker_threads = workers;
   if (queue >= 0) options.queue_capacity = queue;
   if (drain_timeout_s >= 0) options.drain_timeout_s = drain_timeout_s;
@@ -79,7 +85,9 @@ int RunServerMain(int argc, char** argv, ServerKind kind) {
   } else {
     // Every task is loaded (and checked against the feature extractor) before serving; a bad
     // model is logged and reported FAILED by ListTasks, the others serve.
-    auto repository = ModelRepository::Open(ModelRepositoryOptions::ForFeatureExtractor(options.models_dir));
+    ModelRepositoryOptions repository_options = ModelRepositoryOptions::ForFeatureExtractor(options.models_dir);
+    repository_options.gp_max_scored = options.gp_max_scored;
+    auto repository = ModelRepository::Open(repository_options);
     if (!repository.ok()) {
       spdlog::critical("models directory '{}': {}", options.models_dir, repository.status().ToString());
       return 1;

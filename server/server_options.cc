@@ -21,6 +21,9 @@ absl::Status ServerOptions::Validate() const {
   if (worker_threads < 0 || worker_threads > 1024) {
     return absl::InvalidArgumentError(absl::StrCat("worker_threads must be in [0, 1024], got ", worker_threads));
   }
+  if (gp_max_scored < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("gp_max_scored must be >= 0, got ", gp_max_scored));
+  }
   if (queue_capacity < 0) {
     return absl::InvalidArgumentError(absl::StrCat("queue_capacity must be >= 0, got ", queue_capacity));
   }

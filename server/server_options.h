@@ -32,6 +32,10 @@ struct RequestDefaults {
 struct ServerOptions {
   std::string listen = "127.0.0.1:50051";     ///< HOST:PORT; port 0 picks a free port
   std::string models_dir = "models/zoo";
+  /// Task models: > 0 = the GP scores at most this many accepted grasps per request, the best
+  /// by KDE rank, so only their hull metrics are computed (DESIGN.md's "top N" budget: ~0.4 ms
+  /// a grasp); the rest carry no p_success and rank after them. 0 = every accepted grasp.
+  int gp_max_scored = 0;
   int worker_threads = 0;                     ///< 0 = std::thread::hardware_concurrency()
   int queue_capacity = 64;                    ///< requests waiting for a worker, beyond that RESOURCE_EXHAUSTED
   std::int64_t max_receive_message_bytes = 128LL << 20;  ///< 128 MiB: a 1M-point cloud with normals and rgb fits

@@ -125,6 +125,31 @@ TEST(GraspdProcessTest, ConfigFileAddsGrippersAndJsonLogs) {
   std::remove(path.c_str());
 }
 
+// --gp-max-scored reaches the model repository: with the shipped models the GP scores only the
+// two best accepted grasps by KDE.
+TEST(GraspdProcessTest, GpMaxScoredFlagLimitsTheScoredGrasps) {
+  Child graspd({BinPath("graspd"), "--listen", "127.0.0.1:0", "--models", std::string(GRASPD_SOURCE_DIR) + "/models/zoo",
+                "--gp-max-scored", "2"});
+  const int port = WaitForPort(&graspd);
+  ASSERT_GT(port, 0) << graspd.output();
+  auto planner = Planner(port);
+  grasp::v1::ScoreGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(LoadCoreCloud("table_mug.pcd"));
+  request.set_task("handover");
+  request.set_max_grasps(1000);
+  request.set_seed(3);
+  request.mutable_preprocessing()->set_remove_table_plane(true);
+  grasp::v1::ScoreGraspsResponse response;
+  auto context = Context(std::chrono::seconds(60));
+  ASSERT_TRUE(planner->ScoreGrasps(context.get(), request, &response).ok());
+  ASSERT_GT(response.grasps_size(), 2);
+  int scored = 0;
+  for (const auto& g : response.grasps()) scored += g.scores().has_p_success() ? 1 : 0;
+  EXPECT_EQ(scored, 2);
+  ASSERT_EQ(kill(graspd.pid(), SIGINT), 0);
+  EXPECT_EQ(graspd.Wait(std::chrono::seconds(30)), 0) << graspd.output();
+}
+
 TEST(GraspdProcessTest, BadConfigExitsWithTheReason) {
   const std::string path = ::testing::TempDir() + "/graspd-bad-config.json";
   {

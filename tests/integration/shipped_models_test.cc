@@ -1,6 +1,7 @@
 // The task models shipped in models/zoo/ (scripts/make-models.sh) load with the running feature
 // extractor and give task-aware answers on the bundled real clouds.
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <tuple>
@@ -93,6 +94,64 @@ TEST(ShippedModelsTest, MetricsOnlyForScoredGraspsGiveTheSameAnswer) {
     }
   }
   EXPECT_GT(compared, 20);
+}
+
+// gp_max_scored (graspd --gp-max-scored): the GP scores only the N best accepted grasps by KDE,
+// they come first in every order, and their scores equal those of the unlimited server.
+TEST(ShippedModelsTest, GpMaxScoredScoresOnlyTheBestKdeRankedGrasps) {
+  const std::string zoo = std::string(GRASPD_SOURCE_DIR) + "/models/zoo";
+  auto limited_repo = server::ModelRepository::Open([&] {
+    auto o = server::ModelRepositoryOptions::ForFeatureExtractor(zoo);
+    o.gp_max_scored = 3;
+    return o;
+  }());
+  auto full_repo = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(zoo));
+  ASSERT_TRUE(limited_repo.ok()) << limited_repo.status();
+  ASSERT_TRUE(full_repo.ok()) << full_repo.status();
+  TestServer limited = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*limited_repo)));
+  TestServer full = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*full_repo)));
+  int checked = 0, tasks_checked = 0;
+  for (const std::string task : {"pouring", "handover", "tool_use", "lift_up", "cap"}) {
+    for (const auto order : {grasp::v1::GRASP_ORDER_KDE, grasp::v1::GRASP_ORDER_COMBINED}) {
+      grasp::v1::ScoreGraspsRequest request;
+      *request.mutable_cloud() = PackedCloud(LoadCoreCloud("table_mug.pcd"));
+      request.set_task(task);
+      request.set_max_grasps(1000);  // every accepted grasp
+      request.set_seed(3);
+      request.set_order(order);
+      request.mutable_preprocessing()->set_remove_table_plane(true);
+      grasp::v1::ScoreGraspsResponse a, b;
+      auto c1 = Context();
+      ASSERT_TRUE(limited.planner->ScoreGrasps(c1.get(), request, &a).ok()) << task;
+      auto c2 = Context();
+      ASSERT_TRUE(full.planner->ScoreGrasps(c2.get(), request, &b).ok()) << task;
+      ASSERT_EQ(a.grasps_size(), b.grasps_size()) << task;
+      if (a.grasps_size() <= 3) continue;  // needs more accepted grasps than the limit
+      ++tasks_checked;
+      // The three scored grasps lead; the rest have no P(success) and follow in KDE order.
+      for (int i = 0; i < a.grasps_size(); ++i) {
+        EXPECT_EQ(a.grasps(i).scores().has_p_success(), i < 3) << task << " rank " << i;
+        if (i > 3) {
+          EXPECT_GE(a.grasps(i - 1).scores().kde_log_likelihood(), a.grasps(i).scores().kde_log_likelihood());
+        }
+      }
+      // They are the three best by KDE of all accepted grasps, scored as the full server does.
+      std::vector<double> kde;
+      for (const auto& g : b.grasps()) kde.push_back(g.scores().kde_log_likelihood());
+      std::sort(kde.rbegin(), kde.rend());
+      for (int i = 0; i < 3; ++i) {
+        EXPECT_GE(a.grasps(i).scores().kde_log_likelihood(), kde[2]) << task << " rank " << i;
+        for (const auto& g : b.grasps()) {
+          if (g.id() != a.grasps(i).id()) continue;
+          // Same GP; the PCA product over 3 rows instead of all may round differently.
+          EXPECT_NEAR(g.scores().p_success(), a.grasps(i).scores().p_success(), 1e-9);
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_GE(tasks_checked, 4);  // at least two tasks x two orders
+  EXPECT_EQ(checked, 3 * tasks_checked);
 }
 
 // Per-grasp explanations (issue 5): ScoreGrasps and EvaluateGrasps with explain_features name
