@@ -92,6 +92,15 @@ absl::StatusOr<MetricNeighbourIndex> MetricNeighbourIndex::Create(const Eigen::M
   idx.sqrt_m_.resize(a);
   for (int c = 0; c < a; ++c) idx.sqrt_m_[c] = std::sqrt(metric_diagonal[idx.active_[c]]);
   idx.Zd_ = idx.Embed(X);
+  for (Eigen::Index i = 0; i < idx.Zd_.rows(); ++i) {
+    for (Eigen::Index c = 0; c < idx.Zd_.cols(); ++c) {
+      if (std::abs(idx.Zd_(i, c)) <= kMaxEmbeddedMagnitude) continue;
+      const int d = idx.active_[static_cast<std::size_t>(c)];
+      return absl::InvalidArgumentError(absl::StrCat("MetricNeighbourIndex: reference ", i, " dimension ", d, " is ",
+                                                     X(i, d), " with metric weight ", metric_diagonal[d],
+                                                     ": embedded value beyond ", kMaxEmbeddedMagnitude));
+    }
+  }
   idx.max_ref_norm2_ = idx.Zd_.rowwise().squaredNorm().maxCoeff();
   idx.packed_ = PackedReferences(idx.Zd_.cast<float>(), kernel);
   return idx;

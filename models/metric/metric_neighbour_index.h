@@ -34,6 +34,11 @@ namespace graspd::models {
 /// Row-major double matrix: one embedded point per contiguous row (neighbour lookups read rows).
 using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+/// Largest |embedded value| (sqrt(m_d) x_d) the float first pass of the search takes: squared
+/// distances over thousands of dimensions then stay far below float's 3.4e38. Create rejects
+/// references beyond it; queries beyond it are the caller's to reject (TaskPredictor::Predict).
+inline constexpr double kMaxEmbeddedMagnitude = 1e15;
+
 /// Neighbours of a batch of queries: row q holds the k nearest references, ascending.
 struct NeighbourTable {
   Eigen::MatrixXi index;            ///< queries x k reference row indices

@@ -242,6 +242,19 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
   // One embedding and one distance pass serve both the k-NN filter (all demonstrations) and
   // the KDE (positives): both use the LMNN diagonal, so they embed identically.
   const RowMatrixXd Zq = knn_.index().Embed(Z);
+  // Histogram columns are not clipped: a value far outside [0, 1] (e.g. from a CSV) could
+  // overflow the search's float first pass.
+  for (Eigen::Index r = 0; r < Zq.rows(); ++r) {
+    for (Eigen::Index c = 0; c < Zq.cols(); ++c) {
+      if (std::abs(Zq(r, c)) <= kMaxEmbeddedMagnitude) continue;
+      const int d = knn_.index().active_dimensions()[static_cast<std::size_t>(c)];
+      const std::string name = d < static_cast<int>(model_.feature_names.size())
+                                   ? absl::StrCat(" (", model_.feature_names[static_cast<std::size_t>(d)], ")")
+                                   : "";
+      return absl::InvalidArgumentError(absl::StrCat("features row ", r, " column ", d, name, " is ", features(r, d),
+                                                     ": beyond the range the task model's k-NN search takes"));
+    }
+  }
   NeighbourTable all, positives;
   knn_.index().SearchEmbeddedWithSubset(Zq, knn_.k(), positive_rows_, kde_.k(), &all, &positives);
   const KnnPrediction knn = knn_.PredictFromNeighbours(all);

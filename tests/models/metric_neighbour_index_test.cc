@@ -140,6 +140,19 @@ TEST(MetricNeighbourIndexExactTest, LargeOffsetsKeepExactOrder) {
   CheckAgainstBruteForce(X, Eigen::VectorXd::Ones(10), Q, 5, {0, 1, 2, 3, 4, 5, 6, 7}, 3, "offset");
 }
 
+TEST(MetricNeighbourIndexTest, ReferencesBeyondTheSearchRangeAreRejected) {
+  Eigen::MatrixXd X = Gaussian(20, 3, 14);
+  X(3, 1) = 1e20;
+  const auto index = MetricNeighbourIndex::Create(X, Eigen::VectorXd::Ones(3));
+  ASSERT_FALSE(index.ok());
+  EXPECT_EQ(index.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(index.status().message().find("reference 3 dimension 1 is 1e+20"), std::string::npos) << index.status();
+  // The same value in a dimension the metric switches off is never embedded: accepted.
+  Eigen::VectorXd m = Eigen::VectorXd::Ones(3);
+  m[1] = 0.0;
+  EXPECT_TRUE(MetricNeighbourIndex::Create(X, m).ok());
+}
+
 TEST(MetricNeighbourIndexExactTest, NearTiesBetweenBfloat16AndFloatResolution) {
   // Neighbours whose distances differ by 1e-3 .. 1e-6 relative: the same in one bfloat16
   // (8 bits), apart in float. The AMX path's split inner product and its wider margin must

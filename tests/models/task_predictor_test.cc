@@ -216,6 +216,26 @@ TEST(TaskPredictorTest, RejectsBadQueries) {
   EXPECT_NE(nan.status().message().find("row 2 column 5 (f5)"), std::string::npos) << nan.status();
   auto rows = predictor->Predict(q.features.topRows(3), q.metrics);
   EXPECT_FALSE(rows.ok());
+  // Queries are clipped to 3 sd, but a metric weight can still lift them beyond the float range
+  // of the search's first pass: a model whose column 12 is 0 in every demonstration (an FPFH word
+  // never seen) and weighs it 1e40 passes Create; a query with that feature set is rejected.
+  TrainedTaskModel model = Trained().model;
+  const int hist = 12;
+  model.metric_diagonal[hist] = 1e40;
+  model.kde_bandwidths[hist] = 1.0;
+  model.demonstrations.col(hist).setZero();
+  auto with_hist = TaskPredictor::Create(model);
+  ASSERT_TRUE(with_hist.ok()) << with_hist.status();
+  q.features(2, 5) = 0.0;
+  q.features.col(hist).setZero();
+  ASSERT_TRUE(with_hist->Predict(q.features, q.metrics).ok());
+  q.features(1, hist) = 0.5;
+  auto huge = with_hist->Predict(q.features, q.metrics);
+  ASSERT_FALSE(huge.ok());
+  EXPECT_EQ(huge.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(huge.status().message().find(absl::StrCat("row 1 column ", hist, " (hist", hist - 10, ") is 0.5")),
+            std::string::npos)
+      << huge.status();
 }
 
 TEST(TaskPredictorTest, CreateRejectsInconsistentModels) {
