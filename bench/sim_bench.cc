@@ -74,9 +74,7 @@ ShakeOptions BenchOptions(int physics = 0) {
     o.physics.solver_iterations = 20;
     o.physics.max_contacts_per_finger = 3;
   } else if (physics == 2) {
-    o.physics.pad_contacts = true;
-    o.physics.finger_inertia_scale = 100.0;
-    o.physics.solver_iterations = 20;
+    o.physics = PhysicsParams::PadModel();
   }
   // The voxel-sphere surface lies 2.5 mm outside the points: open a little wider so that the
   // benchmark measures held trials, not early approach collisions.

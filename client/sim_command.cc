@@ -176,6 +176,8 @@ int RunSim(const ClientOptions& options, const SimArgs& args, std::ostream& out,
   request.set_seed(args.seed);
   request.set_gripper(args.gripper);
   if (args.density_kg_m3 > 0) request.mutable_object()->set_density_kg_m3(args.density_kg_m3);
+  if (args.contact_model == "point") request.mutable_protocol()->set_contact_model(grasp::v1::CONTACT_MODEL_POINT_PATCH);
+  if (args.contact_model == "pad") request.mutable_protocol()->set_contact_model(grasp::v1::CONTACT_MODEL_PAD);
   const bool object_ok = args.mesh_path.empty() ? ObjectFromCloud(args, request.mutable_object(), err)
                                                 : ObjectFromMesh(args, request.mutable_object(), err);
   if (!object_ok) return kLocalError;

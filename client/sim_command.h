@@ -33,6 +33,7 @@ struct SimArgs {
   int trials = 10;
   std::uint64_t seed = 0;
   double density_kg_m3 = 0;         ///< 0 = the mesh file's class density or the server's default
+  std::string contact_model;        ///< "" (server default) | point | pad (ShakeProtocol.contact_model)
   bool json = false;
 };
 

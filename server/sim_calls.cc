@@ -134,7 +134,7 @@ absl::StatusOr<sim::SimObject> DecodeObject(const grasp::v1::SimObject& o, const
   return object;
 }
 
-void ApplyProtocol(const grasp::v1::ShakeProtocol& p, sim::ShakeOptions* o) {
+absl::Status ApplyProtocol(const grasp::v1::ShakeProtocol& p, sim::ShakeOptions* o) {
   if (p.has_grip_force_n()) o->protocol.grip_force_n = p.grip_force_n();
   if (p.has_lift_height_m()) o->protocol.lift_height_m = p.lift_height_m();
   if (p.has_shake_duration_s()) o->protocol.shake_duration_s = p.shake_duration_s();
@@ -144,6 +144,15 @@ void ApplyProtocol(const grasp::v1::ShakeProtocol& p, sim::ShakeOptions* o) {
   if (p.has_max_drift_m()) o->success.max_drift_m = p.max_drift_m();
   if (p.has_max_rotation_rad()) o->success.max_rotation_rad = p.max_rotation_rad();
   if (p.no_perturbation()) o->perturbation = sim::Perturbation{0, 0, 0, 0, 0, 0};
+  switch (p.contact_model()) {
+    case grasp::v1::CONTACT_MODEL_DEFAULT:
+    case grasp::v1::CONTACT_MODEL_POINT_PATCH: break;
+    case grasp::v1::CONTACT_MODEL_PAD: o->physics = sim::PhysicsParams::PadModel(); break;
+    default:
+      return Invalid(absl::StrCat("protocol.contact_model ", static_cast<int>(p.contact_model()),
+                                  " is not a ContactModel (0 default, 1 point patch, 2 pad)"));
+  }
+  return absl::OkStatus();
 }
 
 grasp::v1::TrialOutcome ToProto(sim::TrialOutcome outcome) {
@@ -211,7 +220,7 @@ absl::StatusOr<ValidatedShakeRequest> ValidateShakeRequest(const grasp::v1::Shak
   out.options.limits.max_mesh_triangles = static_cast<std::size_t>(options.limits.max_sim_mesh_triangles);
   out.options.limits.max_mesh_vertices = 3 * static_cast<std::size_t>(options.limits.max_sim_mesh_triangles);
   out.options.limits.max_cloud_points = static_cast<std::size_t>(options.limits.max_sim_cloud_points);
-  ApplyProtocol(request.protocol(), &out.options);
+  if (absl::Status s = ApplyProtocol(request.protocol(), &out.options); !s.ok()) return s;
   if (absl::Status s = sim::ValidateSimObject(out.object, out.options.limits); !s.ok()) {
     return Invalid(absl::StrCat("object: ", s.message()));
   }

@@ -91,6 +91,14 @@ absl::Status Perturbation::Validate() const {
   return absl::OkStatus();
 }
 
+PhysicsParams PhysicsParams::PadModel() {
+  PhysicsParams p;
+  p.pad_contacts = true;
+  p.finger_inertia_scale = 100.0;
+  p.solver_iterations = 20;
+  return p;
+}
+
 absl::Status PhysicsParams::Validate() const {
   GRASPD_RETURN_IF_ERROR(Positive("physics.time_step_s", time_step_s));
   if (time_step_s > 0.01) {

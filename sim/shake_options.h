@@ -134,6 +134,10 @@ struct PhysicsParams {
   /// cuts narrowphases from ~0.3 to ~0.03 per step for a 2k-triangle mesh.
   double contact_reuse_tolerance_m = 1e-4;
   double finger_coupling_gain_per_s = 20.0;  ///< v_i += k (s_other - s_i): fingers close together
+  /// The pad model preset (bench/README.md "Pad model"): these defaults with pad_contacts,
+  /// finger_inertia_scale 100 and 20 iterations (~2.5x faster; slip point independent of the
+  /// solver). Not the default yet: the shipped models' success labels use the point patch.
+  static PhysicsParams PadModel();
   absl::Status Validate() const;
 };
 

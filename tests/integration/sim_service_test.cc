@@ -82,6 +82,35 @@ TEST_F(SimServiceTest, CentredBoxGraspHoldsAndIsReproducible) {
   EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());  // bit-identical trials
 }
 
+// ShakeProtocol.contact_model PAD (sim::PhysicsParams::PadModel): the centred grasp still holds,
+// reproducibly, and the trials differ from the point-patch model's (other physics, not a no-op);
+// POINT_PATCH is the default's physics exactly. An unknown value names itself.
+TEST_F(SimServiceTest, PadContactModelHoldsTheCentredGraspAndDiffersFromThePointPatch) {
+  grasp::v1::ShakeTestRequest request = BoxRequest(/*trials=*/4, /*seed=*/7);
+  grasp::v1::ShakeTestResponse by_default, point, pad, pad_again;
+  ASSERT_TRUE(Shake(request, &by_default).ok());
+  request.mutable_protocol()->set_contact_model(grasp::v1::CONTACT_MODEL_POINT_PATCH);
+  ASSERT_TRUE(Shake(request, &point).ok());
+  request.mutable_protocol()->set_contact_model(grasp::v1::CONTACT_MODEL_PAD);
+  ASSERT_TRUE(Shake(request, &pad).ok());
+  ASSERT_TRUE(Shake(request, &pad_again).ok());
+  for (auto* r : {&by_default, &point, &pad, &pad_again}) r->clear_total_ms();
+  EXPECT_EQ(by_default.SerializeAsString(), point.SerializeAsString());
+  EXPECT_EQ(pad.SerializeAsString(), pad_again.SerializeAsString());
+  ASSERT_EQ(pad.results_size(), 1);
+  EXPECT_GE(pad.results(0).num_held(), 3);
+  bool differs = false;
+  for (int t = 0; t < 4; ++t) {
+    differs = differs || pad.results(0).trials(t).final_drift_m() != point.results(0).trials(t).final_drift_m();
+  }
+  EXPECT_TRUE(differs);
+  request.mutable_protocol()->set_contact_model(static_cast<grasp::v1::ContactModel>(9));
+  grasp::v1::ShakeTestResponse unused;
+  const grpc::Status bad = Shake(request, &unused);
+  EXPECT_EQ(bad.error_code(), grpc::INVALID_ARGUMENT);
+  EXPECT_NE(bad.error_message().find("protocol.contact_model 9"), std::string::npos) << bad.error_message();
+}
+
 TEST_F(SimServiceTest, GraspBesideTheObjectDoesNotClose) {
   grasp::v1::ShakeTestRequest request = BoxRequest(2, 1);
   request.mutable_grasps(0)->mutable_position()->set_x(0.3);  // 30 cm to the side
