@@ -8,7 +8,10 @@
 #include <memory>
 #include <random>
 #include <set>
+#include <tuple>
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <grpcpp/grpcpp.h>
 #include <nlohmann/json.hpp>
 
@@ -19,6 +22,9 @@
 #include "client/eval_data.h"
 #include "client/eval_report.h"
 #include "client/sim_command.h"
+#include "grasp/cloud/prepared_cloud.h"
+#include "grasp/collision/collision_checker.h"
+#include "grasp/io/cloud_io.h"
 #include "grasp/v1/grasp_planner.grpc.pb.h"
 #include "grasp/v1/gripper_sim.grpc.pb.h"
 #include "models/eval/heldout_evaluation.h"
@@ -322,13 +328,33 @@ int ShakeAnswers(EvalClient& client, const grasp::v1::SimObject& object, const C
   return kOk;
 }
 
+// `viewpoint`: the cloud's sensor origin (null: not recorded); `occlusion`: a checker over the
+// cloud as the server prepares it (null: not recorded). approach_dot_view = a.r and
+// closing_dot_view = |b.r|, r the unit ray from the viewpoint to the grasp position: a palm that
+// comes from behind the object (a.r < 0) or a finger that closes from behind it (|b.r| near 1)
+// moves through space the camera did not see.
 Json GraspRecord(const grasp::v1::Grasp& g, int rank, const grasp::v1::GraspShakeResult* shake,
-                 const sim::TeacherLabel* label) {
+                 const sim::TeacherLabel* label, const Eigen::Vector3d* viewpoint = nullptr,
+                 const grasp::CollisionChecker* occlusion = nullptr) {
   Json j = {{"rank", rank},
             {"id", g.id()},
             {"pose", {g.position().x(), g.position().y(), g.position().z(), g.orientation().x(), g.orientation().y(),
                       g.orientation().z(), g.orientation().w(), g.width_m()}},
             {"geometric_score", g.scores().geometric_score()}};
+  if (viewpoint != nullptr) {
+    const Eigen::Vector3d p(g.position().x(), g.position().y(), g.position().z());
+    const Eigen::Matrix3d R =
+        Eigen::Quaterniond(g.orientation().w(), g.orientation().x(), g.orientation().y(), g.orientation().z())
+            .normalized()
+            .toRotationMatrix();
+    const Eigen::Vector3d r = p - *viewpoint;
+    if (r.norm() > 0) {
+      j["approach_dot_view"] = R.col(2).dot(r.normalized());
+      j["closing_dot_view"] = std::abs(R.col(0).dot(r.normalized()));
+    }
+  }
+  // Largest share of the palm's / a finger's swept volume hidden behind the seen surface.
+  if (occlusion != nullptr) j["occluded_fraction"] = occlusion->OccludedFraction(server::GraspFromProto(g));
   if (g.scores().has_p_success()) j["p_success"] = g.scores().p_success();
   if (g.scores().has_kde_log_likelihood()) j["kde_log_likelihood"] = g.scores().kde_log_likelihood();
   if (shake != nullptr) {
@@ -344,6 +370,12 @@ Json GraspRecord(const grasp::v1::Grasp& g, int rank, const grasp::v1::GraspShak
   return j;
 }
 
+// Trial outcome counts (proto names, e.g. "COLLIDED_ON_APPROACH") of a grasp record into `counts`.
+void AddOutcomes(const Json& grasp, std::map<std::string, int>* counts) {
+  if (!grasp.contains("outcomes")) return;
+  for (const auto& [name, n] : grasp["outcomes"].items()) (*counts)[name] += n.get<int>();
+}
+
 // Aggregates of one (task, method) over clouds; an empty answer counts as a failure.
 struct Tally {
   int clouds = 0, answered = 0;
@@ -351,11 +383,14 @@ struct Tally {
   int top1_held = 0, top1_satisfied = 0, topk_satisfied_count = 0, topk_count = 0, top1_both = 0;
   double topk_satisfied_sum = 0;
   bool judged = true;
+  std::map<std::string, int> top1_outcomes, topk_outcomes;  // trials per outcome
   void Add(const Json& grasps, double threshold) {
     ++clouds;
     if (grasps.empty()) return;
     ++answered;
     const Json& first = grasps.front();
+    AddOutcomes(first, &top1_outcomes);
+    for (const Json& g : grasps) AddOutcomes(g, &topk_outcomes);
     const double rate = first.value("success_rate", 0.0);
     top1_success += rate;
     top1_held += rate >= threshold;
@@ -379,11 +414,79 @@ struct Tally {
               {"answered", answered},
               {"top1_success", top1_success / n},
               {"top1_held", top1_held / n},
-              {"topk_success", topk_success / n}};
+              {"topk_success", topk_success / n},
+              {"top1_outcomes", top1_outcomes},
+              {"topk_outcomes", topk_outcomes}};
     if (judged) {
       j["top1_satisfied"] = top1_satisfied / n;
       j["topk_satisfied"] = topk_satisfied_sum / n;
       j["top1_success_and_satisfied"] = top1_both / n;
+    }
+    return j;
+  }
+};
+
+// Trial outcomes per method over the distinct grasps of all clouds (the geometric and random
+// answers of a cloud are the same for every task, so the per-task tallies count them once per
+// task), and by where the palm comes from relative to the camera (approach_dot_view bins).
+struct OutcomePool {
+  struct Counts {
+    int grasps = 0;
+    std::map<std::string, int> trials;
+  };
+  std::map<std::string, Counts> top1, topk;                    // method ->
+  std::map<std::string, std::map<std::string, Counts>> topk_by_approach, topk_by_occluded;  // method -> bin ->
+  std::set<std::tuple<int, std::string, std::uint32_t>> seen1, seenk;
+
+  // Bin labels; client/eval_report.cc lists them in this order.
+  static std::string ApproachBin(double a_r) {
+    if (a_r < -0.5) return "a.r < -0.5";
+    if (a_r < 0.0) return "-0.5 <= a.r < 0";
+    if (a_r < 0.5) return "0 <= a.r < 0.5";
+    return "a.r >= 0.5";
+  }
+  static std::string OccludedBin(double f) {
+    if (f <= 0.0) return "0";
+    if (f <= 0.05) return "(0, 0.05]";
+    if (f <= 0.2) return "(0.05, 0.2]";
+    if (f <= 0.5) return "(0.2, 0.5]";
+    return "> 0.5";
+  }
+  void Add(int cloud, const std::string& method, const Json& grasps) {
+    for (const Json& g : grasps) {
+      const std::uint32_t id = g["id"].get<std::uint32_t>();
+      if (g["rank"].get<int>() == 1 && seen1.insert({cloud, method, id}).second) {
+        ++top1[method].grasps;
+        AddOutcomes(g, &top1[method].trials);
+      }
+      if (!seenk.insert({cloud, method, id}).second) continue;
+      ++topk[method].grasps;
+      AddOutcomes(g, &topk[method].trials);
+      if (g.contains("approach_dot_view")) {
+        Counts& c = topk_by_approach[method][ApproachBin(g["approach_dot_view"].get<double>())];
+        ++c.grasps;
+        AddOutcomes(g, &c.trials);
+      }
+      if (g.contains("occluded_fraction")) {
+        Counts& c = topk_by_occluded[method][OccludedBin(g["occluded_fraction"].get<double>())];
+        ++c.grasps;
+        AddOutcomes(g, &c.trials);
+      }
+    }
+  }
+  static Json ToJson(const Counts& c) { return {{"grasps", c.grasps}, {"trials", c.trials}}; }
+  Json ToJson() const {
+    Json j = {{"top1", Json::object()},
+              {"topk", Json::object()},
+              {"topk_by_approach_view", Json::object()},
+              {"topk_by_occluded_fraction", Json::object()}};
+    for (const auto& [m, c] : top1) j["top1"][m] = ToJson(c);
+    for (const auto& [m, c] : topk) j["topk"][m] = ToJson(c);
+    for (const auto& [m, bins] : topk_by_approach) {
+      for (const auto& [bin, c] : bins) j["topk_by_approach_view"][m][bin] = ToJson(c);
+    }
+    for (const auto& [m, bins] : topk_by_occluded) {
+      for (const auto& [bin, c] : bins) j["topk_by_occluded_fraction"][m][bin] = ToJson(c);
     }
     return j;
   }
@@ -510,6 +613,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
 
   // Item 3: the service on DIR's clouds, simulated on the true meshes, judged by the teacher.
   std::map<std::string, std::map<std::string, Tally>> tallies;  // task -> method -> tally
+  OutcomePool outcome_pool;
   Json clouds = Json::array();
   int cloud_index = 0;
   for (const EvalObject& object : data->objects) {
@@ -546,6 +650,21 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
       std::map<std::uint32_t, grasp::v1::GraspShakeResult> shaken;
       if (int c = ShakeAnswers(client, sim_object, answers, args, seed, &shaken, err); c != kOk) return c;
       const grasp::GripperSpec spec = server::FromProto(answers.gripper);
+      const Eigen::Vector3d viewpoint(cloud->proto.viewpoint().x(), cloud->proto.viewpoint().y(),
+                                      cloud->proto.viewpoint().z());
+      // The cloud as the server prepares it (same preprocessing options and seed), for the
+      // grasps' occluded fractions (grasp::OcclusionMap).
+      std::unique_ptr<grasp::PreparedCloud> prepared;
+      std::unique_ptr<grasp::CollisionChecker> occlusion;
+      if (absl::StatusOr<grasp::PointCloud> raw = grasp::ReadCloudFile(view.cloud_path); raw.ok()) {
+        grasp::PreprocessOptions preprocess;
+        preprocess.remove_table_plane = true;
+        preprocess.seed = seed;
+        if (auto p = grasp::Preprocess(*raw, preprocess); p.ok()) {
+          prepared = *std::move(p);
+          occlusion = std::make_unique<grasp::CollisionChecker>(*prepared, grasp::Scene{}, spec);
+        }
+      }
       Json record = {{"object", object.name}, {"class", object.object_class}, {"view", view.view},
                      {"cloud", view.cloud_path}, {"collision_free", answers.collision_free}};
       for (const std::string& task : applicable) {
@@ -558,9 +677,10 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
             absl::StatusOr<sim::TeacherLabel> label = teacher->Label(server::GraspFromProto(grasps[r]), spec, t);
             const auto s = shaken.find(grasps[r].id());
             list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second,
-                                       label.ok() ? &*label : nullptr));
+                                       label.ok() ? &*label : nullptr, &viewpoint, occlusion.get()));
           }
           tallies[task][method].Add(list, data->success_threshold);
+          outcome_pool.Add(cloud_index, method, list);
           per_method[method] = list;
         }
         if (answers.task_empty_reason.count(task)) per_method["task_empty_reason"] = answers.task_empty_reason[task];
@@ -578,6 +698,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
     for (const auto& [method, tally] : methods) shake[task][method] = tally.ToJson();
   }
   report["shake"] = shake;
+  report["outcomes"] = outcome_pool.ToJson();
   report["clouds"] = clouds;
 
   // Item 4: real clouds, simulated on a reconstruction from the cloud.

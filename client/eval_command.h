@@ -14,7 +14,10 @@
 //      per served task that applies to the object, the top-1 and top-5 grasps of the task-aware
 //      answer, of the task-agnostic geometric answer and of random collision-free candidates,
 //      each shake-tested on the object's true mesh and judged by the rule-based teacher
-//      (sim/teacher/task_teacher.h) for the task constraint;
+//      (sim/teacher/task_teacher.h) for the task constraint; with the simulator's outcome of
+//      every trial (held, slipped, dropped, collided on approach, did not close), pooled per
+//      method and binned by approach vs view ray and by occluded fraction (grasp::OcclusionMap
+//      over the cloud prepared as the server does) to say why grasps fail;
 //   4. --real-cloud FILE...: the same three answers on real sensor clouds, shake-tested on a
 //      reconstruction of the object from the cloud (table plane removed, 3 mm voxels, convex hull
 //      / convex pieces / voxel spheres: --reconstruction). No teacher (no part labels).

@@ -1,5 +1,6 @@
 #include "client/eval_report.h"
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -72,6 +73,72 @@ const Json* BestGpVariant(const Json& gp) {
 std::string VariantName(const Json& v) {
   return absl::StrCat(v["ttest_selection"].get<bool>() ? "t-test " : "all ", v["num_selected"].get<int>(),
                       " metrics, ", v["num_components"].get<int>(), " PC");
+}
+
+// The simulator's trial outcomes, in the order of sim::TrialOutcome (proto names).
+constexpr const char* kOutcomes[] = {"HELD",           "SLIPPED_IN_LIFT",      "DROPPED_IN_SHAKE", "SLIPPED_IN_SHAKE",
+                                     "COLLIDED_ON_APPROACH", "DID_NOT_CLOSE", "UNSTABLE"};
+
+// One row of trial shares: `label | grasps | trials | share per outcome`.
+void OutcomeRow(const std::string& label, const Json& counts, std::ostream& md) {
+  const Json& trials = counts["trials"];
+  int total = 0;
+  for (const auto& [name, n] : trials.items()) total += n.get<int>();
+  md << "| " << label << " | " << counts["grasps"] << " | " << total << " |";
+  for (const char* o : kOutcomes) {
+    const int n = trials.contains(o) ? trials[o].get<int>() : 0;
+    md << (total > 0 ? absl::StrFormat(" %.1f %% |", 100.0 * n / total) : std::string(" — |"));
+  }
+  md << "\n";
+}
+
+// Section 3b: what happened in the shake trials of the answers (report["outcomes"]).
+void Outcomes(const Json& report, std::ostream& md) {
+  if (!report.contains("outcomes")) return;
+  const Json& o = report["outcomes"];
+  std::string header = "| | grasps | trials |";
+  std::string rule = "|---|---|---|";
+  for (const char* name : kOutcomes) {
+    std::string lower(name);
+    for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    absl::StrAppend(&header, " ", lower, " |");
+    absl::StrAppend(&rule, "---|");
+  }
+  md << "### 3b. Shake-trial outcomes\n\n"
+     << "Share of trials per outcome over the distinct grasps of all clouds (a cloud's geometric and random "
+        "answers are shared by its tasks and counted once). a.r = approach . (unit ray from the cloud's viewpoint "
+        "to the grasp position): a.r < 0 means the palm comes from the side the camera did not see.\n\n"
+     << "| method, top-1 |" << header.substr(3) << "\n" << rule << "\n";
+  for (const std::string& m : MethodsOf(report)) {
+    if (o["top1"].contains(m)) OutcomeRow(MethodLabel(m), o["top1"][m], md);
+  }
+  md << "\n| method, top-" << report["config"]["top"] << " |" << header.substr(3) << "\n" << rule << "\n";
+  for (const std::string& m : MethodsOf(report)) {
+    if (o["topk"].contains(m)) OutcomeRow(MethodLabel(m), o["topk"][m], md);
+  }
+  md << "\n| method, top-" << report["config"]["top"] << ", approach vs view |" << header.substr(3) << "\n" << rule
+     << "\n";
+  for (const std::string& m : MethodsOf(report)) {
+    if (!o["topk_by_approach_view"].contains(m)) continue;
+    const Json& bins = o["topk_by_approach_view"][m];
+    for (const char* bin : {"a.r < -0.5", "-0.5 <= a.r < 0", "0 <= a.r < 0.5", "a.r >= 0.5"}) {
+      if (bins.contains(bin)) OutcomeRow(absl::StrCat(MethodLabel(m), ", ", bin), bins[bin], md);
+    }
+  }
+  if (o.contains("topk_by_occluded_fraction") && !o["topk_by_occluded_fraction"].empty()) {
+    md << "\nOccluded fraction = the largest share of the palm's or a finger's swept volume that lies behind the "
+          "cloud's observed surface as seen from its viewpoint (grasp::OcclusionMap).\n\n"
+       << "| method, top-" << report["config"]["top"] << ", occluded fraction |" << header.substr(3) << "\n" << rule
+       << "\n";
+    for (const std::string& m : MethodsOf(report)) {
+      if (!o["topk_by_occluded_fraction"].contains(m)) continue;
+      const Json& bins = o["topk_by_occluded_fraction"][m];
+      for (const char* bin : {"0", "(0, 0.05]", "(0.05, 0.2]", "(0.2, 0.5]", "> 0.5"}) {
+        if (bins.contains(bin)) OutcomeRow(absl::StrCat(MethodLabel(m), ", ", bin), bins[bin], md);
+      }
+    }
+  }
+  md << "\n";
 }
 
 void Targets(const Json& report, std::ostream& md) {
@@ -298,6 +365,7 @@ std::string EvalSummaryMarkdown(const Json& report) {
     }
   }
   md << "\n";
+  Outcomes(report, md);
 
   if (!report["real"].empty()) {
     md << "## 4. Real clouds, shake-tested on a reconstruction from the cloud\n\n"

@@ -8,6 +8,8 @@
 #   full  (default): 21 objects x 2 views, 100 k-NN splits, 10 GP splits, top 5, 10 trials
 #                    (~40 min on 2 cores)
 #   --small:         the CI configuration of tests/integration/eval_test.cc (~1 min)
+# GRASPD_EVAL_BIN=DIR uses DIR/graspd and DIR/graspctl as they are (no build; default: build the
+# release preset and use build/bin).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 small=0
@@ -15,8 +17,12 @@ if [ "${1:-}" = "--small" ]; then small=1; shift; fi
 data="${1:-${TMPDIR:-/tmp}/graspd-eval-data$([ $small = 1 ] && echo -small)}"
 out="${2:-bench/results/eval$([ $small = 1 ] && echo -small)}"
 addr="${GRASPD_EVAL_ADDR:-127.0.0.1:50061}"
-bash scripts/build.sh release graspd graspctl
-G=./build/bin/graspctl
+bin="${GRASPD_EVAL_BIN:-}"
+if [ -z "$bin" ]; then
+  bash scripts/build.sh release graspd graspctl
+  bin=./build/bin
+fi
+G="$bin/graspctl"
 if [ ! -f "$data/manifest.json" ]; then
   if [ $small = 1 ]; then
     $G gen-data --out "$data" --seed 99 --classes mug,glass,knife,bottle --objects 1 --views 1 --grasps 8 --trials 2 \
@@ -25,8 +31,8 @@ if [ ! -f "$data/manifest.json" ]; then
     $G gen-data --out "$data" --seed 7 --objects 3 --views 2 --grasps 16 --trials 5 --quiet
   fi
 fi
-log="${TMPDIR:-/tmp}/graspd-eval.log"
-./build/bin/graspd --listen "$addr" --models models/zoo >"$log" 2>&1 &
+log="$(mktemp "${TMPDIR:-/tmp}/graspd-eval.XXXXXX.log")"
+"$bin/graspd" --listen "$addr" --models models/zoo >"$log" 2>&1 &
 pid=$!
 trap 'kill -TERM $pid 2>/dev/null || true' EXIT
 for _ in $(seq 1 100); do

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "grasp/cloud/prepared_cloud.h"
+#include "grasp/collision/occlusion_map.h"
 #include "grasp/types.h"
 
 namespace grasp {
@@ -21,6 +22,13 @@ struct CollisionOptions {
   /// palm and fingers at the grasp pose and width.
   bool check_approach = true;
   double open_clearance_m = 0.01;  ///< per side; = sim::ShakeProtocol::open_clearance_m
+  /// true: the space hidden from the sensor behind the observed surface (OcclusionMap, seen from
+  /// PointCloud::viewpoint) is a possible obstacle. A candidate whose palm or finger (the swept
+  /// boxes with check_approach) has more than max_occluded_fraction of its volume there is
+  /// rejected as kCollidesWithCloud: the unseen back of the object may be in the way.
+  bool occluded_as_obstacle = true;
+  double max_occluded_fraction = 0.05;
+  OcclusionMapOptions occlusion;
 };
 
 /// Built once per request over the prepared cloud; Check is const and thread-safe.
@@ -33,6 +41,9 @@ class CollisionChecker {
   CollisionChecker& operator=(const CollisionChecker&) = delete;
 
   RejectReason Check(const Grasp& grasp) const;
+  /// The largest occluded share of the palm's and the fingers' volumes (the boxes Check tests),
+  /// whether or not options().occluded_as_obstacle; 0 when the map is empty.
+  double OccludedFraction(const Grasp& grasp) const;
   const CollisionOptions& options() const;
 
  private:

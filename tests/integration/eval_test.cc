@@ -3,6 +3,7 @@
 // structure, that its aggregates follow from its per-grasp records, and the refusals.
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <string>
 
@@ -101,6 +102,7 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   // Item 3: every aggregate follows from the per-grasp records of the clouds.
   ASSERT_EQ(r["clouds"].size(), 2u);
   std::map<std::string, std::map<std::string, std::pair<double, int>>> top1;  // task -> method -> (sum, clouds)
+  std::map<std::string, std::map<std::pair<std::string, int>, Json>> distinct;   // method -> (cloud, id) -> outcomes
   for (const Json& cloud : r["clouds"]) {
     for (const auto& [task, per_method] : cloud["tasks"].items()) {
       for (const std::string& m : methods) {
@@ -116,6 +118,12 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
           int trials = 0;
           for (const auto& [outcome, count] : g["outcomes"].items()) trials += count.get<int>();
           EXPECT_EQ(trials, 2);
+          EXPECT_GE(g["approach_dot_view"].get<double>(), -1.0 - 1e-9);
+          EXPECT_LE(g["closing_dot_view"].get<double>(), 1.0 + 1e-9);
+          EXPECT_GE(g["occluded_fraction"].get<double>(), 0.0);
+          EXPECT_LE(g["occluded_fraction"].get<double>(), 1.0);
+          // Distinct grasps per method over the clouds (r["outcomes"] counts each once).
+          distinct[m][{cloud["cloud"].get<std::string>(), g["id"].get<int>()}] = g["outcomes"];
         }
       }
     }
@@ -126,8 +134,24 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
       const Json& t = r["shake"][task][m];
       EXPECT_EQ(t["clouds"], acc.second) << task << " " << m;
       EXPECT_NEAR(t["top1_success"].get<double>(), acc.first / acc.second, 1e-12) << task << " " << m;
+      int top1_trials = 0;
+      for (const auto& [outcome, count] : t["top1_outcomes"].items()) top1_trials += count.get<int>();
+      EXPECT_LE(top1_trials, 2 * acc.second) << task << " " << m;  // 2 trials per answered cloud
     }
   }
+  // The outcome breakdown: trial counts per method over the distinct grasps, as the records say.
+  for (const auto& [m, grasps] : distinct) {
+    std::map<std::string, int> expected;
+    for (const auto& [key, outcomes] : grasps) {
+      for (const auto& [outcome, count] : outcomes.items()) expected[outcome] += count.get<int>();
+    }
+    const Json& pooled = r["outcomes"]["topk"][m];
+    EXPECT_EQ(pooled["grasps"], grasps.size()) << m;
+    const auto trials = pooled["trials"].get<std::map<std::string, int>>();
+    EXPECT_EQ(trials, expected) << m;
+  }
+  EXPECT_THAT(run.out, HasSubstr("### 3b. Shake-trial outcomes"));
+  EXPECT_THAT(run.out, HasSubstr("collided_on_approach"));
   // Item 4: the real mug, simulated on its reconstruction, no teacher.
   ASSERT_EQ(r["real"].size(), 1u);
   EXPECT_EQ(r["real"][0]["reconstruction"], "hull");

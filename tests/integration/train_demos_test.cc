@@ -64,6 +64,10 @@ class TrainDemosTest : public ::testing::Test {
       grasp::PlanOptions o;
       o.max_grasps = 4;
       o.synthesis.num_candidates = 200;
+      // Any four grasps will do. table_mug.pcd is the whole scene with its table kept, and the
+      // space the table top hides (everything under it) is an obstacle by default, which leaves
+      // no collision-free candidate among these 200.
+      o.collision.occluded_as_obstacle = false;
       absl::StatusOr<grasp::PlanResult> plan = grasp::PlanGrasps(clouds_.back(), grasp::Scene{}, spec_, o);
       ASSERT_TRUE(plan.ok()) << plan.status();
       ASSERT_EQ(plan->grasps.size(), 4u);
