@@ -1,13 +1,14 @@
 // Shake-test throughput: trials per second for a primitive, a ~2k-triangle mesh and a 10k-point
 // cloud (convex hull, convex pieces, voxel spheres), 4 s simulated at a 1 ms step (default
 // protocol), grasps that hold (so every trial runs the full 4 s). One trial per iteration;
-// items/s = trials/s. Second argument: 0 = default physics (50 QuickStep iterations, 4 contacts
-// per finger, contacts within 4 mm merged), 1 = fast physics (20 iterations, 3 contacts; weaker
-// friction convergence, see PhysicsParams::solver_iterations), 2 = pad model (one contact per
-// pad, finger rotational inertia x100, 20 iterations; PhysicsParams::pad_contacts).
+// items/s = trials/s. Second argument: 0 = default physics, the pad model (one contact per pad,
+// finger rotational inertia x100, 20 QuickStep iterations; PhysicsParams::pad_contacts),
+// 1 = point patch (PhysicsParams::PointPatch(), the default before 2026-12-15: 50 iterations, 4
+// contacts per finger, contacts within 4 mm merged), 2 = fast point patch (20 iterations, 3
+// contacts; weaker friction convergence, see PhysicsParams::solver_iterations).
 //
 //   sim_bench --benchmark_format=json --benchmark_out=bench/results/sim_bench.json
-//   sim_bench --outcomes [--iterations=N --contacts=K --merge=M ...]
+//   sim_bench --outcomes [--point=1] [--iterations=N --contacts=K --merge=M ...]
 //     prints a hold/slip table over a fixed set of grasps (box, cylinder, bar and meshes at
 //     several offsets, mug) for comparing physics settings; see RunOutcomeTable.
 
@@ -65,16 +66,15 @@ const char* KindName(int kind) {
   return names[kind];
 }
 
-// physics: 0 = default, 1 = fast (20 iterations, 3 contacts), 2 = pad model (one contact per
-// pad, finger rotational inertia x100, 20 iterations: PhysicsParams::pad_contacts).
+// physics: 0 = default (pad model), 1 = point patch (PhysicsParams::PointPatch()), 2 = fast
+// point patch (20 iterations, 3 contacts).
 ShakeOptions BenchOptions(int physics = 0) {
   ShakeOptions o;
   o.num_trials = 1;
-  if (physics == 1) {
+  if (physics >= 1) o.physics = PhysicsParams::PointPatch();
+  if (physics == 2) {
     o.physics.solver_iterations = 20;
     o.physics.max_contacts_per_finger = 3;
-  } else if (physics == 2) {
-    o.physics = PhysicsParams::PadModel();
   }
   // The voxel-sphere surface lies 2.5 mm outside the points: open a little wider so that the
   // benchmark measures held trials, not early approach collisions.
@@ -108,7 +108,7 @@ void BM_ShakeTrial(benchmark::State& state) {
     contacts += r->stats.contacts;
     steps += r->stats.steps;
   }
-  static const char* physics_names[] = {"/default_physics", "/fast_physics", "/pad_physics"};
+  static const char* physics_names[] = {"/pad_physics", "/point_patch_physics", "/fast_point_physics"};
   state.SetLabel(std::string(KindName(kind)) + physics_names[physics]);
   state.SetItemsProcessed(state.iterations());
   state.counters["held_fraction"] = static_cast<double>(held) / state.iterations();
@@ -230,7 +230,9 @@ std::vector<OutcomeCase> OutcomeCases(int side = 1) {
 }
 
 // Physics variants from the command line: --iterations=N --contacts=K --merge=M --sor=W --patch=R
-// --finger_mass=KG --reuse=M --trials=N --pad=0/1 --finger_inertia=S --pair=N; --only=SUBSTRING
+// --finger_mass=KG --reuse=M --trials=N --pad=0/1 --finger_inertia=S --pair=N, applied in that
+// order on the default (pad model) or, with --point=1 first, on PhysicsParams::PointPatch();
+// --only=SUBSTRING
 // selects cases by name; --mirror puts the off-centre grasps at -x.
 int RunOutcomeTable(int argc, char** argv) {
   ShakeOptions options;
@@ -238,6 +240,9 @@ int RunOutcomeTable(int argc, char** argv) {
   options.seed = 1;
   std::string only;
   int side = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--point=1") == 0) options.physics = PhysicsParams::PointPatch();
+  }
   for (int i = 1; i < argc; ++i) {
     if (std::strncmp(argv[i], "--only=", 7) == 0) only = argv[i] + 7;
     if (std::sscanf(argv[i], "--iterations=%d", &options.physics.solver_iterations) == 1) continue;

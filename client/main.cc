@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   sim->add_option("--seed", sim_args.seed, "random seed (same seed, same result)");
   sim->add_option("--density", sim_args.density_kg_m3, "object density in kg/m^3")->check(CLI::PositiveNumber);
   sim->add_option("--contact-model", sim_args.contact_model,
-                  "point (up to 4 point contacts per pad, the default) or pad (one contact per pad: ~2.5x faster)")
+                  "pad (one contact per pad, the default) or point (up to 4 point contacts per pad: ~2.5x slower)")
       ->check(CLI::IsMember({"", "point", "pad"}));
   sim->add_flag("--json", sim_args.json, "print the ShakeTestResponse as proto3 JSON");
 

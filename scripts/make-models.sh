@@ -6,13 +6,20 @@
 #      (models/task/trainer.h step 5); two tasks at a time (each fit is single-threaded).
 # Usage: scripts/make-models.sh [DATA_DIR]   (default /tmp/graspd-zoo-data; gen-data ~4.5 min,
 #        training ~7 min on 2 cores)
+# GRASPD_ZOO_BIN=DIR uses DIR/graspctl as it is (no build; default: build the release preset
+# and use build/bin). The build compiles the working tree, uncommitted edits included: for
+# models that match a commit, build that commit and pass its bin/ here.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data="${1:-${TMPDIR:-/tmp}/graspd-zoo-data}"
 seed=2026
 created="2026-12-15T00:00:00Z"
-bash scripts/build.sh release graspctl
-G=./build/bin/graspctl
+bin="${GRASPD_ZOO_BIN:-}"
+if [ -z "$bin" ]; then
+  bash scripts/build.sh release graspctl
+  bin=./build/bin
+fi
+G="$bin/graspctl"
 rm -rf "$data"
 $G gen-data --out "$data" --seed "$seed" --objects 3 --views 2 --grasps 16 --trials 5
 train() {

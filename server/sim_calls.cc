@@ -145,8 +145,8 @@ absl::Status ApplyProtocol(const grasp::v1::ShakeProtocol& p, sim::ShakeOptions*
   if (p.has_max_rotation_rad()) o->success.max_rotation_rad = p.max_rotation_rad();
   if (p.no_perturbation()) o->perturbation = sim::Perturbation{0, 0, 0, 0, 0, 0};
   switch (p.contact_model()) {
-    case grasp::v1::CONTACT_MODEL_DEFAULT:
-    case grasp::v1::CONTACT_MODEL_POINT_PATCH: break;
+    case grasp::v1::CONTACT_MODEL_DEFAULT: break;
+    case grasp::v1::CONTACT_MODEL_POINT_PATCH: o->physics = sim::PhysicsParams::PointPatch(); break;
     case grasp::v1::CONTACT_MODEL_PAD: o->physics = sim::PhysicsParams::PadModel(); break;
     default:
       return Invalid(absl::StrCat("protocol.contact_model ", static_cast<int>(p.contact_model()),

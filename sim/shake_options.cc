@@ -91,11 +91,13 @@ absl::Status Perturbation::Validate() const {
   return absl::OkStatus();
 }
 
-PhysicsParams PhysicsParams::PadModel() {
+PhysicsParams PhysicsParams::PadModel() { return PhysicsParams{}; }
+
+PhysicsParams PhysicsParams::PointPatch() {
   PhysicsParams p;
-  p.pad_contacts = true;
-  p.finger_inertia_scale = 100.0;
-  p.solver_iterations = 20;
+  p.pad_contacts = false;
+  p.finger_inertia_scale = 1.0;
+  p.solver_iterations = 50;
   return p;
 }
 

@@ -82,11 +82,12 @@ struct Perturbation {
 /// ODE world and contact parameters (ode-shake-test.md "World and gripper").
 struct PhysicsParams {
   double time_step_s = 0.001;
-  /// QuickStep iterations. The step cost grows linearly with it (~1.1 ms per iteration per 4 s
-  /// trial). Where an off-centre grasp starts to slip is set by how far they converge friction:
-  /// on a 30 cm bar the last offset that still holds is 2 cm with 20 iterations, 4 cm with 30,
-  /// 6 cm with 50 (8 cm: 8/10; 10 cm: 0/10), 10 cm with 100, 12 cm with 200 (bench/README.md).
-  int solver_iterations = 50;
+  /// QuickStep iterations. The step cost grows linearly with it. With the pad model (the default)
+  /// 20 suffice: its slip point is the same from 10 to 50 iterations. With point contacts
+  /// (PointPatch(), 50 iterations) where an off-centre grasp starts to slip is set by how far they
+  /// converge friction: on a 30 cm bar the last offset that still holds is 2 cm with 20
+  /// iterations, 4 cm with 30, 6 cm with 50, 10 cm with 100, 12 cm with 200 (bench/README.md).
+  int solver_iterations = 20;
   double sor_relaxation = 1.3;  ///< QuickStep over-relaxation W (ODE default 1.3)
   double erp = 0.2;
   double cfm = 1e-6;
@@ -103,7 +104,7 @@ struct PhysicsParams {
   /// a 2k-triangle mesh's contacts by ~40 % with the same outcomes (bench/README.md).
   double contact_merge_distance_m = 0.004;
   double finger_mass_kg = 0.05;
-  /// Pad model (opt-in; bench/README.md "Pad model"): each finger's contact patch becomes ONE
+  /// Pad model (the default since 2026-12-15; bench/README.md "Pad model"): each finger's contact patch becomes ONE
   /// contact at its pressure centroid (points weighted by depth), with the mean normal and the
   /// deepest depth, and 6 rows instead of 4 per patch point: normal, two Approx1 friction rows
   /// (mu f_n), spin mu f_n r_mean (r_mean = mean distance from the area centroid over the patch,
@@ -115,15 +116,15 @@ struct PhysicsParams {
   /// it holds at 8 cm (9-10/10), is borderline at 10 cm (5-7/10) and slips at 12 cm (0/10) with
   /// 10 to 50 iterations alike, where the peak shake torque crosses 2 mu F r_mean = 0.31 N m
   /// (and at 6-8 cm on the -x side, where the peak is larger). sim_bench "pad_physics" (20
-  /// iterations): ~32 trials/s for the primitive, ~27 for the 2k-triangle mesh. Off by default:
-  /// it moves the default bar slip point from 8-10 cm to 10-12 cm (a change of the training labels).
-  bool pad_contacts = false;
+  /// iterations): ~32 trials/s for the primitive, ~27 for the 2k-triangle mesh, against ~13 and
+  /// ~10 for the point patch (PointPatch()).
+  bool pad_contacts = true;
   /// Multiplies the fingers' rotational inertia (a finger box of finger_mass_kg otherwise). The
   /// slider locks a finger's rotation to the kinematic palm, so the exact solution does not depend
   /// on it; but a 50 g finger (8e-6 kg m^2 about the closing axis, ~250x less than the bar) between
   /// the palm and the object is what keeps QuickStep's SOR from converging friction and spin.
   /// x100 makes the pad model converge in 10-20 iterations. Must be > 0.
-  double finger_inertia_scale = 1.0;
+  double finger_inertia_scale = 100.0;
   /// Soft-finger model: each contact also resists twist about its normal up to
   /// (2/3) mu a f_n, the torque of a uniform circular patch of radius a (ODE spinning friction,
   /// rhoN with dContactApprox1_N). 0 = point contacts only.
@@ -134,10 +135,12 @@ struct PhysicsParams {
   /// cuts narrowphases from ~0.3 to ~0.03 per step for a 2k-triangle mesh.
   double contact_reuse_tolerance_m = 1e-4;
   double finger_coupling_gain_per_s = 20.0;  ///< v_i += k (s_other - s_i): fingers close together
-  /// The pad model preset (bench/README.md "Pad model"): these defaults with pad_contacts,
-  /// finger_inertia_scale 100 and 20 iterations (~2.5x faster; slip point independent of the
-  /// solver). Not the default yet: the shipped models' success labels use the point patch.
+  /// The pad model preset: the defaults (pad_contacts, finger_inertia_scale 100, 20 iterations).
   static PhysicsParams PadModel();
+  /// The point-patch preset, the default before 2026-12-15: up to max_contacts_per_finger point
+  /// contacts per pad, a 50 g finger's own inertia, 50 iterations (~2.5x slower; its slip point
+  /// follows the solver's convergence).
+  static PhysicsParams PointPatch();
   absl::Status Validate() const;
 };
 

@@ -184,10 +184,10 @@ TEST_F(GraspctlTest, SimOnAMeshFilePrintsATable) {
   EXPECT_THAT(run.out, HasSubstr("success"));
   EXPECT_THAT(run.out, HasSubstr("held"));
   EXPECT_THAT(run.out, HasSubstr("3/3"));  // a centred grasp on a box holds
-  // The pad contact model (ShakeProtocol.contact_model) holds it too; an unknown name is a
-  // local usage error.
+  // The point-patch contact model (ShakeProtocol.contact_model; the default is the pad model)
+  // holds it too; an unknown name is a local usage error.
   const CommandResult pad = Graspctl(
-      Target(), "sim --mesh " + path + " --grasp 0,-0.005,0,-0.70710678,0,0,0.70710678,0.06 --trials 3 --seed 2 --contact-model pad");
+      Target(), "sim --mesh " + path + " --grasp 0,-0.005,0,-0.70710678,0,0,0.70710678,0.06 --trials 3 --seed 2 --contact-model point");
   ASSERT_EQ(pad.exit_code, 0) << pad.err;
   EXPECT_THAT(pad.out, HasSubstr("3/3"));
   EXPECT_NE(Graspctl(Target(), "sim --mesh " + path + " --grasp 0,0,0,0,0,0,1,0.06 --contact-model soft").exit_code, 0);

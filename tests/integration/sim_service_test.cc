@@ -82,23 +82,24 @@ TEST_F(SimServiceTest, CentredBoxGraspHoldsAndIsReproducible) {
   EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());  // bit-identical trials
 }
 
-// ShakeProtocol.contact_model PAD (sim::PhysicsParams::PadModel): the centred grasp still holds,
-// reproducibly, and the trials differ from the point-patch model's (other physics, not a no-op);
-// POINT_PATCH is the default's physics exactly. An unknown value names itself.
-TEST_F(SimServiceTest, PadContactModelHoldsTheCentredGraspAndDiffersFromThePointPatch) {
+// ShakeProtocol.contact_model: PAD (sim::PhysicsParams::PadModel) is the default's physics
+// exactly; POINT_PATCH (PhysicsParams::PointPatch) still holds the centred grasp, reproducibly,
+// and its trials differ from the pad model's (other physics, not a no-op). An unknown value
+// names itself.
+TEST_F(SimServiceTest, PointPatchContactModelHoldsTheCentredGraspAndDiffersFromThePadDefault) {
   grasp::v1::ShakeTestRequest request = BoxRequest(/*trials=*/4, /*seed=*/7);
-  grasp::v1::ShakeTestResponse by_default, point, pad, pad_again;
+  grasp::v1::ShakeTestResponse by_default, point, pad, point_again;
   ASSERT_TRUE(Shake(request, &by_default).ok());
-  request.mutable_protocol()->set_contact_model(grasp::v1::CONTACT_MODEL_POINT_PATCH);
-  ASSERT_TRUE(Shake(request, &point).ok());
   request.mutable_protocol()->set_contact_model(grasp::v1::CONTACT_MODEL_PAD);
   ASSERT_TRUE(Shake(request, &pad).ok());
-  ASSERT_TRUE(Shake(request, &pad_again).ok());
-  for (auto* r : {&by_default, &point, &pad, &pad_again}) r->clear_total_ms();
-  EXPECT_EQ(by_default.SerializeAsString(), point.SerializeAsString());
-  EXPECT_EQ(pad.SerializeAsString(), pad_again.SerializeAsString());
-  ASSERT_EQ(pad.results_size(), 1);
-  EXPECT_GE(pad.results(0).num_held(), 3);
+  request.mutable_protocol()->set_contact_model(grasp::v1::CONTACT_MODEL_POINT_PATCH);
+  ASSERT_TRUE(Shake(request, &point).ok());
+  ASSERT_TRUE(Shake(request, &point_again).ok());
+  for (auto* r : {&by_default, &point, &pad, &point_again}) r->clear_total_ms();
+  EXPECT_EQ(by_default.SerializeAsString(), pad.SerializeAsString());
+  EXPECT_EQ(point.SerializeAsString(), point_again.SerializeAsString());
+  ASSERT_EQ(point.results_size(), 1);
+  EXPECT_GE(point.results(0).num_held(), 3);
   bool differs = false;
   for (int t = 0; t < 4; ++t) {
     differs = differs || pad.results(0).trials(t).final_drift_m() != point.results(0).trials(t).final_drift_m();

@@ -106,20 +106,37 @@ TEST(ShakeSimulatorTest, GraspAtTheTipOfALongBarFails) {
   EXPECT_EQ(centre.num_held, 5);
 }
 
-TEST(ShakeSimulatorTest, OffCentreGraspOnTheBarSlipsBetweenSixAndTenCentimetres) {
-  // Where an off-centre grasp starts to slip is set by how far QuickStep converges friction
-  // (bench/README.md, issue 4): with 50 iterations it holds at 6 cm and slips at 10 cm; with 20-30
-  // iterations it already slips at 6 cm, with 100-200 it still holds at 10 cm. Pins the default.
-  const ShakeResult at6 = RunOk(LongBar(), TopDownGrasp({0.06, 0.0, 0.004}, {0, 1, 0}, 0.03), TestOptions(10));
+TEST(ShakeSimulatorTest, OffCentreGraspOnTheBarHoldsAtEightAndSlipsByTwelveCentimetres) {
+  // The default pad model: the pad's twist capacity 2 mu F r_mean = 0.31 N m against the peak
+  // shake torque, which grows with the offset and is larger on the -x side, where gravity's and
+  // the shake's torques add (bench/README.md "Pad model"): +x holds at 8 cm and slips by 12 cm,
+  // -x slips by 8 cm. Pins the default physics (the shipped models' success labels).
+  const ShakeResult at8 = RunOk(LongBar(), TopDownGrasp({0.08, 0.0, 0.004}, {0, 1, 0}, 0.03), TestOptions(10));
+  EXPECT_GE(at8.num_held, 8);
+  const ShakeResult at12 = RunOk(LongBar(), TopDownGrasp({0.12, 0.0, 0.004}, {0, 1, 0}, 0.03), TestOptions(10));
+  EXPECT_LE(at12.num_held, 2);
+  const ShakeResult at_minus8 = RunOk(LongBar(), TopDownGrasp({-0.08, 0.0, 0.004}, {0, 1, 0}, 0.03), TestOptions(10));
+  EXPECT_LE(at_minus8.num_held, 2);
+}
+
+TEST(ShakeSimulatorTest, PointPatchSlipsBetweenSixAndTenCentimetres) {
+  // The point patch (PhysicsParams::PointPatch()): where an off-centre grasp starts to slip is
+  // set by how far QuickStep converges friction (bench/README.md, issue 4): with 50 iterations it
+  // holds at 6 cm and slips at 10 cm.
+  ShakeOptions o = TestOptions(10);
+  o.physics = PhysicsParams::PointPatch();
+  const ShakeResult at6 = RunOk(LongBar(), TopDownGrasp({0.06, 0.0, 0.004}, {0, 1, 0}, 0.03), o);
   EXPECT_GE(at6.num_held, 8);
-  const ShakeResult at10 = RunOk(LongBar(), TopDownGrasp({0.10, 0.0, 0.004}, {0, 1, 0}, 0.03), TestOptions(10));
+  const ShakeResult at10 = RunOk(LongBar(), TopDownGrasp({0.10, 0.0, 0.004}, {0, 1, 0}, 0.03), o);
   EXPECT_LE(at10.num_held, 2);
 }
 
 TEST(ShakeSimulatorTest, ContactMergingLeavesPrimitivePatchesAlone) {
   // Box-face patch corners lie >= 2 cm apart: merging at 4 mm drops none of them, so the result
   // is bit-identical to no merging at all (ReduceContacts keeps the collider's order then).
+  // Point contacts: the pad model folds each patch into one contact anyway.
   ShakeOptions merged = TestOptions(3), unmerged = TestOptions(3);
+  merged.physics = unmerged.physics = PhysicsParams::PointPatch();
   ASSERT_GT(merged.physics.contact_merge_distance_m, 0.0);
   unmerged.physics.contact_merge_distance_m = 0.0;
   const SimObject box = SimObject::Box({0.05, 0.05, 0.12});
@@ -129,6 +146,7 @@ TEST(ShakeSimulatorTest, ContactMergingLeavesPrimitivePatchesAlone) {
 TEST(ShakeSimulatorTest, ContactMergingCutsMeshContactsWithTheSameOutcomes) {
   // A lying 30 cm rod, r = 1.5 cm, as a 2k-triangle mesh, grasped top-down off-centre: the pad
   // touches it along a line of facets, where the trimesh collider returns near-duplicates.
+  // Point contacts (PhysicsParams::PointPatch()): the pad model keeps one contact per pad.
   TriangleMesh rod = MakeCylinderMesh(0.015, 0.30, 100, 9);
   for (Eigen::Vector3d& v : rod.vertices) v = Eigen::Vector3d(v.z(), v.y(), -v.x());  // axis z -> x
   SimObject object = SimObject::Mesh(rod);
@@ -136,6 +154,7 @@ TEST(ShakeSimulatorTest, ContactMergingCutsMeshContactsWithTheSameOutcomes) {
   for (double x : {0.04, 0.08}) {
     SCOPED_TRACE(::testing::Message() << "grasp at x = " << x);
     ShakeOptions merged = TestOptions(5), unmerged = TestOptions(5);
+    merged.physics = unmerged.physics = PhysicsParams::PointPatch();
     unmerged.physics.contact_merge_distance_m = 0.0;
     const grasp::Grasp g = TopDownGrasp({x, 0.0, 0.004}, {0, 1, 0}, 0.03);
     const ShakeResult a = RunOk(object, g, merged);
