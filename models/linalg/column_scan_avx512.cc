@@ -10,7 +10,8 @@
 namespace graspd::models::column_scan_internal {
 
 __attribute__((target("avx512f"))) void LaneMinimaAvx512(const float* col, const float* penalty, int n,
-                                                         float* lane_all, float* lane_subset) {
+                                                         float* lane_all, float* lane_subset, float* block_min) {
+  static_assert(kBlockMinima == 16, "one register per block");
   static_assert(kScanLanes == 64, "four 16-float registers");
   const __m512 inf = _mm512_set1_ps(std::numeric_limits<float>::infinity());
   __m512 a0 = inf, a1 = inf, a2 = inf, a3 = inf, s0 = inf, s1 = inf, s2 = inf, s3 = inf;
@@ -22,6 +23,9 @@ __attribute__((target("avx512f"))) void LaneMinimaAvx512(const float* col, const
     a1 = _mm512_min_ps(a1, c1);
     a2 = _mm512_min_ps(a2, c2);
     a3 = _mm512_min_ps(a3, c3);
+    if (block_min != nullptr) {
+      _mm512_storeu_ps(block_min + i / 64 * 16, _mm512_min_ps(_mm512_min_ps(c0, c1), _mm512_min_ps(c2, c3)));
+    }
     if (penalty != nullptr) {
       s0 = _mm512_min_ps(s0, _mm512_add_ps(c0, _mm512_loadu_ps(penalty + i)));
       s1 = _mm512_min_ps(s1, _mm512_add_ps(c1, _mm512_loadu_ps(penalty + i + 16)));
@@ -45,10 +49,42 @@ __attribute__((target("avx512f"))) void LaneMinimaAvx512(const float* col, const
   }
 }
 
+// Repeatedly: s = the smallest remaining value, c = how many lanes hold it; when the c
+// copies reach rank k, s is the answer, else they are replaced by +inf. Branch-free inside an
+// iteration (the scalar insertion mispredicts on most of its inserts); about k iterations.
+__attribute__((target("avx512f,popcnt"))) float KthSmallestLaneAvx512(const float* lane, int k) {
+  const __m512 inf = _mm512_set1_ps(std::numeric_limits<float>::infinity());
+  __m512 v0 = _mm512_loadu_ps(lane), v1 = _mm512_loadu_ps(lane + 16);
+  __m512 v2 = _mm512_loadu_ps(lane + 32), v3 = _mm512_loadu_ps(lane + 48);
+  int remaining = k;
+  for (;;) {
+    const float s = _mm512_reduce_min_ps(_mm512_min_ps(_mm512_min_ps(v0, v1), _mm512_min_ps(v2, v3)));
+    const __m512 sv = _mm512_set1_ps(s);
+    const __mmask16 e0 = _mm512_cmp_ps_mask(v0, sv, _CMP_EQ_OQ), e1 = _mm512_cmp_ps_mask(v1, sv, _CMP_EQ_OQ);
+    const __mmask16 e2 = _mm512_cmp_ps_mask(v2, sv, _CMP_EQ_OQ), e3 = _mm512_cmp_ps_mask(v3, sv, _CMP_EQ_OQ);
+    remaining -= __builtin_popcount((static_cast<unsigned>(e0) << 16 | e1)) +
+                 __builtin_popcount((static_cast<unsigned>(e2) << 16 | e3));
+    // s = +inf: every lane holds it, so remaining <= 0 here (k <= kScanLanes).
+    if (remaining <= 0) return s;
+    v0 = _mm512_mask_mov_ps(v0, e0, inf);
+    v1 = _mm512_mask_mov_ps(v1, e1, inf);
+    v2 = _mm512_mask_mov_ps(v2, e2, inf);
+    v3 = _mm512_mask_mov_ps(v3, e3, inf);
+  }
+}
+
 __attribute__((target("avx512f"))) void IndicesAtMostAvx512(const float* col, int n, float bound,
-                                                            std::vector<int>* out) {
+                                                            std::vector<int>* out, const float* block_min) {
   const __m512 b = _mm512_set1_ps(bound);
   int j0 = 0;
+  // Whole blocks of 64: one compare of the block's 16 minima skips a block without a hit.
+  for (; block_min != nullptr && j0 + 64 <= n; j0 += 64) {
+    if (_mm512_cmp_ps_mask(_mm512_loadu_ps(block_min + j0 / 4), b, _CMP_LE_OQ) == 0) continue;
+    for (int j1 = j0; j1 < j0 + 64; j1 += 16) {
+      unsigned mask = _mm512_cmp_ps_mask(_mm512_loadu_ps(col + j1), b, _CMP_LE_OQ);
+      for (; mask != 0; mask &= mask - 1) out->push_back(j1 + __builtin_ctz(mask));
+    }
+  }
   for (; j0 + 16 <= n; j0 += 16) {
     unsigned mask = _mm512_cmp_ps_mask(_mm512_loadu_ps(col + j0), b, _CMP_LE_OQ);
     for (; mask != 0; mask &= mask - 1) out->push_back(j0 + __builtin_ctz(mask));
@@ -63,6 +99,7 @@ __attribute__((target("avx512f"))) void IndicesAtMostAvx512(const float* col, in
 #else
 namespace graspd::models::column_scan_internal {
 void LaneMinimaAvx512(const float*, const float*, int, float*, float*) {}  // never selected
+float KthSmallestLaneAvx512(const float*, int) { return 0.0f; }
 void IndicesAtMostAvx512(const float*, int, float, std::vector<int>*) {}
 }  // namespace graspd::models::column_scan_internal
 #endif

@@ -34,6 +34,11 @@ int KnnClassifier::ClassColumn(int label) const {
   return static_cast<int>(it - classes_.begin());
 }
 
+bool KnnClassifier::VoteIsOrderFree() const {
+  const int kk = std::min(k_, index_.size());
+  return classes_.size() <= 2 && kk % 2 == 1;
+}
+
 KnnPrediction KnnClassifier::Predict(const Eigen::MatrixXd& Q) const {
   return PredictFromNeighbours(index_.Search(Q, k_));
 }

@@ -36,7 +36,13 @@ class KnnClassifier {
   KnnPrediction Predict(const Eigen::MatrixXd& Q) const;
 
   /// Votes from a neighbour table of this classifier's index (e.g. index().SearchWithSubset).
+  /// The order of a row matters only to break a tie; see VoteIsOrderFree.
   KnnPrediction PredictFromNeighbours(const NeighbourTable& nb) const;
+
+  /// True when no vote can tie (at most two classes and an odd number min(k, references) of
+  /// neighbours): PredictFromNeighbours then gives the same result for a table in any order,
+  /// e.g. from a search with NeighbourOrder::kSet.
+  bool VoteIsOrderFree() const;
 
   /// Column of `votes` for `label`, or -1 if the label is not a training class.
   int ClassColumn(int label) const;

@@ -25,25 +25,6 @@ float UpperFloat(double bound) {
   return static_cast<double>(f) >= bound ? f : std::nextafter(f, kInf);
 }
 
-// T' = the k-th smallest lane minimum (+inf when k > kLanes). The finite lane minima are
-// distinct entries of the column, so T' >= T, the column's k-th smallest entry.
-float KthLaneMinimum(const float* lane_min, int k) {
-  if (k > kLanes) return kInf;
-  float best[kLanes];  // the k smallest so far, ascending (insertion: few inserts after the first k)
-  int size = 0;
-  for (int l = 0; l < kLanes; ++l) {
-    const float v = lane_min[l];
-    if (size == k && !(v < best[k - 1])) continue;
-    int pos = size < k ? size++ : k - 1;
-    while (pos > 0 && best[pos - 1] > v) {
-      best[pos] = best[pos - 1];
-      --pos;
-    }
-    best[pos] = v;
-  }
-  return best[k - 1];
-}
-
 // Exact distances in double for the candidates (indices through to_reference), sorted by
 // (distance, index); the first k go to row q of *table.
 template <typename ToReference>
@@ -56,10 +37,12 @@ void FillExact(const double* zq, const RowMatrixXd& Zd, std::vector<Neighbour>* 
   std::sort(candidates->begin(), candidates->end(), [](const Neighbour& x, const Neighbour& y) {
     return x.squared_distance < y.squared_distance || (x.squared_distance == y.squared_distance && x.index < y.index);
   });
-  // At least k candidates: they include the k smallest float distances.
+  // At least k candidates: they include the k smallest float distances. (A kSet table has no
+  // distance columns.)
+  const bool distances = table->squared_distance.cols() > 0;
   for (int c = 0; c < table->k(); ++c) {
     table->index(q, c) = (*candidates)[c].index;
-    table->squared_distance(q, c) = (*candidates)[c].squared_distance;
+    if (distances) table->squared_distance(q, c) = (*candidates)[c].squared_distance;
   }
 }
 
@@ -114,6 +97,42 @@ RowMatrixXd MetricNeighbourIndex::Embed(const Eigen::MatrixXd& Q) const {
   return Z;
 }
 
+RowMatrixXd MetricNeighbourIndex::EmbedStandardizedClipped(const Eigen::MatrixXd& X, const Eigen::VectorXd& mean,
+                                                          const Eigen::VectorXd& sd, double clip,
+                                                          bool* all_finite) const {
+  const int a = static_cast<int>(active_.size());
+  const Eigen::Index m = X.rows();
+  RowMatrixXd Z(m, a);
+  // Blocks of 8 rows: per active column one cache line of X (column-major) is read, and the
+  // block's 8 output rows stay in L1 while the columns are written.
+  constexpr Eigen::Index kRows = 8;
+  constexpr double kMaxFinite = std::numeric_limits<double>::max();
+  bool finite = true;  // |x| <= DBL_MAX is false exactly for inf and NaN
+  for (Eigen::Index q0 = 0; q0 < m; q0 += kRows) {
+    const Eigen::Index rows = std::min(kRows, m - q0);
+    for (int c = 0; c < a; ++c) {
+      const int d = active_[static_cast<std::size_t>(c)];
+      const double* x = X.data() + static_cast<std::ptrdiff_t>(d) * m + q0;
+      const double mu = mean[d], s = sd[d], w = sqrt_m_[c];
+      double* z = Z.data() + q0 * a + c;
+      for (Eigen::Index i = 0; i < rows; ++i) {
+        // TransformClipped: (x - mean) / sd, then max(-clip), then min(clip); Embed: sqrt(m) z.
+        const double t = std::min(std::max((x[i] - mu) / s, -clip), clip);
+        z[i * a] = w * t;
+        finite &= std::abs(x[i]) <= kMaxFinite;
+      }
+    }
+  }
+  if (all_finite != nullptr) *all_finite = finite;
+  return Z;
+}
+
+double MetricNeighbourIndex::MaxEmbeddedMagnitude(double clip) const {
+  double bound = 0.0;
+  for (Eigen::Index c = 0; c < sqrt_m_.size(); ++c) bound = std::max(bound, sqrt_m_[c] * clip);
+  return bound;
+}
+
 NeighbourTable MetricNeighbourIndex::Search(const Eigen::MatrixXd& Q, int k) const {
   NeighbourTable table, unused;
   SearchWithSubset(Q, k, {}, 0, &table, &unused);
@@ -127,14 +146,15 @@ void MetricNeighbourIndex::SearchWithSubset(const Eigen::MatrixXd& Q, int k, con
 
 void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k, const std::vector<int>& subset,
                                                     int k_subset, NeighbourTable* all,
-                                                    NeighbourTable* in_subset) const {
+                                                    NeighbourTable* in_subset, NeighbourOrder all_order) const {
   const int m = static_cast<int>(Zq.rows());
   const int n = size();
   const int s = static_cast<int>(subset.size());
   const int kk = std::max(0, std::min(k, n));
   const int ks = std::max(0, std::min(k_subset, s));
   all->index.resize(m, kk);
-  all->squared_distance.resize(m, kk);
+  const bool set_only = all_order == NeighbourOrder::kSet;
+  all->squared_distance.resize(m, set_only ? 0 : kk);
   in_subset->index.resize(m, ks);
   in_subset->squared_distance.resize(m, ks);
   if (m == 0 || (kk == 0 && ks == 0)) return;
@@ -155,10 +175,13 @@ void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k
   const auto subset_row = [&subset](int p) { return subset[p]; };
   Eigen::MatrixXf D2t;  // n x block: column r = float squared distances of query b0 + r
   float lane_all[kLanes], lane_subset[kLanes];
+  std::vector<float> block_min(static_cast<std::size_t>(n / kLanes * kBlockMinima) + 1);  // LaneMinima's, per query
   // Per query of a block: candidates of both lists. Phase 1 selects them for every query of
   // the block and requests their double rows; phase 2 recomputes exactly, by which time most
   // rows have arrived (they are scattered over the references, usually outside L2).
   std::vector<std::vector<Neighbour>> cand_all(kQueryBlock), cand_subset(kQueryBlock);
+  // kSet: row q of *all is already written (exactly kk candidates, no recompute).
+  bool all_done[kQueryBlock];
   std::vector<int> hits;
   const bool simd_scan = packed_.kernel() == DistanceKernel::kAvx512 || packed_.kernel() == DistanceKernel::kAmx;
   const auto prefetch_row = [this](int row) {
@@ -174,25 +197,30 @@ void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k
       // Bounds B = T' + 2 e_q >= T + 2 e_q (T' from the lane minima): every reference whose
       // float distance is <= B is a candidate; they include every exact k-nearest (header).
       float bound_all = -kInf, bound_subset = -kInf;
-      LaneMinima(col, ks > 0 ? penalty.data() : nullptr, n, lane_all, lane_subset, simd_scan);
-      if (kk > 0) bound_all = UpperFloat(static_cast<double>(KthLaneMinimum(lane_all, kk)) + margin[q]);
-      if (ks > 0) bound_subset = UpperFloat(static_cast<double>(KthLaneMinimum(lane_subset, ks)) + margin[q]);
+      LaneMinima(col, ks > 0 ? penalty.data() : nullptr, n, lane_all, lane_subset, simd_scan, block_min.data());
+      if (kk > 0) bound_all = UpperFloat(static_cast<double>(KthSmallestLane(lane_all, kk, simd_scan)) + margin[q]);
+      if (ks > 0) bound_subset = UpperFloat(static_cast<double>(KthSmallestLane(lane_subset, ks, simd_scan)) + margin[q]);
       cand_all[r].clear();
       cand_subset[r].clear();
       hits.clear();
-      IndicesAtMost(col, n, std::max(bound_all, bound_subset), &hits, simd_scan);
+      IndicesAtMost(col, n, std::max(bound_all, bound_subset), &hits, simd_scan, block_min.data());
       for (int j : hits) {
-        const bool in_all = col[j] <= bound_all;
-        const bool in_subset = ks > 0 && col[j] + penalty[j] <= bound_subset;
-        if (in_all) cand_all[r].push_back({j, col[j]});
-        if (in_subset) cand_subset[r].push_back({subset_pos[j], col[j]});
-        if (in_all || in_subset) prefetch_row(j);
+        if (col[j] <= bound_all) cand_all[r].push_back({j, col[j]});
+        if (ks > 0 && col[j] + penalty[j] <= bound_subset) cand_subset[r].push_back({subset_pos[j], col[j]});
+      }
+      // Exactly kk candidates are the kk nearest (header): ascending index, as found.
+      all_done[r] = set_only && kk > 0 && static_cast<int>(cand_all[r].size()) == kk;
+      if (all_done[r]) {
+        for (int c = 0; c < kk; ++c) all->index(q, c) = cand_all[r][static_cast<std::size_t>(c)].index;
+      }
+      for (int j : hits) {
+        if ((!all_done[r] && col[j] <= bound_all) || (ks > 0 && col[j] + penalty[j] <= bound_subset)) prefetch_row(j);
       }
     }
     for (int r = 0; r < bm; ++r) {
       const int q = b0 + r;
       const double* zq = Zq.data() + static_cast<std::ptrdiff_t>(q) * Zq.cols();
-      if (kk > 0) FillExact(zq, Zd_, &cand_all[r], identity, q, all);
+      if (kk > 0 && !all_done[r]) FillExact(zq, Zd_, &cand_all[r], identity, q, all);
       if (ks > 0) FillExact(zq, Zd_, &cand_subset[r], subset_row, q, in_subset);
     }
   }

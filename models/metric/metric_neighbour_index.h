@@ -18,6 +18,8 @@
 // recomputed in double (SquaredDistance, a fixed summation order) and the k smallest by
 // (double distance, index) returned: the same neighbours, order and values as a brute-force
 // double search. (k > 64: T' = +inf and every reference is a candidate.)
+// With exactly k candidates they are the k nearest as a set (every reference whose true
+// distance ties the k-th is a candidate too), so NeighbourOrder::kSet skips their recompute.
 //
 // Copyable value type.
 
@@ -46,6 +48,17 @@ struct NeighbourTable {
   int k() const { return static_cast<int>(index.cols()); }
 };
 
+/// What a search returns in its whole-index table (*all of SearchEmbeddedWithSubset).
+enum class NeighbourOrder {
+  /// Ascending by (double distance, index), with the exact double distances.
+  kExact,
+  /// The same k references as kExact (ties at the k-th place resolved the same way), in an
+  /// unspecified order; squared_distance is left with 0 columns. For callers that only count
+  /// the neighbours (a k-NN vote that cannot tie): a query whose candidates are exactly k
+  /// (the usual case) needs no exact recompute.
+  kSet,
+};
+
 class MetricNeighbourIndex {
  public:
   MetricNeighbourIndex() = default;
@@ -68,11 +81,26 @@ class MetricNeighbourIndex {
 
   /// SearchWithSubset on queries already embedded (Zq = Embed(Q)); an index with the same
   /// metric diagonal embeds identically, so one embedding can serve several indexes.
+  /// @param all_order kSet: *all holds each query's k nearest in any order, no distances.
   void SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k, const std::vector<int>& subset, int k_subset,
-                                NeighbourTable* all, NeighbourTable* in_subset) const;
+                                NeighbourTable* all, NeighbourTable* in_subset,
+                                NeighbourOrder all_order = NeighbourOrder::kExact) const;
 
   /// z(Q) restricted to the active dimensions (m x active), double, one query per row.
   RowMatrixXd Embed(const Eigen::MatrixXd& Q) const;
+
+  /// Embed(clip((X - 1 mean^T) diag(1/sd), -clip, clip)) in one pass over X, bit for bit what
+  /// Embed(Standardizer::TransformClipped(X)) returns for that standardizer's mean and sd (the
+  /// same operations per entry); only the active columns of X are read.
+  /// @param all_finite if not null: set to whether every entry of X's active columns is finite
+  ///        (the embedding of a non-finite entry is meaningless).
+  /// @pre mean.size() == sd.size() == dimension(), X.cols() == dimension().
+  RowMatrixXd EmbedStandardizedClipped(const Eigen::MatrixXd& X, const Eigen::VectorXd& mean,
+                                       const Eigen::VectorXd& sd, double clip, bool* all_finite = nullptr) const;
+
+  /// An upper bound on |z_c| over every embedding EmbedStandardizedClipped(., ., ., clip) can
+  /// return: max_c sqrt(m_c) clip (the rounded product bounds every rounded sqrt(m_c) z).
+  double MaxEmbeddedMagnitude(double clip) const;
 
   int size() const { return static_cast<int>(Zd_.rows()); }
   int dimension() const { return static_cast<int>(metric_diagonal_.size()); }

@@ -131,7 +131,12 @@ absl::Status CheckPosteriorConsistency(const TrainedTaskModel& m, const ArdSeKer
 }  // namespace
 
 absl::Status CheckFiniteRows(const Eigen::MatrixXd& X, const char* what, const std::vector<std::string>& column_names) {
-  if (X.allFinite()) return absl::OkStatus();
+  // Fast path (a branch-free pass the compiler vectorizes; Eigen's allFinite is several times
+  // slower here): |x| <= DBL_MAX is false exactly for inf and NaN.
+  bool all_finite = true;
+  const double* data = X.data();
+  for (Eigen::Index i = 0; i < X.size(); ++i) all_finite &= std::abs(data[i]) <= std::numeric_limits<double>::max();
+  if (all_finite) return absl::OkStatus();
   for (Eigen::Index r = 0; r < X.rows(); ++r) {
     for (Eigen::Index c = 0; c < X.cols(); ++c) {
       if (std::isfinite(X(r, c))) continue;
@@ -160,6 +165,10 @@ absl::StatusOr<TaskPredictor> TaskPredictor::Create(const TrainedTaskModel& mode
       KnnClassifier::Create(model.demonstrations, model.demonstration_labels, model.metric_diagonal, model.knn_k);
   if (!knn.ok()) return knn.status();
   p.knn_ = *std::move(knn);
+  p.max_embedded_ = p.knn_.index().MaxEmbeddedMagnitude(kStandardizedClip);
+  for (int d = 0; d < model.metric_diagonal.size(); ++d) {
+    if (!(model.metric_diagonal[d] > 0.0)) p.inactive_dimensions_.push_back(d);
+  }
   p.positive_column_ = p.knn_.ClassColumn(1);
 
   // Eq. 1 runs over the positive demonstrations only.
@@ -225,8 +234,6 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
                                                    " x ", metrics.cols(), ", expected ", m, " x ",
                                                    metric_dimension()));
   }
-  if (absl::Status s = CheckFiniteRows(features, "features", model_.feature_names); !s.ok()) return s;
-
   TaskPredictionBatch out;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (m == 0) {
@@ -238,13 +245,23 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
     return out;
   }
   // Step 6: z = standardized features; k-NN vote in D_M (Eq. 2).
-  const Eigen::MatrixXd Z = standardizer_.TransformClipped(features);
   // One embedding and one distance pass serve both the k-NN filter (all demonstrations) and
-  // the KDE (positives): both use the LMNN diagonal, so they embed identically.
-  const RowMatrixXd Zq = knn_.index().Embed(Z);
-  // Histogram columns are not clipped: a value far outside [0, 1] (e.g. from a CSV) could
-  // overflow the search's float first pass.
-  for (Eigen::Index r = 0; r < Zq.rows(); ++r) {
+  // the KDE (positives): both use the LMNN diagonal, so they embed identically. Zq =
+  // Embed(TransformClipped(features)), computed in one pass that also checks the active
+  // columns for non-finite entries (the other columns are checked here; any failure is named
+  // by CheckFiniteRows).
+  bool active_finite = true;
+  const RowMatrixXd Zq = knn_.index().EmbedStandardizedClipped(features, standardizer_.mean(), standardizer_.sd(),
+                                                               kStandardizedClip, &active_finite);
+  bool inactive_finite = true;
+  for (int d : inactive_dimensions_) inactive_finite &= features.col(d).allFinite();
+  if (!active_finite || !inactive_finite) {
+    if (absl::Status s = CheckFiniteRows(features, "features", model_.feature_names); !s.ok()) return s;
+  }
+  // Clipped values are at most kStandardizedClip sqrt(m_d): only a huge metric weight can lift
+  // them beyond the range of the search's float first pass, so the per-entry check runs only
+  // for such a model.
+  for (Eigen::Index r = 0; max_embedded_ > kMaxEmbeddedMagnitude && r < Zq.rows(); ++r) {
     for (Eigen::Index c = 0; c < Zq.cols(); ++c) {
       if (std::abs(Zq(r, c)) <= kMaxEmbeddedMagnitude) continue;
       const int d = knn_.index().active_dimensions()[static_cast<std::size_t>(c)];
@@ -256,7 +273,10 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
     }
   }
   NeighbourTable all, positives;
-  knn_.index().SearchEmbeddedWithSubset(Zq, knn_.k(), positive_rows_, kde_.k(), &all, &positives);
+  // The vote only counts classes: with two classes and odd k it cannot tie, so the filter's
+  // neighbours are needed as a set (no exact recompute when a query has exactly k candidates).
+  knn_.index().SearchEmbeddedWithSubset(Zq, knn_.k(), positive_rows_, kde_.k(), &all, &positives,
+                                        knn_.VoteIsOrderFree() ? NeighbourOrder::kSet : NeighbourOrder::kExact);
   const KnnPrediction knn = knn_.PredictFromNeighbours(all);
   out.knn_label = knn.labels;
   out.knn_vote = knn.votes.col(positive_column_);

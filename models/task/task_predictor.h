@@ -90,6 +90,8 @@ class TaskPredictor {
   Pca pca_;
   GpClassifier gp_;
   int positive_column_ = -1;     // column of knn_ votes for label 1
+  double max_embedded_ = 0.0;    // bound on |embedded query value| (MaxEmbeddedMagnitude)
+  std::vector<int> inactive_dimensions_;  // features with LMNN weight 0 (not embedded)
   std::vector<int> positive_rows_;  // demonstration rows with label 1 (= kde_ reference order)
 };
 

@@ -1,6 +1,9 @@
 #include "models/metric/knn_classifier.h"
 
 #include <algorithm>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -54,6 +57,51 @@ TEST(KnnClassifierTest, MultiClassTieGoesToNearestNeighbourClass) {
   const KnnPrediction p = knn->Predict(Q);
   EXPECT_EQ(p.labels[0], 2);
   EXPECT_NEAR(p.votes.row(0).sum(), 1.0, 1e-15);
+}
+
+TEST(KnnClassifierTest, OrderFreeVoteFromASetSearchEqualsTheExactVote) {
+  // Binary labels, odd k: no tie, so a kSet table (any order) gives the same labels and votes
+  // as the exact, ordered one, and both the brute-force count. Duplicated rows of both classes
+  // tie at the k-th place.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::MatrixXd X(300, 6), Q(80, 6);
+  for (int i = 0; i < X.size(); ++i) X.data()[i] = normal(rng);
+  for (int i = 0; i < Q.size(); ++i) Q.data()[i] = normal(rng);
+  Eigen::VectorXi y(300);
+  for (int i = 0; i < 300; ++i) y[i] = (i * 7) % 3 == 0 ? 1 : 0;
+  for (int q = 0; q < 40; ++q) {
+    for (int c = 0; c < 6; ++c) X.row(3 * q + c % 3 + 151 * (c / 3)) = Q.row(q) + Eigen::RowVectorXd::Constant(6, 0.1 * (c % 3));
+  }
+  const Eigen::VectorXd m = (Eigen::VectorXd(6) << 1.0, 0.5, 2.0, 0.0, 1.5, 1.0).finished();
+  for (int k : {1, 3, 5, 7}) {
+    auto knn = KnnClassifier::Create(X, y, m, k);
+    ASSERT_TRUE(knn.ok());
+    ASSERT_TRUE(knn->VoteIsOrderFree());
+    NeighbourTable set_all, unused;
+    knn->index().SearchEmbeddedWithSubset(knn->index().Embed(Q), k, {}, 0, &set_all, &unused, NeighbourOrder::kSet);
+    const KnnPrediction from_set = knn->PredictFromNeighbours(set_all);
+    const KnnPrediction exact = knn->Predict(Q);
+    EXPECT_EQ(from_set.labels, exact.labels) << "k " << k;
+    EXPECT_EQ(from_set.votes, exact.votes) << "k " << k;
+    // Brute force: the k smallest (distance, index) in the metric, counted.
+    for (int q = 0; q < Q.rows(); ++q) {
+      std::vector<std::pair<double, int>> d;
+      for (int i = 0; i < X.rows(); ++i) d.push_back({(X.row(i) - Q.row(q)).cwiseAbs2().dot(m), i});
+      std::sort(d.begin(), d.end());
+      int positives = 0;
+      for (int c = 0; c < k; ++c) positives += y[d[c].second];
+      EXPECT_EQ(from_set.votes(q, knn->ClassColumn(1)), static_cast<double>(positives) / k) << "k " << k << " q " << q;
+      EXPECT_EQ(from_set.labels[q], 2 * positives > k ? 1 : 0) << "k " << k << " q " << q;
+    }
+  }
+  // Ties are possible: even k, three classes, or fewer references than an odd k.
+  EXPECT_FALSE(KnnClassifier::Create(X, y, m, 4)->VoteIsOrderFree());
+  Eigen::VectorXi y3 = y;
+  y3[0] = 2;
+  EXPECT_FALSE(KnnClassifier::Create(X, y3, m, 5)->VoteIsOrderFree());
+  EXPECT_FALSE(KnnClassifier::Create(X.topRows(4), y.head(4), m, 5)->VoteIsOrderFree());
+  EXPECT_TRUE(KnnClassifier::Create(X.topRows(3), y.head(3), m, 5)->VoteIsOrderFree());
 }
 
 TEST(MetricNeighbourIndexTest, BatchedSearchMatchesBruteForce) {

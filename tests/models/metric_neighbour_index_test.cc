@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "models/linalg/pairwise_distances.h"
+#include "models/metric/standardizer.h"
 
 namespace graspd::models {
 namespace {
@@ -67,6 +68,23 @@ void CheckAgainstBruteForce(const Eigen::MatrixXd& X, const Eigen::VectorXd& m, 
     const NeighbourTable plain = index->Search(Q, k);
     EXPECT_EQ(plain.index, all.index) << label;
     EXPECT_EQ(plain.squared_distance, all.squared_distance) << label;
+    // NeighbourOrder::kSet: the same neighbours as a set (those of queries with exactly k
+    // candidates are not recomputed), no distances; the subset table is unchanged.
+    NeighbourTable set_all, set_subset;
+    index->SearchEmbeddedWithSubset(index->Embed(Q), k, subset, k_subset, &set_all, &set_subset, NeighbourOrder::kSet);
+    ASSERT_EQ(set_all.index.rows(), Q.rows()) << label;
+    ASSERT_EQ(set_all.k(), all.k()) << label;
+    EXPECT_EQ(set_all.squared_distance.cols(), 0) << label;
+    for (int q = 0; q < Q.rows(); ++q) {
+      std::vector<int> got, want;
+      for (int c = 0; c < set_all.k(); ++c) got.push_back(set_all.index(q, c));
+      for (const Neighbour& nb : BruteForce(X, m, Q.row(q), everyone, k)) want.push_back(nb.index);
+      std::sort(got.begin(), got.end());
+      std::sort(want.begin(), want.end());
+      EXPECT_EQ(got, want) << label << " set query " << q;
+    }
+    EXPECT_EQ(set_subset.index, in_subset.index) << label;
+    EXPECT_EQ(set_subset.squared_distance, in_subset.squared_distance) << label;
   }
 }
 
@@ -138,6 +156,46 @@ TEST(MetricNeighbourIndexExactTest, LargeOffsetsKeepExactOrder) {
   Eigen::MatrixXd X = Gaussian(400, 10, 12).array() * 1e-2 + 300.0;
   Eigen::MatrixXd Q = Gaussian(20, 10, 13).array() * 1e-2 + 300.0;
   CheckAgainstBruteForce(X, Eigen::VectorXd::Ones(10), Q, 5, {0, 1, 2, 3, 4, 5, 6, 7}, 3, "offset");
+}
+
+TEST(MetricNeighbourIndexExactTest, SetOrderAtTheKthPlaceTies) {
+  // Duplicates exactly at the k-th place (k = 5): the kSet search must pick the same one of
+  // the tied references as the exact search (lower index), and duplicates inside the k (the
+  // candidate count is then still k) must both be kept.
+  Eigen::MatrixXd X = Gaussian(400, 12, 31);
+  const Eigen::MatrixXd Q = Gaussian(20, 12, 32);
+  for (int q = 0; q < Q.rows(); ++q) {
+    const int base = 20 * q;
+    for (int c = 0; c < 6; ++c) X.row(base + c) = Q.row(q) + Eigen::RowVectorXd::Constant(12, 0.05 * (c < 4 ? c : 4));
+    X.row(base + 7) = X.row(base + 1);  // a tie inside the five nearest
+  }
+  for (int k : {3, 5, 7}) CheckAgainstBruteForce(X, Eigen::VectorXd::Ones(12), Q, k, {1, 5, 7, 9}, 2, "kth ties k " + std::to_string(k));
+}
+
+TEST(MetricNeighbourIndexTest, EmbedStandardizedClippedEqualsEmbedOfTransformClipped) {
+  // Ragged row count (blocks of 8), a switched-off dimension, values clipped on both sides,
+  // a histogram column (mean 0, sd 1) and a constant one.
+  const int n = 43, D = 9;
+  Eigen::MatrixXd X = Gaussian(n, D, 41) * 3.0;
+  X.col(4).setConstant(2.0);
+  X(5, 2) = 40.0;
+  X(6, 2) = -40.0;
+  std::vector<bool> histogram(D, false);
+  histogram[7] = true;
+  const Standardizer standardizer = *Standardizer::Fit(Gaussian(200, D, 42), histogram);
+  Eigen::VectorXd m = (Gaussian(D, 1, 43).array().abs() + 0.2).matrix();
+  m[3] = 0.0;
+  const auto index = MetricNeighbourIndex::Create(Gaussian(30, D, 44), m);
+  ASSERT_TRUE(index.ok()) << index.status();
+  const RowMatrixXd want = index->Embed(standardizer.TransformClipped(X));
+  const RowMatrixXd got = index->EmbedStandardizedClipped(X, standardizer.mean(), standardizer.sd(), kStandardizedClip);
+  ASSERT_EQ(got.rows(), want.rows());
+  ASSERT_EQ(got.cols(), want.cols());
+  for (Eigen::Index r = 0; r < got.rows(); ++r) {
+    for (Eigen::Index c = 0; c < got.cols(); ++c) EXPECT_EQ(got(r, c), want(r, c)) << "row " << r << " column " << c;
+  }
+  EXPECT_GE(index->MaxEmbeddedMagnitude(kStandardizedClip), want.cwiseAbs().maxCoeff());
+  EXPECT_EQ(index->MaxEmbeddedMagnitude(kStandardizedClip), m.cwiseSqrt().maxCoeff() * kStandardizedClip);
 }
 
 TEST(MetricNeighbourIndexTest, ReferencesBeyondTheSearchRangeAreRejected) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <vector>
 
@@ -214,6 +215,29 @@ TEST(TaskPredictorTest, RejectsBadQueries) {
   auto nan = predictor->Predict(q.features, q.metrics);
   ASSERT_FALSE(nan.ok());
   EXPECT_NE(nan.status().message().find("row 2 column 5 (f5)"), std::string::npos) << nan.status();
+  // Infinities too (the clip to 3 sd would otherwise hide them), and in a feature the metric
+  // switched off (not embedded, checked apart).
+  for (double bad : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
+    TrainingSet inf = q;
+    inf.features(2, 5) = 1.0;
+    inf.features(3, 7) = bad;
+    auto r = predictor->Predict(inf.features, inf.metrics);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("row 3 column 7 (f7)"), std::string::npos) << r.status();
+  }
+  {
+    TrainedTaskModel off = Trained().model;
+    off.metric_diagonal[4] = 0.0;
+    auto off_predictor = TaskPredictor::Create(off);
+    ASSERT_TRUE(off_predictor.ok()) << off_predictor.status();
+    TrainingSet inactive = q;
+    inactive.features(2, 5) = 1.0;
+    ASSERT_TRUE(off_predictor->Predict(inactive.features, inactive.metrics).ok());
+    inactive.features(1, 4) = std::nan("");
+    auto r = off_predictor->Predict(inactive.features, inactive.metrics);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("row 1 column 4 (f4)"), std::string::npos) << r.status();
+  }
   auto rows = predictor->Predict(q.features.topRows(3), q.metrics);
   EXPECT_FALSE(rows.ok());
   // Queries are clipped to 3 sd, but a metric weight can still lift them beyond the float range
