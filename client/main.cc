@@ -120,6 +120,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   gen_data->add_option("--grasps", gen.grasps_per_view, "collision-free candidates labelled per view")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  gen_data->add_option("--task-positives", gen.task_positives_per_view,
+                       "of --grasps, up to this many per task drawn from the teacher's positives first (0 = uniform)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   gen_data->add_option("--trials", gen.shake_trials, "shake-test trials per grasp")->capture_default_str()
       ->check(CLI::PositiveNumber);
   gen_data->add_option("--threads", gen.threads, "threads for the shake tests")->capture_default_str()

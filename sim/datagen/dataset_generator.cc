@@ -17,6 +17,7 @@
 #include "grasp/metrics/quality_metrics.h"
 #include "grasp/parallel_for.h"
 #include "grasp/pipeline.h"
+#include "sim/datagen/grasp_sampling.h"
 #include "sim/objects/labelled_mesh.h"
 #include "sim/objects/mesh_io.h"
 #include "sim/objects/procedural_objects.h"
@@ -152,6 +153,10 @@ nlohmann::json PoseJson(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
 
 absl::Status DatasetOptions::Validate() const {
   if (classes.empty()) return absl::InvalidArgumentError("classes is empty");
+  if (task_positives_per_view < 0 || task_positives_per_view > grasps_per_view) {
+    return absl::InvalidArgumentError(absl::StrCat("task_positives_per_view must be in [0, grasps_per_view = ",
+                                                   grasps_per_view, "], got ", task_positives_per_view));
+  }
   if (objects_per_class < 1 || views_per_object < 1 || candidates_per_view < 1 || grasps_per_view < 1 ||
       shake_trials < 1 || threads < 1) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -255,13 +260,26 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
         ++summary.views;
 
         // A seeded sample of the collision-free candidates (not the best ones: the models need
-        // negatives too), in candidate order.
-        std::vector<std::size_t> pick(plan->grasps.size());
-        std::iota(pick.begin(), pick.end(), std::size_t{0});
+        // negatives too), in candidate order; with task_positives_per_view, teacher-positive
+        // candidates of each task first.
+        std::vector<std::size_t> order(plan->grasps.size());
+        std::iota(order.begin(), order.end(), std::size_t{0});
         std::mt19937_64 rng(ukey(kSample));
-        std::shuffle(pick.begin(), pick.end(), rng);
-        if (pick.size() > static_cast<std::size_t>(options.grasps_per_view)) pick.resize(options.grasps_per_view);
-        std::sort(pick.begin(), pick.end());
+        std::shuffle(order.begin(), order.end(), rng);
+        std::vector<TaskLabelRow> all_labels;
+        if (options.task_positives_per_view > 0) {
+          all_labels.resize(plan->grasps.size());
+          for (std::size_t c = 0; c < plan->grasps.size(); ++c) {
+            absl::StatusOr<std::array<TeacherLabel, kNumTasks>> labels =
+                teacher->LabelAll(plan->grasps[c].grasp, options.gripper);
+            if (!labels.ok()) return absl::Status(labels.status().code(), absl::StrCat(name, " view ", v, ": ", labels.status().message()));
+            for (int t = 0; t < kNumTasks; ++t) {
+              all_labels[c][t] = (*labels)[t].applicable ? ((*labels)[t].positive ? 1 : 0) : -1;
+            }
+          }
+        }
+        const std::vector<std::size_t> pick = PickLabelledGrasps(
+            order, all_labels, static_cast<std::size_t>(options.grasps_per_view), options.task_positives_per_view);
 
         std::vector<Row> rows(pick.size());
         std::vector<absl::Status> errors(pick.size());
@@ -330,6 +348,14 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
                                           {"empty_closing_region", plan->rejected_empty}}},
                                         {"prepared_points", plan->preprocess.after_downsample},
                                         {"labelled", rows.size()}});
+        if (!all_labels.empty()) {  // how rare each task's positives are among the candidates
+          nlohmann::json available = nlohmann::json::object();
+          for (int t = 0; t < kNumTasks; ++t) {
+            available[std::string(TaskName(AllTasks()[t]))] =
+                std::count_if(all_labels.begin(), all_labels.end(), [t](const TaskLabelRow& l) { return l[t] == 1; });
+          }
+          object_json["views"].back()["teacher_positive_candidates"] = std::move(available);
+        }
         // Views with fewer collision-free grasps than asked still count as done.
         done += static_cast<std::size_t>(options.grasps_per_view);
         if (progress) progress(done, total);
@@ -359,6 +385,7 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
         {"views_per_object", options.views_per_object},
         {"candidates_per_view", options.candidates_per_view},
         {"grasps_per_view", options.grasps_per_view},
+        {"task_positives_per_view", options.task_positives_per_view},
         {"shake_trials", options.shake_trials},
         {"success_threshold", options.success_threshold},
         {"depth_noise_m", options.depth_noise_m},

@@ -49,6 +49,11 @@ struct DatasetOptions {
   int views_per_object = 2;
   int candidates_per_view = 300;   ///< synthesized per cloud
   int grasps_per_view = 16;        ///< collision-free candidates labelled per cloud (seeded sample)
+  /// Of those, up to this many per task are drawn first from the candidates the teacher labels
+  /// positive for it (sim/datagen/grasp_sampling.h), so that rare parts (a bottle's cap) get
+  /// demonstrations; the rest is the uniform sample. 0 = uniform only. It biases the task
+  /// classes toward positives (the manifest records it); success labels are unaffected.
+  int task_positives_per_view = 0;
   int shake_trials = 10;           ///< trials per grasp (paper 003: ten)
   double success_threshold = 0.5;  ///< success = success_rate >= threshold
   double depth_noise_m = 0.001;    ///< axial depth noise sigma of the camera

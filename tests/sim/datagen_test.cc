@@ -11,9 +11,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "absl/strings/str_split.h"
 #include "grasp/features/feature_extractor.h"
 #include "grasp/io/cloud_io.h"
 #include "grasp/metrics/quality_metrics.h"
+#include "sim/datagen/grasp_sampling.h"
 #include "sim/teacher/task_teacher.h"
 
 namespace graspd::sim {
@@ -109,6 +111,75 @@ TEST(DatasetGeneratorTest, SameSeedSameBytesOnAnyThreadCount) {
   EXPECT_NE(Slurp(std::filesystem::path(a) / "grasps.csv"), Slurp(std::filesystem::path(c) / "grasps.csv"));
 }
 
+// PickLabelledGrasps: candidate i's labels; tasks in AllTasks() order (pouring, handover,
+// tool_use, lift_up, cap).
+TEST(PickLabelledGraspsTest, WithoutQuotaIsTheFirstCountOfTheOrderSorted) {
+  const std::vector<std::size_t> order = {4, 1, 3, 0, 2};
+  EXPECT_EQ(PickLabelledGrasps(order, {}, 3, 0), (std::vector<std::size_t>{1, 3, 4}));
+  EXPECT_EQ(PickLabelledGrasps(order, {}, 3, 2), (std::vector<std::size_t>{1, 3, 4}));  // no labels: uniform
+  EXPECT_EQ(PickLabelledGrasps(order, {}, 9, 0), (std::vector<std::size_t>{0, 1, 2, 3, 4}));
+}
+
+TEST(PickLabelledGraspsTest, TakesEachTasksPositivesFirstAlongTheOrder) {
+  std::vector<TaskLabelRow> labels(6, TaskLabelRow{0, 0, -1, 0, 0});
+  labels[5][4] = 1;  // the only cap positive, last in the order
+  labels[2][4] = 0;
+  labels[0][0] = labels[3][0] = labels[1][0] = 1;  // pouring positives: order 3, 1, 0
+  const std::vector<std::size_t> order = {3, 4, 1, 2, 0, 5};
+  // 2 pouring positives (3, 1), the cap positive (5), then the order's first unpicked (4).
+  EXPECT_EQ(PickLabelledGrasps(order, labels, 4, 2), (std::vector<std::size_t>{1, 3, 4, 5}));
+  // Uniform: the first 4 of the order, no cap positive.
+  EXPECT_EQ(PickLabelledGrasps(order, labels, 4, 0), (std::vector<std::size_t>{1, 2, 3, 4}));
+  // The count bounds the quota picks too.
+  EXPECT_EQ(PickLabelledGrasps(order, labels, 1, 2), (std::vector<std::size_t>{3}));
+  // A candidate positive for two tasks is picked once and counts for the first task that takes
+  // it: 3 is pouring's, so cap takes 5, and the fill takes 4.
+  labels[3][4] = 1;
+  EXPECT_EQ(PickLabelledGrasps(order, labels, 3, 1), (std::vector<std::size_t>{3, 4, 5}));
+}
+
+TEST(DatasetGeneratorTest, TaskPositivesQuotaGivesTheCapDemonstrations) {
+  // The cap is a small part: few of a bottle's collision-free candidates grasp it. The quota
+  // labels every one of them up to 2 per view, where the uniform sample of 8 finds them by luck.
+  DatasetOptions uniform = Small(3, 2);
+  uniform.classes = {ObjectClass::kBottle};
+  uniform.objects_per_class = 2;
+  uniform.candidates_per_view = 300;
+  uniform.intrinsics = CameraIntrinsics{};
+  uniform.grasps_per_view = 8;  // two rounds of the bottle's four tasks
+  uniform.shake_trials = 1;
+  DatasetOptions quota = uniform;
+  quota.task_positives_per_view = 2;
+  absl::StatusOr<DatasetSummary> a = GenerateDataset(uniform, TempDir("uniform"));
+  const std::string quota_dir = TempDir("quota");
+  absl::StatusOr<DatasetSummary> b = GenerateDataset(quota, quota_dir);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  const std::size_t cap = static_cast<std::size_t>(Task::kCap);
+  EXPECT_EQ(a->labelled, b->labelled);  // the same number of shake-tested grasps
+  EXPECT_GE(b->positives[cap], a->positives[cap]);
+  const nlohmann::json manifest = nlohmann::json::parse(Slurp(std::filesystem::path(quota_dir) / "manifest.json"));
+  EXPECT_EQ(manifest["options"]["task_positives_per_view"], 2);
+  // Per view: the labelled cap positives are at least min(2, the candidates the teacher calls cap).
+  const std::vector<std::string> rows = Lines(Slurp(std::filesystem::path(quota_dir) / "train" / "cap.csv"));
+  const std::vector<std::string> header = absl::StrSplit(rows[0], ',');
+  const std::size_t label_col = std::find(header.begin(), header.end(), "label") - header.begin();
+  ASSERT_LT(label_col, header.size());
+  std::size_t available = 0, labelled = 0;
+  for (const auto& object : manifest["objects"]) {
+    for (const auto& view : object["views"]) {
+      available += std::min<std::size_t>(2, view["teacher_positive_candidates"]["cap"].get<std::size_t>());
+    }
+  }
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> cells = absl::StrSplit(rows[i], ',');
+    labelled += cells[label_col] == "1";
+  }
+  EXPECT_EQ(labelled, b->positives[cap]);
+  EXPECT_GE(labelled, available);
+  EXPECT_GT(available, 0u);  // the scene has cap grasps at all (else the test shows nothing)
+}
+
 TEST(DatasetGeneratorTest, RejectsBadOptions) {
   DatasetOptions o = Small(1, 1);
   o.grasps_per_view = 0;
@@ -119,6 +190,10 @@ TEST(DatasetGeneratorTest, RejectsBadOptions) {
   o.success_threshold = 1.5;
   EXPECT_THAT(std::string(GenerateDataset(o, TempDir("bad2")).status().message()),
               ::testing::HasSubstr("success_threshold must be in (0, 1], got 1.5"));
+  o = Small(1, 1);
+  o.task_positives_per_view = 4;
+  EXPECT_THAT(std::string(GenerateDataset(o, TempDir("bad3")).status().message()),
+              ::testing::HasSubstr("task_positives_per_view must be in [0, grasps_per_view = 3], got 4"));
 }
 
 }  // namespace
