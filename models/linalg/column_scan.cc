@@ -71,28 +71,30 @@ float KthSmallestLane(const float* lane, int k, bool avx512) {
   return best[k - 1];
 }
 
-void IndicesAtMost(const float* col, int n, float bound, std::vector<int>* out, bool avx512, const float* block_min) {
+int IndicesAtMost(const float* col, int n, float bound, int* out, bool avx512, const float* block_min) {
   if (avx512 && PackedReferences::CpuSupportsAvx512()) {
-    column_scan_internal::IndicesAtMostAvx512(col, n, bound, out, block_min);
-    return;
+    return column_scan_internal::IndicesAtMostAvx512(col, n, bound, out, block_min);
   }
-  // Chunks of 16 whose minimum exceeds the bound (almost all of them) are skipped.
+  int count = 0;
   int j0 = 0;
+  // Whole blocks whose minima all exceed the bound (almost all of them) are skipped, then
+  // chunks of 16 likewise.
   for (; block_min != nullptr && j0 + kScanLanes <= n; j0 += kScanLanes) {
     if (!(Min16(block_min + j0 / kScanLanes * kBlockMinima) <= bound)) continue;
     for (int j = j0; j < j0 + kScanLanes; ++j) {
-      if (col[j] <= bound) out->push_back(j);
+      if (col[j] <= bound) out[count++] = j;
     }
   }
   for (; j0 + 16 <= n; j0 += 16) {
     if (!(Min16(col + j0) <= bound)) continue;
     for (int j = j0; j < j0 + 16; ++j) {
-      if (col[j] <= bound) out->push_back(j);
+      if (col[j] <= bound) out[count++] = j;
     }
   }
   for (int j = j0; j < n; ++j) {
-    if (col[j] <= bound) out->push_back(j);
+    if (col[j] <= bound) out[count++] = j;
   }
+  return count;
 }
 
 }  // namespace graspd::models

@@ -26,16 +26,17 @@ constexpr int kBlockMinima = 16;
 /// e.g. T' of MetricNeighbourIndex from LaneMinima's output. @pre k >= 1, no NaN.
 float KthSmallestLane(const float* lane, int k, bool avx512 = true);
 
-/// Appends to *out every i in [0, n) with col[i] <= bound, ascending. block_min (optional):
-/// LaneMinima's block minima of col; a block none of whose minima is <= bound is skipped.
-void IndicesAtMost(const float* col, int n, float bound, std::vector<int>* out, bool avx512 = true,
-                   const float* block_min = nullptr);
+/// Writes to out[0 .. count) every i in [0, n) with col[i] <= bound, ascending, and returns
+/// count; out has room for n. block_min (optional): LaneMinima's block minima of col; a block
+/// none of whose minima is <= bound is skipped.
+int IndicesAtMost(const float* col, int n, float bound, int* out, bool avx512 = true,
+                  const float* block_min = nullptr);
 
 namespace column_scan_internal {
 void LaneMinimaAvx512(const float* col, const float* penalty, int n, float* lane_all, float* lane_subset,
                       float* block_min);
 float KthSmallestLaneAvx512(const float* lane, int k);
-void IndicesAtMostAvx512(const float* col, int n, float bound, std::vector<int>* out, const float* block_min);
+int IndicesAtMostAvx512(const float* col, int n, float bound, int* out, const float* block_min);
 }  // namespace column_scan_internal
 
 }  // namespace graspd::models

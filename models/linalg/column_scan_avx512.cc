@@ -73,25 +73,37 @@ __attribute__((target("avx512f,popcnt"))) float KthSmallestLaneAvx512(const floa
   }
 }
 
-__attribute__((target("avx512f"))) void IndicesAtMostAvx512(const float* col, int n, float bound,
-                                                            std::vector<int>* out, const float* block_min) {
+// The hits among col[j1 .. j1 + 16) to out[count ..] with one compress store (no branch per
+// hit); returns the new count.
+__attribute__((target("avx512f,popcnt"))) inline int ChunkAtMost(const float* col, int j1, __m512 b, int* out,
+                                                                 int count) {
+  const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __mmask16 mask = _mm512_cmp_ps_mask(_mm512_loadu_ps(col + j1), b, _CMP_LE_OQ);
+  _mm512_mask_compressstoreu_epi32(out + count, mask, _mm512_add_epi32(iota, _mm512_set1_epi32(j1)));
+  return count + __builtin_popcount(mask);
+}
+
+__attribute__((target("avx512f,popcnt"))) int IndicesAtMostAvx512(const float* col, int n, float bound, int* out,
+                                                                  const float* block_min) {
   const __m512 b = _mm512_set1_ps(bound);
+  int count = 0;
   int j0 = 0;
   // Whole blocks of 64: one compare of the block's 16 minima skips a block without a hit.
-  for (; block_min != nullptr && j0 + 64 <= n; j0 += 64) {
-    if (_mm512_cmp_ps_mask(_mm512_loadu_ps(block_min + j0 / 4), b, _CMP_LE_OQ) == 0) continue;
-    for (int j1 = j0; j1 < j0 + 64; j1 += 16) {
-      unsigned mask = _mm512_cmp_ps_mask(_mm512_loadu_ps(col + j1), b, _CMP_LE_OQ);
-      for (; mask != 0; mask &= mask - 1) out->push_back(j1 + __builtin_ctz(mask));
+  if (block_min != nullptr) {
+    const int blocks = n / 64;
+    for (int blk = 0; blk < blocks; ++blk) {
+      if (_mm512_cmp_ps_mask(_mm512_loadu_ps(block_min + 16 * blk), b, _CMP_LE_OQ) == 0) continue;
+      for (int j1 = 64 * blk; j1 < 64 * blk + 64; j1 += 16) count = ChunkAtMost(col, j1, b, out, count);
     }
+    j0 = 64 * blocks;
   }
   for (; j0 + 16 <= n; j0 += 16) {
-    unsigned mask = _mm512_cmp_ps_mask(_mm512_loadu_ps(col + j0), b, _CMP_LE_OQ);
-    for (; mask != 0; mask &= mask - 1) out->push_back(j0 + __builtin_ctz(mask));
+    if (_mm512_cmp_ps_mask(_mm512_loadu_ps(col + j0), b, _CMP_LE_OQ) != 0) count = ChunkAtMost(col, j0, b, out, count);
   }
   for (int j = j0; j < n; ++j) {
-    if (col[j] <= bound) out->push_back(j);
+    if (col[j] <= bound) out[count++] = j;
   }
+  return count;
 }
 
 }  // namespace graspd::models::column_scan_internal

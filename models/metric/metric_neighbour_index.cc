@@ -103,26 +103,26 @@ RowMatrixXd MetricNeighbourIndex::EmbedStandardizedClipped(const Eigen::MatrixXd
   const int a = static_cast<int>(active_.size());
   const Eigen::Index m = X.rows();
   RowMatrixXd Z(m, a);
-  // Blocks of 8 rows: per active column one cache line of X (column-major) is read, and the
-  // block's 8 output rows stay in L1 while the columns are written.
-  constexpr Eigen::Index kRows = 8;
+  // Blocks of 64 rows: per active column a contiguous run of X (column-major) is read and
+  // transformed (vectorized), then written into the block's rows of Z, which stay in cache.
+  constexpr Eigen::Index kRows = 64;
   constexpr double kMaxFinite = std::numeric_limits<double>::max();
-  bool finite = true;  // |x| <= DBL_MAX is false exactly for inf and NaN
+  unsigned not_finite = 0;  // |x| <= DBL_MAX is false exactly for inf and NaN
+  double t[kRows];
   for (Eigen::Index q0 = 0; q0 < m; q0 += kRows) {
     const Eigen::Index rows = std::min(kRows, m - q0);
     for (int c = 0; c < a; ++c) {
       const int d = active_[static_cast<std::size_t>(c)];
       const double* x = X.data() + static_cast<std::ptrdiff_t>(d) * m + q0;
       const double mu = mean[d], s = sd[d], w = sqrt_m_[c];
+      // TransformClipped: (x - mean) / sd, then max(-clip), then min(clip); Embed: sqrt(m) z.
+      for (Eigen::Index i = 0; i < rows; ++i) t[i] = w * std::min(std::max((x[i] - mu) / s, -clip), clip);
+      for (Eigen::Index i = 0; i < rows; ++i) not_finite |= std::abs(x[i]) <= kMaxFinite ? 0u : 1u;
       double* z = Z.data() + q0 * a + c;
-      for (Eigen::Index i = 0; i < rows; ++i) {
-        // TransformClipped: (x - mean) / sd, then max(-clip), then min(clip); Embed: sqrt(m) z.
-        const double t = std::min(std::max((x[i] - mu) / s, -clip), clip);
-        z[i * a] = w * t;
-        finite &= std::abs(x[i]) <= kMaxFinite;
-      }
+      for (Eigen::Index i = 0; i < rows; ++i) z[i * a] = t[i];
     }
   }
+  const bool finite = not_finite == 0;
   if (all_finite != nullptr) *all_finite = finite;
   return Z;
 }
@@ -182,7 +182,7 @@ void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k
   std::vector<std::vector<Neighbour>> cand_all(kQueryBlock), cand_subset(kQueryBlock);
   // kSet: row q of *all is already written (exactly kk candidates, no recompute).
   bool all_done[kQueryBlock];
-  std::vector<int> hits;
+  std::vector<int> hits(static_cast<std::size_t>(n));  // IndicesAtMost's output
   const bool simd_scan = packed_.kernel() == DistanceKernel::kAvx512 || packed_.kernel() == DistanceKernel::kAmx;
   const auto prefetch_row = [this](int row) {
     const char* p = reinterpret_cast<const char*>(Zd_.data() + static_cast<std::ptrdiff_t>(row) * Zd_.cols());
@@ -202,9 +202,9 @@ void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k
       if (ks > 0) bound_subset = UpperFloat(static_cast<double>(KthSmallestLane(lane_subset, ks, simd_scan)) + margin[q]);
       cand_all[r].clear();
       cand_subset[r].clear();
-      hits.clear();
-      IndicesAtMost(col, n, std::max(bound_all, bound_subset), &hits, simd_scan, block_min.data());
-      for (int j : hits) {
+      const int num_hits = IndicesAtMost(col, n, std::max(bound_all, bound_subset), hits.data(), simd_scan, block_min.data());
+      for (int h = 0; h < num_hits; ++h) {
+        const int j = hits[static_cast<std::size_t>(h)];
         if (col[j] <= bound_all) cand_all[r].push_back({j, col[j]});
         if (ks > 0 && col[j] + penalty[j] <= bound_subset) cand_subset[r].push_back({subset_pos[j], col[j]});
       }
@@ -213,7 +213,8 @@ void MetricNeighbourIndex::SearchEmbeddedWithSubset(const RowMatrixXd& Zq, int k
       if (all_done[r]) {
         for (int c = 0; c < kk; ++c) all->index(q, c) = cand_all[r][static_cast<std::size_t>(c)].index;
       }
-      for (int j : hits) {
+      for (int h = 0; h < num_hits; ++h) {
+        const int j = hits[static_cast<std::size_t>(h)];
         if ((!all_done[r] && col[j] <= bound_all) || (ks > 0 && col[j] + penalty[j] <= bound_subset)) prefetch_row(j);
       }
     }

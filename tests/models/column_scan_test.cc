@@ -74,12 +74,13 @@ TEST(ColumnScanTest, LaneMinimaAndIndicesAtMostWithBlockMinimaMatchNaiveScans) {
         }
       }
       for (float bound : {-1.0f, 0.5f, 3.0f, 50.0f, kInf}) {
-        std::vector<int> want, plain, blocked;
+        std::vector<int> want, plain(static_cast<std::size_t>(n), -1), blocked(plain);
         for (int i = 0; i < n; ++i) {
           if (col[i] <= bound) want.push_back(i);
         }
-        IndicesAtMost(col.data(), n, bound, &plain, avx512);
-        IndicesAtMost(col.data(), n, bound, &blocked, avx512, block_min.data());
+        plain.resize(static_cast<std::size_t>(IndicesAtMost(col.data(), n, bound, plain.data(), avx512)));
+        blocked.resize(
+            static_cast<std::size_t>(IndicesAtMost(col.data(), n, bound, blocked.data(), avx512, block_min.data())));
         EXPECT_EQ(plain, want) << what << " bound " << bound;
         EXPECT_EQ(blocked, want) << what << " bound " << bound;
       }
