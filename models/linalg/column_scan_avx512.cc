@@ -110,8 +110,9 @@ __attribute__((target("avx512f,popcnt"))) int IndicesAtMostAvx512(const float* c
 
 #else
 namespace graspd::models::column_scan_internal {
-void LaneMinimaAvx512(const float*, const float*, int, float*, float*) {}  // never selected
+// Never selected: PackedReferences::CpuSupportsAvx512() is false.
+void LaneMinimaAvx512(const float*, const float*, int, float*, float*, float*) {}
 float KthSmallestLaneAvx512(const float*, int) { return 0.0f; }
-void IndicesAtMostAvx512(const float*, int, float, std::vector<int>*) {}
+int IndicesAtMostAvx512(const float*, int, float, int*, const float*) { return 0; }
 }  // namespace graspd::models::column_scan_internal
 #endif
