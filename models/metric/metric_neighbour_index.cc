@@ -103,9 +103,9 @@ RowMatrixXd MetricNeighbourIndex::EmbedStandardizedClipped(const Eigen::MatrixXd
   const int a = static_cast<int>(active_.size());
   const Eigen::Index m = X.rows();
   RowMatrixXd Z(m, a);
-  // Blocks of 64 rows: per active column a contiguous run of X (column-major) is read and
+  // Blocks of 128 rows: per active column a contiguous run of X (column-major) is read and
   // transformed (vectorized), then written into the block's rows of Z, which stay in cache.
-  constexpr Eigen::Index kRows = 64;
+  constexpr Eigen::Index kRows = 128;
   constexpr double kMaxFinite = std::numeric_limits<double>::max();
   unsigned not_finite = 0;  // |x| <= DBL_MAX is false exactly for inf and NaN
   double t[kRows];
@@ -115,6 +115,13 @@ RowMatrixXd MetricNeighbourIndex::EmbedStandardizedClipped(const Eigen::MatrixXd
       const int d = active_[static_cast<std::size_t>(c)];
       const double* x = X.data() + static_cast<std::ptrdiff_t>(d) * m + q0;
       const double mu = mean[d], s = sd[d], w = sqrt_m_[c];
+      // The next block's run of this column, a block of work ahead (104 interleaved runs are
+      // more than the hardware prefetcher follows).
+      if (q0 + kRows < m) {
+        const char* next = reinterpret_cast<const char*>(x + kRows);
+        const Eigen::Index bytes = std::min(kRows, m - q0 - kRows) * static_cast<Eigen::Index>(sizeof(double));
+        for (Eigen::Index byte = 0; byte < bytes; byte += 64) __builtin_prefetch(next + byte);
+      }
       // TransformClipped: (x - mean) / sd, then max(-clip), then min(clip); Embed: sqrt(m) z.
       for (Eigen::Index i = 0; i < rows; ++i) t[i] = w * std::min(std::max((x[i] - mu) / s, -clip), clip);
       for (Eigen::Index i = 0; i < rows; ++i) not_finite |= std::abs(x[i]) <= kMaxFinite ? 0u : 1u;
