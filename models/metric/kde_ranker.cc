@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <vector>
 
@@ -152,7 +153,19 @@ Eigen::VectorXd KdeRanker::LogLikelihoodFromNeighbours(const RowMatrixXd& Zq,
   const double log_norm = -h.array().log().sum() - 0.5 * A * kLog2Pi - std::log(static_cast<double>(kk));
   Eigen::VectorXd out(m);
   Eigen::VectorXd e(kk);
+  // The neighbour rows of query q + kAhead are requested while q is evaluated (they are
+  // scattered over the references, usually outside L2).
+  constexpr int kAhead = 2;
+  const std::size_t row_bytes = static_cast<std::size_t>(Zref.cols()) * sizeof(double);
+  const auto prefetch_rows = [&](int q) {
+    for (int j = 0; j < kk; ++j) {
+      const char* p = reinterpret_cast<const char*>(Zref.data() + static_cast<std::ptrdiff_t>(neighbours(q, j)) * Zref.cols());
+      for (std::size_t byte = 0; byte < row_bytes; byte += 64) __builtin_prefetch(p + byte);
+    }
+  };
+  for (int q = 0; q < std::min(kAhead, m); ++q) prefetch_rows(q);
   for (int q = 0; q < m; ++q) {
+    if (q + kAhead < m) prefetch_rows(q + kAhead);
     // e_j = -1/2 |(z* - z_j) ./ h|^2
     for (int j = 0; j < kk; ++j) {
       e[j] = -0.5 * ((Zq.row(q) - Zref.row(neighbours(q, j))).cwiseProduct(inv_h)).squaredNorm();
