@@ -4,16 +4,20 @@
 #      every object instance is new; eval checks the instance seeds against DATA_MANIFEST.json);
 #   2. graspd on models/zoo at $GRASPD_EVAL_ADDR (default 127.0.0.1:50061);
 #   3. graspctl eval -> bench/results/eval/{report.md, report.json, *.png}.
-# Usage: scripts/run-eval.sh [--small] [DATA_DIR] [OUT_DIR]
+# Usage: scripts/run-eval.sh [--small | --reduced] [DATA_DIR] [OUT_DIR]
 #   full  (default): 21 objects x 2 views, 100 k-NN splits, 10 GP splits, top 5, 10 trials
 #                    (~40 min on 2 cores)
+#   --reduced:       the same data, 20 k-NN splits, 5 GP splits, 5 trials (~11 min;
+#                    bench/results/eval/)
 #   --small:         the CI configuration of tests/integration/eval_test.cc (~1 min)
 # GRASPD_EVAL_BIN=DIR uses DIR/graspd and DIR/graspctl as they are (no build; default: build the
 # release preset and use build/bin).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 small=0
+reduced=0
 if [ "${1:-}" = "--small" ]; then small=1; shift; fi
+if [ "${1:-}" = "--reduced" ]; then reduced=1; shift; fi
 data="${1:-${TMPDIR:-/tmp}/graspd-eval-data$([ $small = 1 ] && echo -small)}"
 out="${2:-bench/results/eval$([ $small = 1 ] && echo -small)}"
 addr="${GRASPD_EVAL_ADDR:-127.0.0.1:50061}"
@@ -42,6 +46,8 @@ for _ in $(seq 1 100); do
 done
 if [ $small = 1 ]; then
   args=(--tasks handover,lift_up --top 2 --trials 2 --knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5)
+elif [ $reduced = 1 ]; then
+  args=(--top 5 --trials 5 --knn-splits 20 --gp-splits 5 --seed 1 --real-cloud tests/data/krylon.pcd)
 else
   args=(--top 5 --trials 10 --knn-splits 100 --gp-splits 10 --seed 1 --real-cloud tests/data/krylon.pcd)
 fi
