@@ -24,6 +24,7 @@
 #include "client/sim_command.h"
 #include "grasp/cloud/prepared_cloud.h"
 #include "grasp/collision/collision_checker.h"
+#include "grasp/collision/grip_check.h"
 #include "grasp/io/cloud_io.h"
 #include "grasp/v1/grasp_planner.grpc.pb.h"
 #include "grasp/v1/gripper_sim.grpc.pb.h"
@@ -329,13 +330,15 @@ int ShakeAnswers(EvalClient& client, const grasp::v1::SimObject& object, const C
 }
 
 // `viewpoint`: the cloud's sensor origin (null: not recorded); `occlusion`: a checker over the
-// cloud as the server prepares it (null: not recorded). approach_dot_view = a.r and
+// cloud as the server prepares it (null: not recorded); `prepared` and `spec`: that cloud and the
+// answer's gripper, for grip_contact_cos / grip_contact_depth_m (null: not recorded). approach_dot_view = a.r and
 // closing_dot_view = |b.r|, r the unit ray from the viewpoint to the grasp position: a palm that
 // comes from behind the object (a.r < 0) or a finger that closes from behind it (|b.r| near 1)
 // moves through space the camera did not see.
 Json GraspRecord(const grasp::v1::Grasp& g, int rank, const grasp::v1::GraspShakeResult* shake,
                  const sim::TeacherLabel* label, const Eigen::Vector3d* viewpoint = nullptr,
-                 const grasp::CollisionChecker* occlusion = nullptr) {
+                 const grasp::CollisionChecker* occlusion = nullptr, const grasp::PreparedCloud* prepared = nullptr,
+                 const grasp::GripperSpec* spec = nullptr) {
   Json j = {{"rank", rank},
             {"id", g.id()},
             {"pose", {g.position().x(), g.position().y(), g.position().z(), g.orientation().x(), g.orientation().y(),
@@ -355,6 +358,13 @@ Json GraspRecord(const grasp::v1::Grasp& g, int rank, const grasp::v1::GraspShak
   }
   // Largest share of the palm's / a finger's swept volume hidden behind the seen surface.
   if (occlusion != nullptr) j["occluded_fraction"] = occlusion->OccludedFraction(server::GraspFromProto(g));
+  // Where the pads close on the prepared cloud (grasp::AnalyzeGrip): mean |n.b| of the weaker
+  // pad's contact normals and how far past the fingertip edge its deepest contact lies.
+  if (prepared != nullptr && spec != nullptr) {
+    const grasp::GripContacts grip = grasp::AnalyzeGrip(*prepared, server::GraspFromProto(g), *spec);
+    j["grip_contact_cos"] = grip.contact_cos;
+    j["grip_contact_depth_m"] = grip.contact_depth_m;
+  }
   if (g.scores().has_p_success()) j["p_success"] = g.scores().p_success();
   if (g.scores().has_kde_log_likelihood()) j["kde_log_likelihood"] = g.scores().kde_log_likelihood();
   if (shake != nullptr) {
@@ -428,14 +438,16 @@ struct Tally {
 
 // Trial outcomes per method over the distinct grasps of all clouds (the geometric and random
 // answers of a cloud are the same for every task, so the per-task tallies count them once per
-// task), and by where the palm comes from relative to the camera (approach_dot_view bins).
+// task), and by where the palm comes from relative to the camera (approach_dot_view bins), by
+// occluded fraction, and by where the pads meet the cloud (grip_contact_cos / _depth_m bins).
 struct OutcomePool {
   struct Counts {
     int grasps = 0;
     std::map<std::string, int> trials;
   };
   std::map<std::string, Counts> top1, topk;                    // method ->
-  std::map<std::string, std::map<std::string, Counts>> topk_by_approach, topk_by_occluded;  // method -> bin ->
+  std::map<std::string, std::map<std::string, Counts>> topk_by_approach, topk_by_occluded, topk_by_grip_cos,
+      topk_by_grip_depth;  // method -> bin ->
   std::set<std::tuple<int, std::string, std::uint32_t>> seen1, seenk;
 
   // Bin labels; client/eval_report.cc lists them in this order.
@@ -451,6 +463,20 @@ struct OutcomePool {
     if (f <= 0.2) return "(0.05, 0.2]";
     if (f <= 0.5) return "(0.2, 0.5]";
     return "> 0.5";
+  }
+  static std::string GripCosBin(double c) {
+    if (c <= 0.0) return "no contact";
+    if (c < 0.7) return "< 0.7";
+    if (c < 0.85) return "[0.7, 0.85)";
+    if (c < 0.95) return "[0.85, 0.95)";
+    return ">= 0.95";
+  }
+  static std::string GripDepthBin(double d) {
+    if (d < 0.004) return "< 4 mm";
+    if (d < 0.008) return "[4, 8) mm";
+    if (d < 0.012) return "[8, 12) mm";
+    if (d < 0.02) return "[12, 20) mm";
+    return ">= 20 mm";
   }
   void Add(int cloud, const std::string& method, const Json& grasps) {
     for (const Json& g : grasps) {
@@ -472,6 +498,16 @@ struct OutcomePool {
         ++c.grasps;
         AddOutcomes(g, &c.trials);
       }
+      if (g.contains("grip_contact_cos")) {
+        Counts& c = topk_by_grip_cos[method][GripCosBin(g["grip_contact_cos"].get<double>())];
+        ++c.grasps;
+        AddOutcomes(g, &c.trials);
+      }
+      if (g.contains("grip_contact_depth_m") && g.value("grip_contact_cos", 0.0) > 0.0) {
+        Counts& c = topk_by_grip_depth[method][GripDepthBin(g["grip_contact_depth_m"].get<double>())];
+        ++c.grasps;
+        AddOutcomes(g, &c.trials);
+      }
     }
   }
   static Json ToJson(const Counts& c) { return {{"grasps", c.grasps}, {"trials", c.trials}}; }
@@ -479,7 +515,9 @@ struct OutcomePool {
     Json j = {{"top1", Json::object()},
               {"topk", Json::object()},
               {"topk_by_approach_view", Json::object()},
-              {"topk_by_occluded_fraction", Json::object()}};
+              {"topk_by_occluded_fraction", Json::object()},
+              {"topk_by_grip_contact_cos", Json::object()},
+              {"topk_by_grip_contact_depth", Json::object()}};
     for (const auto& [m, c] : top1) j["top1"][m] = ToJson(c);
     for (const auto& [m, c] : topk) j["topk"][m] = ToJson(c);
     for (const auto& [m, bins] : topk_by_approach) {
@@ -487,6 +525,12 @@ struct OutcomePool {
     }
     for (const auto& [m, bins] : topk_by_occluded) {
       for (const auto& [bin, c] : bins) j["topk_by_occluded_fraction"][m][bin] = ToJson(c);
+    }
+    for (const auto& [m, bins] : topk_by_grip_cos) {
+      for (const auto& [bin, c] : bins) j["topk_by_grip_contact_cos"][m][bin] = ToJson(c);
+    }
+    for (const auto& [m, bins] : topk_by_grip_depth) {
+      for (const auto& [bin, c] : bins) j["topk_by_grip_contact_depth"][m][bin] = ToJson(c);
     }
     return j;
   }
@@ -677,7 +721,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
             absl::StatusOr<sim::TeacherLabel> label = teacher->Label(server::GraspFromProto(grasps[r]), spec, t);
             const auto s = shaken.find(grasps[r].id());
             list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second,
-                                       label.ok() ? &*label : nullptr, &viewpoint, occlusion.get()));
+                                       label.ok() ? &*label : nullptr, &viewpoint, occlusion.get(), prepared.get(), &spec));
           }
           tallies[task][method].Add(list, data->success_threshold);
           outcome_pool.Add(cloud_index, method, list);

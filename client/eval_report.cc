@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <initializer_list>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -116,27 +117,30 @@ void Outcomes(const Json& report, std::ostream& md) {
   for (const std::string& m : MethodsOf(report)) {
     if (o["topk"].contains(m)) OutcomeRow(MethodLabel(m), o["topk"][m], md);
   }
-  md << "\n| method, top-" << report["config"]["top"] << ", approach vs view |" << header.substr(3) << "\n" << rule
-     << "\n";
-  for (const std::string& m : MethodsOf(report)) {
-    if (!o["topk_by_approach_view"].contains(m)) continue;
-    const Json& bins = o["topk_by_approach_view"][m];
-    for (const char* bin : {"a.r < -0.5", "-0.5 <= a.r < 0", "0 <= a.r < 0.5", "a.r >= 0.5"}) {
-      if (bins.contains(bin)) OutcomeRow(absl::StrCat(MethodLabel(m), ", ", bin), bins[bin], md);
-    }
-  }
-  if (o.contains("topk_by_occluded_fraction") && !o["topk_by_occluded_fraction"].empty()) {
-    md << "\nOccluded fraction = the largest share of the palm's or a finger's swept volume that lies behind the "
-          "cloud's observed surface as seen from its viewpoint (grasp::OcclusionMap).\n\n"
-       << "| method, top-" << report["config"]["top"] << ", occluded fraction |" << header.substr(3) << "\n" << rule
+  // One table of top-k outcomes per bin of a per-grasp quantity (report["outcomes"][key]).
+  auto binned = [&](const char* key, const char* what, std::initializer_list<const char*> bin_order) {
+    md << "\n| method, top-" << report["config"]["top"] << ", " << what << " |" << header.substr(3) << "\n" << rule
        << "\n";
     for (const std::string& m : MethodsOf(report)) {
-      if (!o["topk_by_occluded_fraction"].contains(m)) continue;
-      const Json& bins = o["topk_by_occluded_fraction"][m];
-      for (const char* bin : {"0", "(0, 0.05]", "(0.05, 0.2]", "(0.2, 0.5]", "> 0.5"}) {
+      if (!o[key].contains(m)) continue;
+      const Json& bins = o[key][m];
+      for (const char* bin : bin_order) {
         if (bins.contains(bin)) OutcomeRow(absl::StrCat(MethodLabel(m), ", ", bin), bins[bin], md);
       }
     }
+  };
+  binned("topk_by_approach_view", "approach vs view", {"a.r < -0.5", "-0.5 <= a.r < 0", "0 <= a.r < 0.5", "a.r >= 0.5"});
+  if (o.contains("topk_by_occluded_fraction") && !o["topk_by_occluded_fraction"].empty()) {
+    md << "\nOccluded fraction = the largest share of the palm's or a finger's swept volume that lies behind the "
+          "cloud's observed surface as seen from its viewpoint (grasp::OcclusionMap).\n";
+    binned("topk_by_occluded_fraction", "occluded fraction", {"0", "(0, 0.05]", "(0.05, 0.2]", "(0.2, 0.5]", "> 0.5"});
+  }
+  if (o.contains("topk_by_grip_contact_cos") && !o["topk_by_grip_contact_cos"].empty()) {
+    md << "\nGrip on the cloud (grasp::AnalyzeGrip): the pads closed on the prepared cloud; contact cos = mean "
+          "|n . closing| of the weaker pad's contact normals, contact depth = how far past the fingertip edge that "
+          "pad's deepest contact lies (grasps with contacts).\n";
+    binned("topk_by_grip_contact_cos", "contact cos", {"no contact", "< 0.7", "[0.7, 0.85)", "[0.85, 0.95)", ">= 0.95"});
+    binned("topk_by_grip_contact_depth", "contact depth", {"< 4 mm", "[4, 8) mm", "[8, 12) mm", "[12, 20) mm", ">= 20 mm"});
   }
   md << "\n";
 }

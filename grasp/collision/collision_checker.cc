@@ -23,6 +23,10 @@
 //                          max_occluded_fraction of the palm's or a finger's volume lies in
 //                          space hidden behind the observed surface (OcclusionMap), sampled on a
 //                          1.5-voxel grid.
+//   6. kEmptyClosingRegion (CollisionOptions::require_grip) the pads, closed on the cloud, would
+//                          not grip it (AnalyzeGrip, grip_check.h: a pad without contact,
+//                          contact normals inclined to the closing direction by more than
+//                          acos(min_contact_cos), or contacts only at the fingertip edge).
 // The closing region itself is not an obstacle: the object is meant to be there.
 // Step 5 exists because the cloud shows only the object's front. On the seed-7 held-out set
 // (bench/README.md, Evaluation) 36.7 % of the shake trials of the geometric top-1 grasps were
@@ -52,6 +56,7 @@
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 
+#include "grasp/collision/grip_check.h"
 #include "grasp/gripper.h"
 
 namespace grasp {
@@ -65,6 +70,12 @@ const char* RejectReasonName(RejectReason r) {
     case RejectReason::kEmptyClosingRegion: return "empty_closing_region";
   }
   return "unknown";
+}
+
+bool GripHolds(const PreparedCloud& cloud, const Grasp& grasp, const GripperSpec& spec, const CollisionOptions& options) {
+  const GripContacts grip = AnalyzeGrip(cloud, grasp, spec);
+  return grip.has_contact && grip.contact_cos >= options.min_contact_cos &&
+         grip.contact_depth_m >= options.min_contact_depth_m;
 }
 
 namespace {
@@ -176,6 +187,9 @@ RejectReason CollisionChecker::Check(const Grasp& grasp) const {
         return RejectReason::kCollidesWithCloud;
       }
     }
+  }
+  if (impl_->options.require_grip && !GripHolds(*impl_->cloud, grasp, spec, impl_->options)) {
+    return RejectReason::kEmptyClosingRegion;
   }
   return RejectReason::kOk;
 }

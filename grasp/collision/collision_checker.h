@@ -12,6 +12,8 @@
 namespace grasp {
 
 /// Why a candidate was dropped (or kept: kOk).
+/// kEmptyClosingRegion: no point between the pads, or (CollisionOptions::require_grip) none they
+/// can grip.
 enum class RejectReason { kOk = 0, kCollidesWithCloud, kCollidesWithScene, kTooWide, kEmptyClosingRegion };
 const char* RejectReasonName(RejectReason r);
 
@@ -29,7 +31,22 @@ struct CollisionOptions {
   bool occluded_as_obstacle = true;
   double max_occluded_fraction = 0.05;
   OcclusionMapOptions occlusion;
+  /// true: the pads, closed on the cloud (AnalyzeGrip, grip_check.h), must grip what the cloud
+  /// shows: both pads touch a point, each pad's deepest contact lies at least
+  /// min_contact_depth_m past its fingertip edge, and the weaker pad's mean contact |n . closing|
+  /// is at least min_contact_cos. Else the candidate is rejected as kEmptyClosingRegion:
+  /// nothing the pads can hold lies between them. 6 mm is about two standard deviations of the
+  /// shake test's pose noise along the approach (2 mm gripper and 2 mm object offsets); the
+  /// measured effect is in grip_check.h. min_contact_cos is off by default: the cloud's PCA
+  /// normals at the contacts (silhouettes, edges) separate the grasps that held only weakly, and
+  /// every grasp it removes is lost (deepening cannot fix a normal).
+  bool require_grip = true;
+  double min_contact_depth_m = 0.006;
+  double min_contact_cos = 0.0;
 };
+
+/// The grip rule of CollisionOptions::require_grip on its own (whatever require_grip says).
+bool GripHolds(const PreparedCloud& cloud, const Grasp& grasp, const GripperSpec& spec, const CollisionOptions& options);
 
 /// Built once per request over the prepared cloud; Check is const and thread-safe.
 class CollisionChecker {

@@ -109,6 +109,7 @@ TEST(OcclusionCollisionTest, FingerBehindTheSeenShellIsRejectedSideGraspIsKept) 
   CollisionOptions on, off;
   on.occluded_as_obstacle = true;
   off.occluded_as_obstacle = false;
+  on.require_grip = off.require_grip = false;  // the occlusion rule alone
   const CollisionChecker with(*c.cloud, Scene{}, c.spec, on), without(*c.cloud, Scene{}, c.spec, off);
   // Pinches the seen front wall (x = 0.03) near the top (z = 0.075) from above, closing along the
   // view ray: the far finger (x in [0, 0.02], down to z = 0.038) is inside the real cylinder,
@@ -136,6 +137,7 @@ PlanOptions Options(std::uint64_t seed, bool occlusion) {
   o.max_grasps = 0;
   o.compute_features = o.compute_metrics = false;
   o.collision.occluded_as_obstacle = occlusion;
+  o.collision.require_grip = false;  // the occlusion rule alone (grip_check_test.cc tests the other)
   return o;
 }
 

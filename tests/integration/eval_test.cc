@@ -35,8 +35,10 @@ class EvalTest : public ::testing::Test {
     dir_ = new std::string(::testing::TempDir() + "/graspd_eval_" + std::to_string(getpid()));
     std::filesystem::remove_all(*dir_);
     // Held out: seed 99 draws other object instances than the zoo's training data (seed 2026).
+    // 3 trials a grasp: with 2, the grasps the grip rule keeps held so often (21 of 26) that a GP
+    // split had no failure among its held-out objects and section 2 was not evaluated.
     const CommandResult gen = Graspctl("127.0.0.1:1", "gen-data --out " + *dir_ + "/heldout --seed 99 --classes "
-                                       "mug,glass,knife,bottle --objects 1 --views 1 --grasps 8 --trials 2 "
+                                       "mug,glass,knife,bottle --objects 1 --views 1 --grasps 8 --trials 3 "
                                        "--candidates 200 --quiet");
     ASSERT_EQ(gen.exit_code, 0) << gen.err;
   }
