@@ -15,7 +15,9 @@ std::string ConfusionTable(const ConfusionMatrix& cm) {
   if (cm.classes.empty()) return "(not evaluated)\n";
   std::string out = "| true \\ predicted |";
   for (int c : cm.classes) absl::StrAppend(&out, " ", c, " |");
-  absl::StrAppend(&out, "\n|---|", std::string(cm.classes.size() * 4, '-'), "|\n");
+  absl::StrAppend(&out, "\n|---|");  // one separator cell per column: the label column and each class
+  for (std::size_t c = 0; c < cm.classes.size(); ++c) absl::StrAppend(&out, "---|");
+  absl::StrAppend(&out, "\n");
   for (std::size_t r = 0; r < cm.classes.size(); ++r) {
     absl::StrAppend(&out, "| ", cm.classes[r], " |");
     for (std::size_t c = 0; c < cm.classes.size(); ++c) {

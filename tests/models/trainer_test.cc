@@ -20,6 +20,34 @@ namespace {
 using testing::FastTrainOptions;
 using testing::MakeTaskTrainingSet;
 
+
+// Every markdown table in `md` has a separator row right under its header and as many cells in
+// each row as in the header (a renderer drops a table whose separator row is short).
+void ExpectWellFormedMarkdownTables(const std::string& md) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start < md.size()) {
+    std::size_t end = md.find('\n', start);
+    if (end == std::string::npos) end = md.size();
+    lines.push_back(md.substr(start, end - start));
+    start = end + 1;
+  }
+  auto cells = [](const std::string& line) { return std::count(line.begin(), line.end(), '|') - 1; };
+  int tables = 0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const bool row = !lines[i].empty() && lines[i][0] == '|';
+    const bool starts = row && (i == 0 || lines[i - 1].empty() || lines[i - 1][0] != '|');
+    if (!starts) continue;
+    ++tables;
+    ASSERT_LT(i + 1, lines.size()) << lines[i];
+    EXPECT_EQ(lines[i + 1].find_first_not_of("|-"), std::string::npos) << "no separator under: " << lines[i];
+    for (std::size_t j = i + 1; j < lines.size() && !lines[j].empty() && lines[j][0] == '|'; ++j) {
+      EXPECT_EQ(cells(lines[j]), cells(lines[i])) << "header: " << lines[i] << "\nrow: " << lines[j];
+    }
+  }
+  EXPECT_GE(tables, 3);
+}
+
 TEST(TrainerTest, LearnsInformativeFeaturesMetricsAndReportsEvaluation) {
   // shift 0.7: the label features overlap, so the 8 noise features hurt Euclidean k-NN.
   const TrainingSet data = MakeTaskTrainingSet(200, 3, 0.7);
@@ -69,6 +97,8 @@ TEST(TrainerTest, LearnsInformativeFeaturesMetricsAndReportsEvaluation) {
   EXPECT_NE(card.find("LMNN k-NN"), std::string::npos);
   EXPECT_NE(card.find("| m1 |"), std::string::npos);
   EXPECT_NE(card.find("AUC over 2 random 80/20 splits"), std::string::npos);
+  EXPECT_NE(card.find("| true \\ predicted |"), std::string::npos);
+  ExpectWellFormedMarkdownTables(card);
   // Histogram columns pass through standardization unchanged.
   EXPECT_EQ(m.feature_mean[12], 0.0);
   EXPECT_EQ(m.demonstrations(5, 12), data.features(5, 12));
