@@ -154,6 +154,10 @@ int main(int argc, char** argv) {
   train->add_option("--group", train_args.group_column,
                     "--csv: column of integer group ids (object instance, e.g. object_index): never a feature; "
                     "selects the LMNN shrinkage and the GP inputs by object-grouped cross-validation");
+  train->add_option("--gp-csv", train_args.gp_csv_path,
+                    "train the GP on this table's rows (metrics, success, the --group column) instead of the "
+                    "task's rows, e.g. gen-data's train/success.csv (every labelled grasp)")
+      ->check(CLI::ExistingFile);
   train->add_option("--gripper", train_args.gripper, "gripper the data was recorded with")->capture_default_str();
   train->add_option("--seed", train_args.seed, "seed of every random choice")->capture_default_str();
   train->add_option("--splits", train_args.splits, "LMNN vs Euclidean evaluation splits")->capture_default_str();

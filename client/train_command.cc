@@ -196,6 +196,77 @@ static absl::StatusOr<models::TrainingSet> TrainingSetFromCsv(const TrainArgs& a
   return data;
 }
 
+// --gp-csv: replaces data's GP rows (metrics, success labels, metric groups) by those of
+// another table. Its metric columns are data's metric names, with or without the prefix; a
+// training set without metrics takes every prefixed column (or, if none, every column but the
+// success and group columns and gen-data's object_index).
+static absl::Status ReplaceGpRowsFromCsv(const TrainArgs& args, models::TrainingSet* data) {
+  absl::StatusOr<models::NumericTable> table = models::ReadNumericCsv(args.gp_csv_path);
+  if (!table.ok()) return table.status();
+  const std::string& src = args.gp_csv_path;
+  const int success = table->ColumnIndex(args.success_column);
+  if (success < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, ": no success column '", args.success_column, "'"));
+  }
+  const int group = args.group_column.empty() ? -1 : table->ColumnIndex(args.group_column);
+  if (!args.group_column.empty() && group < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, ": no --group column '", args.group_column,
+                                                   "' (gen-data writes object_index into train/success.csv)"));
+  }
+  std::vector<int> cols;
+  std::vector<std::string> names;
+  if (!data->metric_names.empty()) {
+    for (const std::string& n : data->metric_names) {
+      int c = table->ColumnIndex(n);
+      if (c < 0) c = table->ColumnIndex(args.metric_prefix + n);
+      if (c < 0) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--gp-csv ", src, ": no column for metric '", n, "' (nor '", args.metric_prefix, n, "')"));
+      }
+      cols.push_back(c);
+      names.push_back(n);
+    }
+  } else {
+    bool prefixed = false;
+    for (const std::string& c : table->columns) prefixed = prefixed || absl::StartsWith(c, args.metric_prefix);
+    for (int c = 0; c < static_cast<int>(table->columns.size()); ++c) {
+      const std::string& n = table->columns[static_cast<std::size_t>(c)];
+      if (c == success || c == group || n == kObjectIndexColumn) continue;
+      if (prefixed && !absl::StartsWith(n, args.metric_prefix)) continue;
+      cols.push_back(c);
+      names.push_back(prefixed ? n.substr(args.metric_prefix.size()) : n);
+    }
+    if (cols.empty()) return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, ": no metric columns"));
+  }
+  const Eigen::Index n = table->values.rows();
+  if (n == 0) return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, ": no rows"));
+  Eigen::MatrixXd metrics(n, static_cast<Eigen::Index>(cols.size()));
+  Eigen::VectorXi labels(n), groups(group >= 0 ? n : 0);
+  for (Eigen::Index r = 0; r < n; ++r) {
+    const int line = table->lines[static_cast<std::size_t>(r)];
+    for (std::size_t j = 0; j < cols.size(); ++j) metrics(r, static_cast<Eigen::Index>(j)) = table->values(r, cols[j]);
+    const double y = table->values(r, success);
+    if (y != 0.0 && y != 1.0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--gp-csv ", src, " line ", line, ": success '", args.success_column, "' is ", y, ", not 0 or 1"));
+    }
+    labels[r] = static_cast<int>(y);
+    if (group >= 0) {
+      const double g = table->values(r, group);
+      if (g != std::floor(g) || std::abs(g) > 2e9) {
+        return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, " line ", line, ": --group column '",
+                                                       args.group_column, "' is ", g, ", need an integer id"));
+      }
+      groups[r] = static_cast<int>(g);
+    }
+  }
+  data->metrics = std::move(metrics);
+  data->success_labels = std::move(labels);
+  data->metric_names = std::move(names);
+  data->metric_groups = std::move(groups);
+  return absl::OkStatus();
+}
+
 int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   if (args.task.empty()) {
     err << "graspctl train: --task is required (the model's task name)\n";
@@ -223,6 +294,9 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   } else {
     data = TrainingSetFromCsv(args);
   }
+  if (data.ok() && !args.gp_csv_path.empty()) {
+    if (absl::Status s = ReplaceGpRowsFromCsv(args, &*data); !s.ok()) data = s;
+  }
   if (!data.ok()) {
     err << "graspctl train: " << data.status().message() << "\n";
     return kLocalError;
@@ -242,6 +316,9 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
     return kLocalError;
   }
   if (!args.group_column.empty()) result->model.training_options["group_column"] = args.group_column;
+  if (!args.gp_csv_path.empty()) {
+    result->model.training_options["gp_csv"] = std::filesystem::path(args.gp_csv_path).filename().string();
+  }
   const std::filesystem::path dir = std::filesystem::path(args.out_root) / args.task / args.version;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

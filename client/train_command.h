@@ -33,6 +33,10 @@ struct TrainArgs {
   std::string metric_prefix = "m_";
   std::string ignore;        ///< comma-separated columns
   std::string group_column;  ///< mode a: group ids (object instance); empty = no grouped selection
+  /// The GP's rows (metrics + success, + group_column if set) from this table instead of the
+  /// --csv / --demos rows, e.g. gen-data's train/success.csv: every labelled grasp, since the
+  /// shake-test label does not depend on the task (003 §IV.B classifies success alone).
+  std::string gp_csv_path;
   std::string task;
   std::string out_root;
   std::string version = "1";

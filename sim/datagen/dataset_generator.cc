@@ -100,7 +100,7 @@ class CsvFiles {
     success_.open(dir / "train" / "success.csv");
     std::string h;
     for (const auto& m : metrics) absl::StrAppend(&h, h.empty() ? "" : ",", m);
-    success_ << h << ",success\n";
+    success_ << h << ",success,object_index\n";
     if (!all_ || !success_) return absl::InternalError(absl::StrCat("cannot write CSV files in '", dir.string(), "'"));
     return absl::OkStatus();
   }
@@ -125,7 +125,7 @@ class CsvFiles {
                      << r.object_index << "\n";
       }
     }
-    success_ << metrics << "," << (r.success ? 1 : 0) << "\n";
+    success_ << metrics << "," << (r.success ? 1 : 0) << "," << r.object_index << "\n";
   }
 
   absl::Status Close() {

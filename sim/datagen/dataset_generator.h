@@ -22,7 +22,8 @@
 //                            group for object-grouped model selection, never a feature) — the
 //                            input of `graspctl train --csv train/<task>.csv --label label
 //                            --task <task> --group object_index`
-//   train/success.csv        metrics + `success` (the GP's training set)
+//   train/success.csv        metrics + `success` + `object_index`: every labelled grasp, the GP's
+//                            training set (graspctl train --gp-csv; the labels do not depend on the task)
 //   clouds/o<k>_v<j>.pcd     the rendered clouds (table included, as a sensor sees it)
 //   meshes/o<k>.ply          the labelled meshes (face labels, class and colours in the header)
 //

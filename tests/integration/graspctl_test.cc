@@ -4,11 +4,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <google/protobuf/util/json_util.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
 #include "grasp/v1/gripper_sim.pb.h"
 #include "server/model_repository.h"
 #include "tests/integration/graspctl_runner.h"
@@ -232,6 +235,51 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   }
   for (const char* f : {"model.pb", "report.json", "MODEL_CARD.md", "weights.png", "confusion.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/zoo/handover/1/" + f)) << f;
+  }
+
+  // --gp-csv: the GP's rows from another table (gen-data's success.csv: every labelled grasp,
+  // with object_index). Here the first half of its rows, so the count shows which table was used.
+  {
+    std::ifstream success(dir + "/ds/train/success.csv");
+    std::string header, row;
+    std::getline(success, header);
+    EXPECT_THAT(header, ::testing::EndsWith(",success,object_index"));
+    std::vector<std::string> rows;
+    while (std::getline(success, row)) rows.push_back(row);
+    ASSERT_GE(rows.size(), 8u);
+    const std::size_t half = rows.size() / 2;
+    std::ofstream gp(dir + "/gp.csv");
+    gp << header << "\n";
+    for (std::size_t i = 0; i < half; ++i) gp << rows[i] << "\n";
+    gp.close();
+    const std::string base = "train --csv " + dir + "/ds/train/handover.csv --label label --task handover --splits 2 --quiet ";
+    const CommandResult t = Graspctl(none, base + "--out " + dir + "/zoo_gp --group object_index --gp-csv " + dir + "/gp.csv");
+    ASSERT_EQ(t.exit_code, 0) << t.err << t.out;
+    EXPECT_THAT(t.out, HasSubstr(absl::StrCat(", GP on ", half, " rows")));
+    std::ifstream card(dir + "/zoo_gp/handover/1/MODEL_CARD.md");
+    const std::string text((std::istreambuf_iterator<char>(card)), std::istreambuf_iterator<char>());
+    EXPECT_THAT(text, HasSubstr("gp_csv=gp.csv"));
+    // A success label that is not 0/1 names the file, its line and the value; no model is written.
+    std::ofstream bad(dir + "/gp_bad.csv");
+    bad << header << "\n" << rows[0] << "\n";
+    std::string broken = rows[1];
+    const std::size_t last = broken.rfind(',');
+    const std::size_t before = broken.rfind(',', last - 1);
+    broken = broken.substr(0, before) + ",2" + broken.substr(last);
+    bad << broken << "\n";
+    bad.close();
+    const CommandResult b = Graspctl(none, base + "--out " + dir + "/zoo_bad --gp-csv " + dir + "/gp_bad.csv");
+    EXPECT_EQ(b.exit_code, 2) << b.out;
+    EXPECT_THAT(b.err, HasSubstr("gp_bad.csv line 3: success 'success' is 2, not 0 or 1"));
+    EXPECT_FALSE(std::filesystem::exists(dir + "/zoo_bad/handover/1/model.pb"));
+    // --group needs the column in the GP table too.
+    std::ofstream nogroup(dir + "/gp_nogroup.csv");
+    nogroup << header.substr(0, header.rfind(',')) << "\n" << rows[0].substr(0, rows[0].rfind(',')) << "\n";
+    nogroup.close();
+    const CommandResult g =
+        Graspctl(none, base + "--out " + dir + "/zoo_bad --group object_index --gp-csv " + dir + "/gp_nogroup.csv");
+    EXPECT_EQ(g.exit_code, 2);
+    EXPECT_THAT(g.err, HasSubstr("no --group column 'object_index'"));
   }
   const CommandResult predict =
       Graspctl(none, "predict --model " + dir + "/zoo/handover/1 --csv " + dir + "/ds/train/handover.csv");

@@ -84,7 +84,17 @@ TEST(DatasetGeneratorTest, WritesConsistentFilesAndLabels) {
   for (std::size_t i = 1; i < rows.size(); ++i) knife_rows += rows[i].find(",knife,") != std::string::npos;
   EXPECT_EQ(s->applicable[tool_use], knife_rows);
   EXPECT_EQ(Lines(Slurp(std::filesystem::path(dir) / "train" / "tool_use.csv")).size(), knife_rows + 1);
-  EXPECT_EQ(Lines(Slurp(std::filesystem::path(dir) / "train" / "success.csv")).size(), s->labelled + 1);
+  // success.csv: every labelled grasp, in grasps.csv's order, with its object's index for
+  // object-grouped GP selection (graspctl train --gp-csv --group object_index).
+  const std::vector<std::string> success = Lines(Slurp(std::filesystem::path(dir) / "train" / "success.csv"));
+  ASSERT_EQ(success.size(), s->labelled + 1);
+  EXPECT_THAT(success[0], ::testing::EndsWith(",success,object_index"));
+  for (std::size_t i = 1; i < success.size(); ++i) {
+    const std::vector<std::string> cells = absl::StrSplit(success[i], ',');
+    ASSERT_EQ(cells.size(), grasp::QualityMetricNames().size() + 2) << success[i];
+    const std::string object = std::vector<std::string>(absl::StrSplit(rows[i], ','))[0];  // "o<index>"
+    EXPECT_EQ("o" + cells.back(), object) << "row " << i;
+  }
 
   const nlohmann::json manifest = nlohmann::json::parse(Slurp(std::filesystem::path(dir) / "manifest.json"));
   EXPECT_EQ(manifest["counts"]["labelled"], s->labelled);
