@@ -3,7 +3,9 @@
 #   1. graspctl gen-data (procedural objects, virtual camera, teacher labels, ODE shake tests);
 #   2. graspctl train for each task with data (fixed seed and created time), --group object_index:
 #      the LMNN shrinkage and the GP inputs chosen by object-grouped cross-validation
-#      (models/task/trainer.h step 5); two tasks at a time (each fit is single-threaded).
+#      (models/task/trainer.h step 5); every task's GP on all labelled grasps (--gp-csv
+#      train/success.csv: the shake-test label does not depend on the task); two tasks at a
+#      time (each fit is single-threaded).
 # Usage: scripts/make-models.sh [DATA_DIR]   (default /tmp/graspd-zoo-data; gen-data ~4.5 min,
 #        training ~7 min on 2 cores)
 # GRASPD_ZOO_BIN=DIR uses DIR/graspctl as it is (no build; default: build the release preset
@@ -26,7 +28,8 @@ train() {
   local task=$1
   rm -rf "models/zoo/$task"
   $G train --csv "$data/train/$task.csv" --label label --task "$task" --out models/zoo --version 1 \
-    --seed "$seed" --splits 20 --created-time "$created" --group object_index --quiet > "$data/train-$task.log"
+    --seed "$seed" --splits 20 --created-time "$created" --group object_index --gp-csv "$data/train/success.csv" \
+    --quiet > "$data/train-$task.log"
   cp "$data/manifest.json" "models/zoo/$task/1/DATA_MANIFEST.json"
 }
 # The biggest two first; every train is independent of the others (same files either way).
