@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   score->add_flag("--remove-plane", score_args.remove_plane, "remove the largest plane (table) first");
   score->add_option("--voxel", score_voxel, "voxel size in metres (0 = no downsampling)")->check(CLI::NonNegativeNumber);
   score->add_flag("--features", score_args.features, "return the feature vector of each grasp");
-  score->add_flag("--metrics", score_args.metrics, "return the 12 quality metrics of each grasp");
+  score->add_flag("--metrics", score_args.metrics, "return the 14 quality metrics of each grasp (Table 4.1 and the pad contacts)");
   score->add_flag("--json", score_args.json, "print the ScoreGraspsResponse as proto3 JSON");
   score->add_option("--order", score_args.order, "task-aware order: combined (default: Borda count of KDE and P(success)), kde, p (P(success))")
       ->check(CLI::IsMember({"kde", "p", "combined"}));
@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   evaluate->add_flag("--remove-plane", eval_args.remove_plane, "remove the largest plane (table) first");
   evaluate->add_option("--voxel", eval_voxel, "voxel size in metres (0 = no downsampling)")->check(CLI::NonNegativeNumber);
   evaluate->add_flag("--features", eval_args.features, "return the feature vector of each grasp");
-  evaluate->add_flag("--metrics", eval_args.metrics, "return the 12 quality metrics of each grasp");
+  evaluate->add_flag("--metrics", eval_args.metrics, "return the 14 quality metrics of each grasp (Table 4.1 and the pad contacts)");
   evaluate->add_flag("--json", eval_args.json, "print the EvaluateGraspsResponse as proto3 JSON");
 
   SimArgs sim_args;

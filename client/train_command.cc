@@ -147,6 +147,14 @@ class TrainProgressBar {
 
 }  // namespace
 
+// A --group cell as an object id; `where` ("FILE line N") prefixes the error.
+static absl::StatusOr<int> GroupId(double g, const std::string& column, const std::string& where) {
+  if (g != std::floor(g) || std::abs(g) > 2e9) {
+    return absl::InvalidArgumentError(absl::StrCat(where, ": --group column '", column, "' is ", g, ", need an integer id"));
+  }
+  return static_cast<int>(g);
+}
+
 // The training set from --csv (mode a): every column but the label, success, metric and
 // ignored columns is a feature.
 static absl::StatusOr<models::TrainingSet> TrainingSetFromCsv(const TrainArgs& args) {
@@ -183,13 +191,10 @@ static absl::StatusOr<models::TrainingSet> TrainingSetFromCsv(const TrainArgs& a
   if (group_index >= 0) {
     data->groups.resize(table->values.rows());
     for (Eigen::Index r = 0; r < table->values.rows(); ++r) {
-      const double g = table->values(r, group_index);
-      if (g != std::floor(g) || std::abs(g) > 2e9) {
-        return absl::InvalidArgumentError(absl::StrCat(args.csv_path, " line ", table->lines[static_cast<std::size_t>(r)],
-                                                       ": --group column '", args.group_column, "' is ", g,
-                                                       ", need an integer id"));
-      }
-      data->groups[r] = static_cast<int>(g);
+      absl::StatusOr<int> g = GroupId(table->values(r, group_index), args.group_column,
+                                      absl::StrCat(args.csv_path, " line ", table->lines[static_cast<std::size_t>(r)]));
+      if (!g.ok()) return g.status();
+      data->groups[r] = *g;
     }
     if (data->metrics.size() > 0) data->metric_groups = data->groups;  // metrics come from the same rows
   }
@@ -252,12 +257,9 @@ static absl::Status ReplaceGpRowsFromCsv(const TrainArgs& args, models::Training
     }
     labels[r] = static_cast<int>(y);
     if (group >= 0) {
-      const double g = table->values(r, group);
-      if (g != std::floor(g) || std::abs(g) > 2e9) {
-        return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, " line ", line, ": --group column '",
-                                                       args.group_column, "' is ", g, ", need an integer id"));
-      }
-      groups[r] = static_cast<int>(g);
+      absl::StatusOr<int> g = GroupId(table->values(r, group), args.group_column, absl::StrCat("--gp-csv ", src, " line ", line));
+      if (!g.ok()) return g.status();
+      groups[r] = *g;
     }
   }
   data->metrics = std::move(metrics);

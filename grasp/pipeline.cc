@@ -140,10 +140,11 @@ std::optional<Grasp> Deepen(const PreparedCloud& cloud, const Grasp& grasp, cons
     // Further in, the object may be wider than the synthesized width: open the pads to it.
     moved.width_m = WidthNeeded(cloud, moved, spec, width_margin, &inside, &scratch);
     if (moved.width_m <= 0.0) break;
-    const RejectReason r = checker.Check(moved);
+    GripContacts grip;
+    const RejectReason r = checker.Check(moved, &grip);
     if (r == RejectReason::kOk) {
       found = moved;
-      if (AnalyzeGrip(cloud, moved, spec).contact_depth_m >= kDeepenTargetDepth) break;
+      if (grip.contact_depth_m >= kDeepenTargetDepth) break;
     } else if (found || r != RejectReason::kEmptyClosingRegion) {
       break;
     }

@@ -73,7 +73,10 @@ const char* RejectReasonName(RejectReason r) {
 }
 
 bool GripHolds(const PreparedCloud& cloud, const Grasp& grasp, const GripperSpec& spec, const CollisionOptions& options) {
-  const GripContacts grip = AnalyzeGrip(cloud, grasp, spec);
+  return GripHolds(AnalyzeGrip(cloud, grasp, spec), options);
+}
+
+bool GripHolds(const GripContacts& grip, const CollisionOptions& options) {
   return grip.has_contact && grip.contact_cos >= options.min_contact_cos &&
          grip.contact_depth_m >= options.min_contact_depth_m;
 }
@@ -161,7 +164,7 @@ CollisionChecker::~CollisionChecker() = default;
 
 const CollisionOptions& CollisionChecker::options() const { return impl_->options; }
 
-RejectReason CollisionChecker::Check(const Grasp& grasp) const {
+RejectReason CollisionChecker::Check(const Grasp& grasp, GripContacts* grip) const {
   const GripperSpec& spec = impl_->spec;
   if (!std::isfinite(grasp.width_m) || grasp.width_m > spec.max_width_m + 1e-9) return RejectReason::kTooWide;
 
@@ -188,8 +191,10 @@ RejectReason CollisionChecker::Check(const Grasp& grasp) const {
       }
     }
   }
-  if (impl_->options.require_grip && !GripHolds(*impl_->cloud, grasp, spec, impl_->options)) {
-    return RejectReason::kEmptyClosingRegion;
+  if (impl_->options.require_grip) {
+    const GripContacts analyzed = AnalyzeGrip(*impl_->cloud, grasp, spec);
+    if (grip != nullptr) *grip = analyzed;
+    if (!GripHolds(analyzed, impl_->options)) return RejectReason::kEmptyClosingRegion;
   }
   return RejectReason::kOk;
 }

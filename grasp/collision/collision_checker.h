@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "grasp/cloud/prepared_cloud.h"
+#include "grasp/collision/grip_check.h"
 #include "grasp/collision/occlusion_map.h"
 #include "grasp/types.h"
 
@@ -47,6 +48,8 @@ struct CollisionOptions {
 
 /// The grip rule of CollisionOptions::require_grip on its own (whatever require_grip says).
 bool GripHolds(const PreparedCloud& cloud, const Grasp& grasp, const GripperSpec& spec, const CollisionOptions& options);
+/// The same rule on a grip already analyzed.
+bool GripHolds(const GripContacts& grip, const CollisionOptions& options);
 
 /// Built once per request over the prepared cloud; Check is const and thread-safe.
 class CollisionChecker {
@@ -57,7 +60,9 @@ class CollisionChecker {
   CollisionChecker(const CollisionChecker&) = delete;
   CollisionChecker& operator=(const CollisionChecker&) = delete;
 
-  RejectReason Check(const Grasp& grasp) const;
+  /// `grip` (optional): with require_grip, the AnalyzeGrip result the rule read, filled whenever
+  /// the check got that far (kOk, or kEmptyClosingRegion from the rule); untouched otherwise.
+  RejectReason Check(const Grasp& grasp, GripContacts* grip = nullptr) const;
   /// The largest occluded share of the palm's and the fingers' volumes (the boxes Check tests),
   /// whether or not options().occluded_as_obstacle; 0 when the map is empty.
   double OccludedFraction(const Grasp& grasp) const;

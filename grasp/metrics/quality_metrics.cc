@@ -1,5 +1,5 @@
-// ComputeQualityMetrics: the 12 metrics of paper 003 Table 4.1, two-jaw forms documented in
-// quality_metrics.h. Per-call precomputation: rho (max point distance from the centroid).
+// ComputeQualityMetrics: the 12 metrics of paper 003 Table 4.1 and our two pad-contact metrics,
+// two-jaw forms documented in quality_metrics.h. Per-call precomputation: rho (max point distance from the centroid).
 
 #include "grasp/metrics/quality_metrics.h"
 
@@ -31,6 +31,8 @@ enum Metric {
   kWrenchSpaceVolume,
   kPerpendicularSymmetry,
   kEpsilon,
+  kPadContactCos,
+  kPadContactDepth,
   kNumMetrics
 };
 
@@ -116,7 +118,8 @@ const std::vector<std::string>& QualityMetricNames() {
   static const std::vector<std::string>* const kNames = new std::vector<std::string>{
       "point_arrangement", "triangle_size",  "finger_extension",    "finger_spread",
       "finger_limit",      "grasp_energy",   "parallel_symmetry",   "skewness",
-      "volume_enclosed",   "wrench_space_volume", "perpendicular_symmetry", "epsilon"};
+      "volume_enclosed",   "wrench_space_volume", "perpendicular_symmetry", "epsilon",
+      "pad_contact_cos",   "pad_contact_depth"};
   return *kNames;
 }
 
@@ -192,6 +195,10 @@ absl::StatusOr<Eigen::MatrixXd> ComputeQualityMetrics(const PreparedCloud& prepa
     row(kSkewness) = skew;
     // 8: voxels in the closing box / all voxels (one point per voxel after downsampling).
     row(kVolumeEnclosed) = static_cast<double>(region.size()) / total_voxels;
+    // 12, 13: the weaker pad's mean contact |n . b| and its contact depth / l_f (PadGripOf).
+    const PadGrip pads = PadGripOf(jc, grasp, spec);
+    row(kPadContactCos) = pads.contact_cos;
+    row(kPadContactDepth) = pads.contact_depth_m / l_f;
 
     // 9, 11: wrench space.
     if (options.compute_hull_metrics && jc.has_contact) {

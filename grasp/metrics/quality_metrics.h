@@ -1,6 +1,7 @@
 #pragma once
 // The 12 grasp-quality metrics of paper 003 (grasp-quality-gp-classification) Table 4.1,
-// adapted to a parallel-jaw gripper from the contacts found by closing the jaws on the cloud.
+// adapted to a parallel-jaw gripper from the contacts found by closing the jaws on the cloud,
+// and two of ours (12, 13) on how the pads meet those contacts.
 // Formulas: ../shared/notes/ode-shake-test.md "Metric formulas".
 //
 // Notation: grasp frame G with closing b, axis y, approach a (columns of R_CG), centre p, opening
@@ -28,6 +29,17 @@
 // 10  perpendicular_symmetry  |(g - c) - ((g - c).e1) e1| / (sqrt(L2^2 + L3^2)/2): offset      [0, ~1]
 //                             ACROSS the principal axis
 // 11  epsilon                 radius of the largest origin-centred ball in the GWS             [0, inf)
+// 12  pad_contact_cos         min over pads of mean |n_i . b| over the pad's contacts (PadGripOf [0, 1]
+//                             in jaw_contacts.h; 1 = the surface faces the pad squarely)
+// 13  pad_contact_depth       min over pads of (L/2 - min_i a.(q_i - p)) / l_f: how far past   [0, 1]
+//                             the fingertip edge the deepest contact lies (0 without contact)
+//
+// Why 12 and 13 (not in Table 4.1): in the reduced held-out evaluation of 7eb2d07 (bench/README,
+// "Evaluation"), top-5 grasps whose weaker pad met the cloud at cos in [0.7, 0.95) held 98.7-99.2 %
+// of their shake trials, those below 0.7 held 77 %; contact depth decided DID_NOT_CLOSE
+// (grip_check.h). None of the 12 metrics of Table 4.1 sees the contact normals' angle to the pads,
+// so without them the GP cannot learn it. The trainer's grouped CV chooses whether they are used
+// (t-test selection, PCA components).
 //
 // Paper 003 Table 4.1 describes "parallel symmetry" as the distance perpendicular to the principal
 // axis and "perpendicular symmetry" as the distance along it, which contradicts the names; we
@@ -88,10 +100,10 @@ JawContacts FindJawContacts(const PreparedCloud& cloud, const Grasp& grasp, cons
 
 /// Names in Table 4.1 order: point_arrangement, triangle_size, finger_extension, finger_spread,
 /// finger_limit, grasp_energy, parallel_symmetry, skewness, volume_enclosed, wrench_space_volume,
-/// perpendicular_symmetry, epsilon.
+/// perpendicular_symmetry, epsilon; then pad_contact_cos, pad_contact_depth.
 const std::vector<std::string>& QualityMetricNames();
 
-/// One row per grasp, 12 columns. Epsilon and wrench-space volume are 0 when
+/// One row per grasp, 14 columns. Epsilon and wrench-space volume are 0 when
 /// !options.compute_hull_metrics, when a pad has no contact, or when the wrenches span < 6 dims.
 struct ObjectCells;
 

@@ -94,7 +94,9 @@ struct TrainOptions {
   /// Step 5 (grouped selection, only with TrainingSet::groups). Fixed shrinkage without groups.
   double lmnn_shrinkage = 0.0;
   std::vector<double> lmnn_shrinkage_grid = {0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 1.0};  ///< ascending, in [0, 1]
-  std::vector<GpInputVariant> gp_variant_grid = {{3, 3}, {6, 3}, {6, 6}, {12, 3}, {12, 6}, {12, 9}, {12, 12}};
+  /// Clamped to M. 14 = every metric the core computes (grasp::QualityMetricNames: Table 4.1's 12
+  /// and the two pad-contact metrics), so the last five variants use every metric.
+  std::vector<GpInputVariant> gp_variant_grid = {{3, 3}, {6, 3}, {6, 6}, {14, 3}, {14, 6}, {14, 9}, {14, 12}, {14, 14}};
   int selection_folds = 5;          ///< grouped CV folds (<= number of groups)
   int gp_max_points = 1000;         ///< final GP training-set cap (0 = all rows)
   int gp_evaluation_splits = 5;     ///< random 80/20 splits for AUC / ROC (0 = skip)

@@ -149,6 +149,15 @@ nlohmann::json PoseJson(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
   return {{"position", {p.x(), p.y(), p.z()}}, {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
 }
 
+// The teacher's verdict on `g` for every task as 1 (constraint met), 0 (not met), -1 (does not apply).
+absl::StatusOr<TaskLabelRow> LabelRowOf(const TaskTeacher& teacher, const grasp::Grasp& g, const grasp::GripperSpec& gripper) {
+  absl::StatusOr<std::array<TeacherLabel, kNumTasks>> labels = teacher.LabelAll(g, gripper);
+  if (!labels.ok()) return labels.status();
+  TaskLabelRow row;
+  for (int t = 0; t < kNumTasks; ++t) row[t] = (*labels)[t].applicable ? ((*labels)[t].positive ? 1 : 0) : -1;
+  return row;
+}
+
 }  // namespace
 
 absl::Status DatasetOptions::Validate() const {
@@ -270,12 +279,9 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
         if (options.task_positives_per_view > 0) {
           all_labels.resize(plan->grasps.size());
           for (std::size_t c = 0; c < plan->grasps.size(); ++c) {
-            absl::StatusOr<std::array<TeacherLabel, kNumTasks>> labels =
-                teacher->LabelAll(plan->grasps[c].grasp, options.gripper);
+            absl::StatusOr<TaskLabelRow> labels = LabelRowOf(*teacher, plan->grasps[c].grasp, options.gripper);
             if (!labels.ok()) return absl::Status(labels.status().code(), absl::StrCat(name, " view ", v, ": ", labels.status().message()));
-            for (int t = 0; t < kNumTasks; ++t) {
-              all_labels[c][t] = (*labels)[t].applicable ? ((*labels)[t].positive ? 1 : 0) : -1;
-            }
+            all_labels[c] = *labels;
           }
         }
         const std::vector<std::size_t> pick = PickLabelledGrasps(
@@ -299,14 +305,16 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
                 row.geometric_score = planned.geometric_score;
                 row.features = plan->features.row(planned.row).transpose();
                 row.metrics = plan->metrics.row(planned.row).transpose();
-                absl::StatusOr<std::array<TeacherLabel, kNumTasks>> labels =
-                    teacher->LabelAll(planned.grasp, options.gripper);
-                if (!labels.ok()) {
-                  errors[i] = labels.status();
-                  continue;
-                }
-                for (int t = 0; t < kNumTasks; ++t) {
-                  row.labels[t] = (*labels)[t].applicable ? ((*labels)[t].positive ? 1 : 0) : -1;
+                // With task_positives_per_view every candidate is labelled already.
+                if (!all_labels.empty()) {
+                  row.labels = all_labels[pick[i]];
+                } else {
+                  absl::StatusOr<TaskLabelRow> labels = LabelRowOf(*teacher, planned.grasp, options.gripper);
+                  if (!labels.ok()) {
+                    errors[i] = labels.status();
+                    continue;
+                  }
+                  row.labels = *labels;
                 }
                 ShakeOptions shake = options.shake;
                 shake.num_trials = options.shake_trials;

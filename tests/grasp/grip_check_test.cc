@@ -69,6 +69,19 @@ TEST(GripCheckTest, FingertipChordOnTheNearSideIsRejectedGraspPastTheDiameterIsK
   EXPECT_EQ(without.Check(chord), RejectReason::kOk);  // free of collisions: only the grip fails
   EXPECT_EQ(with.Check(chord), RejectReason::kEmptyClosingRegion);
   EXPECT_FALSE(GripHolds(*cylinder, chord, spec, on));
+  // Check hands back the grip it judged, on a kept and on a rejected grasp; not without the rule.
+  GripContacts seen;
+  EXPECT_EQ(with.Check(deep, &seen), RejectReason::kOk);
+  EXPECT_EQ(seen.contact_depth_m, deep_grip.contact_depth_m);
+  EXPECT_EQ(seen.contact_cos, deep_grip.contact_cos);
+  EXPECT_EQ(with.Check(chord, &seen), RejectReason::kEmptyClosingRegion);
+  EXPECT_EQ(seen.contact_depth_m, chord_grip.contact_depth_m);
+  EXPECT_TRUE(GripHolds(deep_grip, on));
+  EXPECT_FALSE(GripHolds(chord_grip, on));
+  GripContacts untouched;
+  untouched.contact_cos = -1.0;
+  EXPECT_EQ(without.Check(chord, &untouched), RejectReason::kOk);
+  EXPECT_EQ(untouched.contact_cos, -1.0);
 
   // Fingertips at x = 17 mm, still short of the diameter: the widest part in reach is again at
   // the fingertip edge, and the contacts (within 3 mm of the pads' stop) reach ~4 mm past it.

@@ -31,7 +31,9 @@ enum {
   kVolumeEnclosed,
   kWrenchSpaceVolume,
   kPerpendicularSymmetry,
-  kEpsilon
+  kEpsilon,
+  kPadContactCos,
+  kPadContactDepth
 };
 
 std::unique_ptr<PreparedCloud> Prepare(const PointCloud& cloud, double voxel = 0.003) {
@@ -71,14 +73,16 @@ testutil::SurfaceOptions Dense(int n, std::uint64_t seed = 1) {
 // A box 50 x 80 x 150 mm (major axis z, middle y, minor x), centred at the origin.
 const Eigen::Vector3d kBox(0.05, 0.08, 0.15);
 
-TEST(QualityMetricNamesTest, TwelveInTableOrder) {
+TEST(QualityMetricNamesTest, TwelveInTableOrderThenThePadContacts) {
   const auto& names = QualityMetricNames();
-  ASSERT_EQ(names.size(), 12u);
+  ASSERT_EQ(names.size(), 14u);
   EXPECT_EQ(names[0], "point_arrangement");
   EXPECT_EQ(names[6], "parallel_symmetry");
   EXPECT_EQ(names[9], "wrench_space_volume");
   EXPECT_EQ(names[10], "perpendicular_symmetry");
   EXPECT_EQ(names[11], "epsilon");
+  EXPECT_EQ(names[12], "pad_contact_cos");
+  EXPECT_EQ(names[13], "pad_contact_depth");
 }
 
 TEST(JawContactsTest, PadsStopOnTheFacesOfABox) {
@@ -146,7 +150,7 @@ TEST(QualityMetricsTest, CentredGraspAcrossABoxMatchesClosedForms) {
   const Grasp g = MakeGrasp({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, w);
   const Eigen::MatrixXd M = Metrics(*cloud, {g});
   ASSERT_EQ(M.rows(), 1);
-  ASSERT_EQ(M.cols(), 12);
+  ASSERT_EQ(M.cols(), 14);
   const double w_c = kBox.x();  // contact width
   const double tol_w = 0.003;   // a voxel
   EXPECT_NEAR(M(0, kFingerSpread), w_c / spec.max_width_m, tol_w / spec.max_width_m);
@@ -171,6 +175,28 @@ TEST(QualityMetricsTest, CentredGraspAcrossABoxMatchesClosedForms) {
   // the two 20 x 40 mm pad patches over the box's surface area (the cloud is a surface).
   const double area = 2 * (kBox.x() * kBox.y() + kBox.y() * kBox.z() + kBox.x() * kBox.z());
   EXPECT_NEAR(M(0, kVolumeEnclosed), 2 * 0.02 * 0.04 / area, 0.3 * 2 * 0.02 * 0.04 / area);
+  // Pads flush with the faces (normals along the closing direction), and the faces fill the
+  // whole pad length (the box is 80 mm along the approach, the pads 40 mm): cos 1, depth 1.
+  EXPECT_GT(M(0, kPadContactCos), 0.95);
+  EXPECT_NEAR(M(0, kPadContactDepth), 1.0, 0.003 / spec.finger_length_m);
+}
+
+// The same box, the gripper backed off along -approach so that only the last 10 mm of the pads
+// (fingertip edge at y = p_y + L/2 = -30 mm) reach past the box's near face at y = -40 mm: the
+// deepest contact lies 10 mm past the fingertip edge, depth 10 mm / L.
+TEST(QualityMetricsTest, PadContactDepthIsHowFarTheObjectReachesPastTheFingertips) {
+  auto cloud = Prepare(testutil::SampleBox(kBox, Dense(20000)));
+  ASSERT_TRUE(cloud);
+  GripperSpec spec;
+  const double p_y = -0.5 * kBox.y() + 0.010 - 0.5 * spec.finger_length_m;
+  const Eigen::MatrixXd M = Metrics(*cloud, {MakeGrasp({0, p_y, 0}, {1, 0, 0}, {0, 1, 0}, 0.07),
+                                             MakeGrasp({0, p_y - 0.02, 0}, {1, 0, 0}, {0, 1, 0}, 0.07)});
+  ASSERT_EQ(M.rows(), 2);
+  EXPECT_NEAR(M(0, kPadContactDepth), 0.010 / spec.finger_length_m, 0.003 / spec.finger_length_m);
+  EXPECT_GT(M(0, kPadContactCos), 0.0);
+  // 20 mm further back the pads miss the box: no contact, both 0.
+  EXPECT_EQ(M(1, kPadContactDepth), 0.0);
+  EXPECT_EQ(M(1, kPadContactCos), 0.0);
 }
 
 TEST(QualityMetricsTest, CentredGraspAcrossACylinder) {
@@ -259,7 +285,8 @@ TEST(QualityMetricsTest, DeterministicFiniteAndBoundedOnKrylon) {
   EXPECT_EQ(A, B);
   ASSERT_TRUE(A.allFinite());
   for (int g = 0; g < A.rows(); ++g) {
-    for (int m : {kPointArrangement, kTriangleSize, kFingerExtension, kFingerSpread, kFingerLimit, kVolumeEnclosed}) {
+    for (int m : {kPointArrangement, kTriangleSize, kFingerExtension, kFingerSpread, kFingerLimit, kVolumeEnclosed,
+                  kPadContactCos, kPadContactDepth}) {
       EXPECT_GE(A(g, m), 0.0) << QualityMetricNames()[m];
       EXPECT_LE(A(g, m), 1.0) << QualityMetricNames()[m];
     }

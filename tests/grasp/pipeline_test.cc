@@ -85,7 +85,7 @@ TEST(PipelineTest, AnalyticSolidsGiveCollisionFreeOrderedDescribedGrasps) {
     EXPECT_EQ(plan->features.rows(), static_cast<Eigen::Index>(plan->grasps.size()));
     EXPECT_EQ(plan->features.cols(), static_cast<Eigen::Index>(FeatureNames().size()));
     EXPECT_EQ(plan->metrics.rows(), static_cast<Eigen::Index>(plan->grasps.size()));
-    EXPECT_EQ(plan->metrics.cols(), 12);
+    EXPECT_EQ(plan->metrics.cols(), static_cast<Eigen::Index>(QualityMetricNames().size()));
     EXPECT_TRUE(plan->features.allFinite());
     EXPECT_TRUE(plan->metrics.allFinite());
   }

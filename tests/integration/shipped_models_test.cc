@@ -88,7 +88,7 @@ TEST(ShippedModelsTest, MetricsOnlyForScoredGraspsGiveTheSameAnswer) {
         EXPECT_EQ(a.scores().p_success(), b.scores().p_success()) << cloud << " " << task << " rank " << i;
         EXPECT_EQ(a.scores().p_success_variance(), b.scores().p_success_variance());
         EXPECT_EQ(a.metrics_size(), 0);
-        EXPECT_EQ(b.metrics_size(), 12);
+        EXPECT_EQ(b.metrics_size(), 14);
         ++compared;
       }
     }
