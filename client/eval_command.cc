@@ -423,6 +423,7 @@ struct Tally {
     Json j = {{"clouds", clouds},
               {"answered", answered},
               {"top1_success", top1_success / n},
+              {"top1_success_answered", top1_success / std::max(1, answered)},
               {"top1_held", top1_held / n},
               {"topk_success", topk_success / n},
               {"top1_outcomes", top1_outcomes},
@@ -657,6 +658,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
 
   // Item 3: the service on DIR's clouds, simulated on the true meshes, judged by the teacher.
   std::map<std::string, std::map<std::string, Tally>> tallies;  // task -> method -> tally
+  std::map<std::string, Tally> pooled;  // method -> tally over all (cloud, task) pairs
   OutcomePool outcome_pool;
   Json clouds = Json::array();
   int cloud_index = 0;
@@ -724,6 +726,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
                                        label.ok() ? &*label : nullptr, &viewpoint, occlusion.get(), prepared.get(), &spec));
           }
           tallies[task][method].Add(list, data->success_threshold);
+          pooled[method].Add(list, data->success_threshold);
           outcome_pool.Add(cloud_index, method, list);
           per_method[method] = list;
         }
@@ -742,6 +745,9 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
     for (const auto& [method, tally] : methods) shake[task][method] = tally.ToJson();
   }
   report["shake"] = shake;
+  Json shake_pooled = Json::object();  // over every (cloud, task) pair
+  for (const auto& [method, tally] : pooled) shake_pooled[method] = tally.ToJson();
+  report["shake_pooled"] = shake_pooled;
   report["outcomes"] = outcome_pool.ToJson();
   report["clouds"] = clouds;
 

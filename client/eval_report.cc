@@ -368,6 +368,18 @@ std::string EvalSummaryMarkdown(const Json& report) {
          << Pct(t, "top1_success_and_satisfied") << " |\n";
     }
   }
+  if (report.contains("shake_pooled") && !report["shake_pooled"].empty()) {
+    md << "\nPooled over every (cloud, task) pair; *over answered* leaves the empty answers out.\n\n"
+       << "| method | pairs | answered | top-1 success | top-1 success over answered | top-1 held | top-1 satisfied |\n"
+       << "|---|---|---|---|---|---|---|\n";
+    for (const std::string& m : MethodsOf(report)) {
+      if (!report["shake_pooled"].contains(m)) continue;
+      const Json& t = report["shake_pooled"][m];
+      md << "| " << MethodLabel(m) << " | " << t["clouds"] << " | " << t["answered"] << " | " << Pct(t, "top1_success")
+         << " | " << Pct(t, "top1_success_answered") << " | " << Pct(t, "top1_held") << " | "
+         << Pct(t, "top1_satisfied") << " |\n";
+    }
+  }
   md << "\n";
   Outcomes(report, md);
 

@@ -20,18 +20,22 @@
 // without knowing the table, so without this step a flat object on a table (a knife, a pen)
 // would get almost no collision-free top grasps. EvaluateGrasps checks grasps as given.
 //
-// Deepening (PlanGrasps only, with CollisionOptions::require_grip): a candidate the grip rule
-// rejects (its pads would meet the object only at their fingertip edges, grip_check.h) is moved
-// along +approach in 4 mm steps, at most finger_length / 2, its width opened where needed to
-// 2 max |x| + width_margin of the points now between the pads (the section further in is often
-// wider: a chord of a cylinder grows toward the diameter); the first move that passes every
-// check replaces it, or a further one while it passes and its contacts are less than 10 mm past
-// the fingertips (on the held-out set 6-8 mm still gave 12 % DID_NOT_CLOSE, >= 10 mm 0-1.5 %). A
-// move that collides ends the search (further in only collides more). The random height of
-// paper 002 §2.3 is kept as the start; this is our addition: the contacts of 63 of the 92
-// collision-free candidates on held-out mug cloud o0_v0 (500 candidates, no scene table) lay less
-// than 6 mm past the fingertips, and rejecting them all left table_mug.pcd with 4 of 32 grasps
-// (14 with deepening; o0_v0: 29 -> 57 of 92).
+// Deepening (PlanGrasps only, with CollisionOptions::require_grip): a candidate whose pads meet
+// the object less than 12 mm past their fingertip edges (the grip rule rejects it below 6 mm,
+// grip_check.h) is moved along +approach in 4 mm steps, at most finger_length / 2, its width
+// opened where needed to 2 max |x| + width_margin of the points now between the pads (the section
+// further in is often wider: a chord of a cylinder grows toward the diameter). The deepest move
+// that passes every check replaces it, the search stopping at 12 mm or at the first move that
+// collides (further in only collides more); a rejected candidate with no passing move is dropped,
+// a kept one stays as it was. The random height of paper 002 §2.3 is kept as the start; this is
+// our addition. Why: the contacts of 63 of the 92 collision-free candidates on held-out mug cloud
+// o0_v0 (500 candidates, no scene table) lay less than 6 mm past the fingertips, and rejecting
+// them all left table_mug.pcd with 4 of 32 grasps (14 with deepening; o0_v0: 29 -> 57 of 92);
+// and in the reduced held-out evaluation (bench/README "Evaluation") top-5 grasps whose contacts
+// lay 4-8 mm past the fingertips held 75 % of their shake trials, 8-12 mm 83 %, 12-20 mm 95 %.
+// Deepening the kept ones below 12 mm too (it was: only the rejected ones, to 10 mm) raised the
+// top-1 success of random collision-free candidates from 72.1 to 74.5 % and of the default
+// task-aware order from 69.4 to 73.0 % (same held-out clouds, zoo regenerated).
 //
 // Without normals `antipodal` is 0.5 (neutral). Ties are broken by the candidate id, so the order
 // is a pure function of (cloud, options, seed).
@@ -111,7 +115,7 @@ std::optional<Grasp> RetreatFromTable(const Grasp& grasp, const GripperSpec& spe
 
 constexpr double kDeepenStep = 0.004;
 
-constexpr double kDeepenTargetDepth = 0.010;
+constexpr double kDeepenTargetDepth = 0.012;
 
 // The width a grasp at `grasp`'s pose needs: 2 max_i |x_i| + margin over the points between the
 // pads opened to max_width (x_i = (q_i - p).closing), at least grasp.width_m; 0 if more than
@@ -129,9 +133,14 @@ double WidthNeeded(const PreparedCloud& cloud, const Grasp& grasp, const Gripper
   return width <= spec.max_width_m ? width : 0.0;
 }
 
+// The deepest pose along +approach (4 mm steps, at most L/2) that passes every check, stopping at
+// kDeepenTargetDepth or at the first move that collides; only a pose deeper than `start_depth_m`
+// (the grasp's own contact depth if it passes, else < 0) counts.
 std::optional<Grasp> Deepen(const PreparedCloud& cloud, const Grasp& grasp, const GripperSpec& spec,
-                            const CollisionChecker& checker, double width_margin) {
+                            const CollisionChecker& checker, double width_margin, double start_depth_m) {
   std::optional<Grasp> found;
+  double best_depth = start_depth_m;
+  bool passed = start_depth_m >= 0.0;
   std::vector<std::uint32_t> inside;
   RegionScratch scratch;
   for (double s = kDeepenStep; s <= 0.5 * spec.finger_length_m + 1e-9; s += kDeepenStep) {
@@ -143,9 +152,13 @@ std::optional<Grasp> Deepen(const PreparedCloud& cloud, const Grasp& grasp, cons
     GripContacts grip;
     const RejectReason r = checker.Check(moved, &grip);
     if (r == RejectReason::kOk) {
-      found = moved;
-      if (grip.contact_depth_m >= kDeepenTargetDepth) break;
-    } else if (found || r != RejectReason::kEmptyClosingRegion) {
+      passed = true;
+      if (grip.contact_depth_m > best_depth) {
+        found = moved;
+        best_depth = grip.contact_depth_m;
+      }
+      if (best_depth >= kDeepenTargetDepth) break;
+    } else if (passed || r != RejectReason::kEmptyClosingRegion) {
       break;
     }
   }
@@ -168,18 +181,23 @@ void CheckAndScore(const PreparedCloud& cloud, const CollisionChecker& checker, 
         std::vector<std::uint32_t> inside;
         RegionScratch scratch;
         for (std::size_t i = begin; i < end; ++i) {
-          (*reasons)[i] = checker.Check(grasps[i]);
+          GripContacts grip;
+          (*reasons)[i] = checker.Check(grasps[i], &grip);
           if (adjust && (*reasons)[i] == RejectReason::kCollidesWithScene && table != nullptr) {
             if (std::optional<Grasp> moved = RetreatFromTable(grasps[i], spec, *table, checker.options())) {
-              const RejectReason again = checker.Check(*moved);
+              const RejectReason again = checker.Check(*moved, &grip);
               if (again == RejectReason::kOk) {
                 grasps[i] = *moved;
                 (*reasons)[i] = again;
               }
             }
           }
-          if (adjust && (*reasons)[i] == RejectReason::kEmptyClosingRegion && checker.options().require_grip) {
-            if (std::optional<Grasp> moved = Deepen(cloud, grasps[i], spec, checker, width_margin)) {
+          // Deepen what the grip rule rejects, and what it keeps with contacts short of the target.
+          const bool rejected_grip = (*reasons)[i] == RejectReason::kEmptyClosingRegion;
+          const bool shallow = (*reasons)[i] == RejectReason::kOk && grip.contact_depth_m < kDeepenTargetDepth;
+          if (adjust && checker.options().require_grip && (rejected_grip || shallow)) {
+            if (std::optional<Grasp> moved = Deepen(cloud, grasps[i], spec, checker, width_margin,
+                                                    shallow ? grip.contact_depth_m : -1.0)) {
               grasps[i] = *moved;
               (*reasons)[i] = RejectReason::kOk;
             }

@@ -123,11 +123,11 @@ PlanOptions Options(std::uint64_t seed, bool grip) {
 }
 
 // table_mug.pcd (a Kinect view with its table) and krylon.pcd (a segmented spray can): the rule
-// keeps every candidate whose contacts already lie past the fingertips as it was, moves some of
-// the others further in along their approach (PlanGrasps' deepening, in 4 mm steps), and drops
-// the rest.
+// keeps every candidate whose contacts lie at least 12 mm past the fingertips as it was, moves
+// the shallower ones further in along their approach where that is free (PlanGrasps' deepening,
+// in 4 mm steps), and drops those still under 6 mm.
 TEST(GripPlanTest, RealCloudsKeepOnlyGraspsWithContactsPastTheFingertips) {
-  int moved_total = 0;
+  int moved_total = 0, deepened_passing = 0;
   for (const char* name : {"table_mug.pcd", "krylon.pcd"}) {
     SCOPED_TRACE(name);
     absl::StatusOr<PointCloud> cloud = ReadCloudFile(std::string(GRASPD_TEST_DATA_DIR) + "/" + name);
@@ -141,10 +141,12 @@ TEST(GripPlanTest, RealCloudsKeepOnlyGraspsWithContactsPastTheFingertips) {
     absl::StatusOr<std::unique_ptr<PreparedCloud>> prepared = Preprocess(*cloud, on.preprocess);
     ASSERT_TRUE(prepared.ok());
     std::map<std::uint32_t, const Grasp*> before;
+    std::map<std::uint32_t, double> depth_before;
     std::set<std::uint32_t> shallow;
     for (const PlannedGrasp& g : without->grasps) {
       before[g.grasp.id] = &g.grasp;
       const GripContacts grip = AnalyzeGrip(**prepared, g.grasp, spec);
+      depth_before[g.grasp.id] = grip.contact_depth_m;
       if (!grip.has_contact || grip.contact_depth_m < on.collision.min_contact_depth_m) shallow.insert(g.grasp.id);
     }
     std::size_t kept_shallow = 0;
@@ -167,6 +169,12 @@ TEST(GripPlanTest, RealCloudsKeepOnlyGraspsWithContactsPastTheFingertips) {
       if (shallow.count(g.grasp.id)) {
         ++kept_shallow;
         EXPECT_GT(s, 0.0) << "grasp " << g.grasp.id;
+      } else if (s > 0.0) {
+        // A grasp the rule keeps moves in only while its contacts lie less than 12 mm past the
+        // fingertips, and only to where they lie deeper.
+        ++deepened_passing;
+        EXPECT_LT(depth_before[g.grasp.id], 0.012) << "grasp " << g.grasp.id;
+        EXPECT_GT(grip.contact_depth_m, depth_before[g.grasp.id]) << "grasp " << g.grasp.id;
       } else {
         EXPECT_EQ(s, 0.0) << "grasp " << g.grasp.id;
         EXPECT_EQ(g.grasp.width_m, old.width_m) << "grasp " << g.grasp.id;
@@ -179,6 +187,7 @@ TEST(GripPlanTest, RealCloudsKeepOnlyGraspsWithContactsPastTheFingertips) {
     if (std::string(name) == "table_mug.pcd") EXPECT_GT(shallow.size(), kept_shallow);  // some are dropped
   }
   EXPECT_GT(moved_total, 0);
+  EXPECT_GT(deepened_passing, 0);
 }
 
 }  // namespace

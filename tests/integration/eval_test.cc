@@ -104,6 +104,8 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   // Item 3: every aggregate follows from the per-grasp records of the clouds.
   ASSERT_EQ(r["clouds"].size(), 2u);
   std::map<std::string, std::map<std::string, std::pair<double, int>>> top1;  // task -> method -> (sum, clouds)
+  std::map<std::string, std::pair<double, int>> pooled_answered;                 // method -> (sum, answered pairs)
+  std::map<std::string, int> pooled_pairs;                                       // method -> pairs
   std::map<std::string, std::map<std::pair<std::string, int>, Json>> distinct;   // method -> (cloud, id) -> outcomes
   for (const Json& cloud : r["clouds"]) {
     for (const auto& [task, per_method] : cloud["tasks"].items()) {
@@ -113,6 +115,11 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
         auto& [sum, clouds] = top1[task][m];
         ++clouds;
         if (!grasps.empty()) sum += grasps[0]["success_rate"].get<double>();
+        ++pooled_pairs[m];
+        if (!grasps.empty()) {
+          pooled_answered[m].first += grasps[0]["success_rate"].get<double>();
+          ++pooled_answered[m].second;
+        }
         for (const Json& g : grasps) {
           EXPECT_GE(g["success_rate"].get<double>(), 0.0);
           EXPECT_LE(g["success_rate"].get<double>(), 1.0);
@@ -141,6 +148,16 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
       EXPECT_LE(top1_trials, 2 * acc.second) << task << " " << m;  // 2 trials per answered cloud
     }
   }
+  // Pooled over every (cloud, task) pair, with and without the empty answers.
+  for (const auto& [m, pairs] : pooled_pairs) {
+    const Json& p = r["shake_pooled"][m];
+    const auto [sum, answered] = pooled_answered[m];
+    EXPECT_EQ(p["clouds"], pairs) << m;
+    EXPECT_EQ(p["answered"], answered) << m;
+    EXPECT_NEAR(p["top1_success"].get<double>(), sum / pairs, 1e-12) << m;
+    EXPECT_NEAR(p["top1_success_answered"].get<double>(), answered > 0 ? sum / answered : 0.0, 1e-12) << m;
+  }
+  EXPECT_THAT(run.out, HasSubstr("| method | pairs | answered | top-1 success | top-1 success over answered |"));
   // The outcome breakdown: trial counts per method over the distinct grasps, as the records say.
   for (const auto& [m, grasps] : distinct) {
     std::map<std::string, int> expected;
