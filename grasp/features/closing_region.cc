@@ -27,7 +27,9 @@ void PointsInClosingRegion(const PreparedCloud& cloud, const Grasp& grasp, const
   };
   if (cloud.tree) {
     const float radius = half.norm() * 1.0001f;
-    cloud.tree->Radius(p_CG, radius, &scratch->candidates, &scratch->squared_distances);
+    // Unsorted: the hits are sorted by index below, so sorting them by distance first is wasted
+    // (it was 9 % of PlanGrasps on a 20k-point cloud, bench/README "ScoreGrasps").
+    cloud.tree->Radius(p_CG, radius, &scratch->candidates, &scratch->squared_distances, /*sorted=*/false);
     for (std::uint32_t i : scratch->candidates) {
       if (inside(points[i])) indices->push_back(i);
     }
