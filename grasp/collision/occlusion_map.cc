@@ -116,15 +116,41 @@ double OcclusionMap::OccludedFraction(const OrientedBox& box, double step_m, dou
   }
   const int total = n[0] * n[1] * n[2];
   const double allowed = stop_above * total;
+  // The samples' camera-frame coordinates a = (d.e1, d.e2, d.f), d = x - viewpoint, are affine in
+  // the grid indices: a = a0 + i A_0 + j A_1 + l A_2. Stepping them costs three additions per
+  // sample instead of a rotation and three dot products; the occlusion test then needs one
+  // reciprocal (u = a_x / a_z, w = a_y / a_z) and compares squared ranges, so no square root:
+  //   margin < |a| - r_s <= max_depth  <=>  (r_s + margin)^2 < |a|^2 <= (r_s + max_depth)^2.
+  // Same verdict as Occluded() up to rounding at the pixel and depth boundaries.
+  Eigen::Matrix3d to_camera;
+  to_camera.row(0) = e1_.transpose();
+  to_camera.row(1) = e2_.transpose();
+  to_camera.row(2) = f_.transpose();
+  Eigen::Vector3d first_local, step[3];
+  for (int k = 0; k < 3; ++k) {
+    first_local[k] = (0.5 / n[k] - 0.5) * box.size[k];
+    step[k] = to_camera * box.rotation.col(k) * (box.size[k] / n[k]);
+  }
+  const Eigen::Vector3d a0 = to_camera * (box.center + box.rotation * first_local - viewpoint_);
+  const double inv_pix = 1.0 / options_.pixel_angle_rad;
+  const double margin = options_.surface_margin_m, max_depth = options_.max_depth_m;
   int occluded = 0;
   for (int i = 0; i < n[0]; ++i) {
     for (int j = 0; j < n[1]; ++j) {
-      for (int l = 0; l < n[2]; ++l) {
-        const Eigen::Vector3d local(((i + 0.5) / n[0] - 0.5) * box.size.x(), ((j + 0.5) / n[1] - 0.5) * box.size.y(),
-                                    ((l + 0.5) / n[2] - 0.5) * box.size.z());
-        if (Occluded(box.center + box.rotation * local) && ++occluded > allowed) {
-          return static_cast<double>(occluded) / total;
-        }
+      Eigen::Vector3d a = a0 + i * step[0] + j * step[1];
+      for (int l = 0; l < n[2]; ++l, a += step[2]) {
+        if (!(a.z() > 1e-9)) continue;
+        const double inv_z = 1.0 / a.z();
+        const double c = std::floor((a.x() * inv_z - u0_) * inv_pix);
+        const double r = std::floor((a.y() * inv_z - w0_) * inv_pix);
+        if (!(c >= 0 && c < cols_ && r >= 0 && r < rows_)) continue;
+        const double surface = ranges_[static_cast<std::size_t>(r) * cols_ + static_cast<std::size_t>(c)];
+        if (!std::isfinite(surface)) continue;
+        const double range2 = a.squaredNorm();
+        const double near = surface + margin;
+        if (!(range2 > near * near)) continue;
+        if (max_depth > 0 && range2 > (surface + max_depth) * (surface + max_depth)) continue;
+        if (++occluded > allowed) return static_cast<double>(occluded) / total;
       }
     }
   }

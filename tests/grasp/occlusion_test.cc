@@ -4,10 +4,13 @@
 
 #include "grasp/collision/occlusion_map.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <set>
 #include <string>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "grasp/collision/collision_checker.h"
@@ -88,6 +91,68 @@ TEST(OcclusionMapTest, FractionOfABoxHalfBehindTheWallEdge) {
   // Early stop: more than the allowed share, counting stops (result still above it).
   EXPECT_GT(map.OccludedFraction(box, 0.002, 0.1), 0.1);
   EXPECT_EQ(map.OccludedFraction({{0.0, 0.0, 0.4}, Eigen::Matrix3d::Identity(), {0.02, 0.02, 0.02}}, 0.002), 0.0);
+}
+
+// The box's fraction steps the samples' camera coordinates and compares squared ranges; it must
+// agree with counting Occluded() at the same sample centres (up to a sample or two that sit on a
+// pixel or depth boundary), on a real view and random boxes around the object.
+int BruteForceOccluded(const OcclusionMap& map, const OrientedBox& box, double step_m, int* total) {
+  int n[3];
+  for (int k = 0; k < 3; ++k) n[k] = std::max(2, static_cast<int>(std::ceil(box.size[k] / step_m)));
+  *total = n[0] * n[1] * n[2];
+  int occluded = 0;
+  for (int i = 0; i < n[0]; ++i) {
+    for (int j = 0; j < n[1]; ++j) {
+      for (int l = 0; l < n[2]; ++l) {
+        const Eigen::Vector3d local(((i + 0.5) / n[0] - 0.5) * box.size.x(), ((j + 0.5) / n[1] - 0.5) * box.size.y(),
+                                    ((l + 0.5) / n[2] - 0.5) * box.size.z());
+        occluded += map.Occluded(box.center + box.rotation * local);
+      }
+    }
+  }
+  return occluded;
+}
+
+TEST(OcclusionMapTest, BoxFractionMatchesPerSampleCountOnARealView) {
+  absl::StatusOr<PointCloud> cloud = ReadCloudFile(std::string(GRASPD_TEST_DATA_DIR) + "/table_mug.pcd");
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  PreprocessOptions po;
+  po.remove_table_plane = true;
+  absl::StatusOr<std::unique_ptr<PreparedCloud>> prepared = Preprocess(*cloud, po);
+  ASSERT_TRUE(prepared.ok()) << prepared.status();
+  const std::vector<Eigen::Vector3f>& pts = (*prepared)->cloud.points;
+  ASSERT_GT(pts.size(), 100u);
+  for (const double max_depth : {0.0, 0.03}) {
+    OcclusionMapOptions o;
+    o.max_depth_m = max_depth;
+    const OcclusionMap map(**prepared, o);
+    ASSERT_FALSE(map.empty());
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<std::size_t> pick(0, pts.size() - 1);
+    std::uniform_real_distribution<double> offset(-0.05, 0.05), extent(0.005, 0.08);
+    int boxes_with_shadow = 0, boxes_in_the_clear = 0, mismatched_samples = 0, samples = 0;
+    for (int b = 0; b < 300; ++b) {
+      OrientedBox box;
+      box.center = pts[pick(rng)].cast<double>() + Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
+      box.rotation = Eigen::Quaterniond(Eigen::Vector4d(offset(rng), offset(rng), offset(rng), offset(rng)).normalized())
+                         .toRotationMatrix();
+      box.size = {extent(rng), extent(rng), extent(rng)};
+      int total = 0;
+      const int expected = BruteForceOccluded(map, box, 0.0045, &total);
+      const double fraction = map.OccludedFraction(box, 0.0045);
+      const int got = static_cast<int>(std::lround(fraction * total));
+      EXPECT_LE(std::abs(got - expected), 2) << "box " << b << ": " << got << " vs " << expected << " of " << total;
+      mismatched_samples += std::abs(got - expected);
+      samples += total;
+      boxes_with_shadow += expected > 0;
+      boxes_in_the_clear += expected == 0;
+      // The early stop reports more than the allowed share exactly when the full count does.
+      EXPECT_EQ(map.OccludedFraction(box, 0.0045, 0.05) > 0.05, fraction > 0.05) << "box " << b;
+    }
+    EXPECT_GT(boxes_with_shadow, 30) << "max_depth " << max_depth;  // the test sees both verdicts
+    EXPECT_GT(boxes_in_the_clear, 30) << "max_depth " << max_depth;
+    EXPECT_LE(mismatched_samples, samples / 10000) << "max_depth " << max_depth;
+  }
 }
 
 // A cylinder (r = 3 cm, h = 15 cm, axis z) seen from +x: only its front half is in the cloud.
