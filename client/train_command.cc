@@ -86,6 +86,13 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
       c.push_back({{"lambda", r.shrinkage_grid[i]}, {"grouped_cv_accuracy", r.shrinkage_cv_accuracy[i]}});
     }
     selection["lmnn_shrinkage_candidates"] = c;
+    nlohmann::json t = nlohmann::json::array();
+    for (std::size_t i = 0; i < r.vote_threshold_cv_satisfied.size(); ++i) {
+      t.push_back({{"min_positive", i + 1},
+                   {"grouped_cv_answered", r.vote_threshold_cv_answered[i]},
+                   {"grouped_cv_top1_satisfied", r.vote_threshold_cv_satisfied[i]}});
+    }
+    selection["vote_threshold_candidates"] = t;
   }
   if (r.gp_selection_folds_used > 0) {
     nlohmann::json c = nlohmann::json::array();
@@ -98,6 +105,7 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
     selection["gp_variant_candidates"] = c;
   }
   selection["lmnn_shrinkage"] = r.lmnn_shrinkage;
+  selection["knn_min_positive"] = r.knn_min_positive;  // 0 = majority rule
   selection["gp_num_selected_metrics"] = r.gp_variant.num_selected_metrics;
   selection["gp_num_components"] = r.gp_variant.num_components;
   out["grouped_selection"] = selection;
@@ -364,6 +372,13 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
       out << absl::StrFormat(" %g:%.3f", report.shrinkage_grid[i], report.shrinkage_cv_accuracy[i]);
     }
     out << absl::StrFormat(" -> lambda %g\n", report.lmnn_shrinkage);
+    if (!report.vote_threshold_cv_satisfied.empty()) {
+      out << "  grouped CV top-1 satisfied by vote threshold:";
+      for (std::size_t i = 0; i < report.vote_threshold_cv_satisfied.size(); ++i) {
+        out << absl::StrFormat(" %d:%.3f", i + 1, report.vote_threshold_cv_satisfied[i]);
+      }
+      out << " -> " << report.knn_min_positive << " of " << report.vote_threshold_cv_satisfied.size() << "\n";
+    }
   }
   if (report.gp_selection_folds_used > 0) {
     out << "  grouped CV GP AUC by metrics x components:";

@@ -1,5 +1,6 @@
 #include "server/task_model_file.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,7 @@ grasp::v1::TaskModel TaskModelToProto(const models::TrainedTaskModel& m) {
   ToProto(m.feature_sd, f->mutable_sd());
   ToProto(m.metric_diagonal, f->mutable_lmnn_diagonal());
   f->set_knn_k(static_cast<std::uint32_t>(m.knn_k));
+  f->set_knn_min_positive(static_cast<std::uint32_t>(std::max(0, m.knn_min_positive)));
   ToProto(m.demonstrations, f->mutable_demonstrations());
   for (Eigen::Index i = 0; i < m.demonstration_labels.size(); ++i) f->add_demonstration_labels(m.demonstration_labels[i]);
   ToProto(m.kde_bandwidths, f->mutable_kde_bandwidths());
@@ -131,6 +133,11 @@ absl::StatusOr<models::TrainedTaskModel> TaskModelFromProto(const grasp::v1::Tas
     return absl::InvalidArgumentError(absl::StrCat("knn_k ", f.knn_k(), " / kde_k ", f.kde_k(), " out of range"));
   }
   m.knn_k = static_cast<int>(f.knn_k());
+  if (f.knn_min_positive() > f.knn_k()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("knn_min_positive ", f.knn_min_positive(), " exceeds knn_k ", f.knn_k()));
+  }
+  m.knn_min_positive = static_cast<int>(f.knn_min_positive());
   absl::StatusOr<Eigen::MatrixXd> demos = FromProto(f.demonstrations(), "demonstrations");
   if (!demos.ok()) return demos.status();
   m.demonstrations = *std::move(demos);

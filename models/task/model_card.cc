@@ -47,6 +47,20 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
                                             rep.shrinkage_grid[c] == rep.lmnn_shrinkage ? "chosen" : ""));
     }
     absl::StrAppend(&out, "\n");
+    if (!rep.vote_threshold_cv_satisfied.empty()) {
+      absl::StrAppend(&out, "k-NN vote threshold (accept with >= t of ", m.knn_k,
+                      " positive neighbours), at that lambda: each held-out object's accepted rows ranked by the "
+                      "fold's KDE, top-1 satisfied when task-compatible (no accepted row: not). The majority stays "
+                      "unless another t satisfies more objects.\n\n| t | objects answered | top-1 satisfied | |\n"
+                      "|---|---|---|---|\n");
+      for (std::size_t t = 0; t < rep.vote_threshold_cv_satisfied.size(); ++t) {
+        const int threshold = static_cast<int>(t) + 1;
+        absl::StrAppend(&out, absl::StrFormat("| %d | %.3f | %.3f | %s |\n", threshold, rep.vote_threshold_cv_answered[t],
+                                              rep.vote_threshold_cv_satisfied[t],
+                                              threshold == m.knn_min_positive ? "chosen" : ""));
+      }
+      absl::StrAppend(&out, "\n");
+    }
   } else {
     absl::StrAppend(&out, absl::StrFormat("No grouped selection of the LMNN shrinkage (no groups); lambda = %g.\n\n",
                                           rep.lmnn_shrinkage));

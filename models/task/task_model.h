@@ -7,7 +7,9 @@
 //   features   x (D)  -> z = standardized x (Standardizer: (x - mean) / sd, histograms unchanged,
 //                        paper 002 §3.2)
 //   k-NN filter        k nearest demonstrations of z in D_M, M = diag(metric_diagonal)
-//                      (002 §2.1 Eq. 2); vote = fraction of positive neighbours
+//                      (002 §2.1 Eq. 2); vote = fraction of positive neighbours; accepted
+//                      iff the majority is positive (002's rule), or, when
+//                      knn_min_positive > 0, iff at least that many neighbours are
 //   KDE rank           Eq. 1 over the kde_k nearest *positive* demonstrations, Sigma = diag(h^2)
 //   metrics    q (12) -> q_sel = q[selected_metrics] (Welch t-test selection, 003 §V.C)
 //                     -> u = PCA scores ((q_sel - pca_mean) / pca_scale) V (003 §II)
@@ -46,6 +48,10 @@ struct TrainedTaskModel {
   Eigen::VectorXd feature_sd;                ///< D (1 for histogram / constant columns)
   Eigen::VectorXd metric_diagonal;           ///< D, LMNN M = diag(m), m >= 0
   int knn_k = 5;
+  /// Vote threshold of the filter: accept iff >= this many of the k neighbours are positive.
+  /// 0 = the majority rule with KnnClassifier's tie rule (002; files written before the field).
+  /// The trainer chooses it by object-grouped CV (trainer.h step 5c).
+  int knn_min_positive = 0;
   Eigen::MatrixXd demonstrations;            ///< n x D, standardized
   Eigen::VectorXi demonstration_labels;      ///< n, 1 = task-compatible, 0 = not
   Eigen::VectorXd kde_bandwidths;            ///< D, embedded units (0 for inactive dimensions)

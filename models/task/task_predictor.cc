@@ -42,6 +42,9 @@ absl::Status CheckFeatureSection(const TrainedTaskModel& m) {
     return s;
   }
   if (m.knn_k < 1 || m.kde_k < 1) return Invalid(absl::StrCat("k must be >= 1 (knn ", m.knn_k, ", kde ", m.kde_k, ")"));
+  if (m.knn_min_positive < 0 || m.knn_min_positive > m.knn_k) {
+    return Invalid(absl::StrCat("knn_min_positive ", m.knn_min_positive, " must be in [0, knn_k = ", m.knn_k, "]"));
+  }
   if (!m.metric_diagonal.allFinite() || (m.metric_diagonal.array() < 0.0).any() ||
       !(m.metric_diagonal.array() > 0.0).any()) {
     return Invalid("lmnn_diagonal must be finite, >= 0, with at least one positive entry");
@@ -278,8 +281,13 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
   knn_.index().SearchEmbeddedWithSubset(Zq, knn_.k(), positive_rows_, kde_.k(), &all, &positives,
                                         knn_.VoteIsOrderFree() ? NeighbourOrder::kSet : NeighbourOrder::kExact);
   const KnnPrediction knn = knn_.PredictFromNeighbours(all);
-  out.knn_label = knn.labels;
   out.knn_vote = knn.votes.col(positive_column_);
+  if (model_.knn_min_positive > 0) {
+    // Counts, not fractions, against the threshold (votes are count / k' with k' = min(k, n)).
+    out.knn_label = ((out.knn_vote.array() * all.k()).round() >= model_.knn_min_positive).cast<int>();
+  } else {
+    out.knn_label = knn.labels;
+  }
   // Step 7: Eq. 1 over the kde_k nearest positives.
   // The KDE's neighbours as rows of the filter's index (the same embedded demonstrations, just
   // read by the search), not of the ranker's own copy.

@@ -4,7 +4,9 @@
 //   z(q) = standardized features, clipped to +-3 sd (Standardizer::TransformClipped)
 //   6. filter: k-NN vote in the LMNN metric (paper 002 §2.1, Eq. 2-3; k = knn_k)
 //        vote(q)   = #{positive demonstrations among the k nearest of z(q)} / k
-//        label(q)  = majority class (KnnClassifier's tie rule); accepted <=> label == 1
+//        label(q)  = 1 iff k vote(q) >= knn_min_positive (the model's vote threshold, chosen
+//                    by grouped CV); knn_min_positive = 0: the majority class
+//                    (KnnClassifier's tie rule). accepted <=> label == 1
 //   7. rank:   log p(z(q) | X_t), Eq. 1, over the kde_k nearest positive demonstrations
 //   8. score:  P(success) = integral sigma(f) N(f; f*, V*) df on the PCA projection of the
 //              t-test-selected metrics (paper 003 §IV.B, §V.C)

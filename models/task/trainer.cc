@@ -173,8 +173,57 @@ bool HasBothClasses(const Eigen::VectorXi& labels, int min_per_class) {
   return ones >= min_per_class && labels.size() - ones >= min_per_class;
 }
 
+// One held-out row of the grouped CV, as step 5c needs it: its object, its label, how many of
+// its k neighbours are positive, and its KDE log-likelihood (Eq. 1) under the fold's fit.
+struct OutOfFoldVote {
+  int group = 0;
+  int label = 0;
+  int positives = 0;
+  double kde = 0.0;
+};
+
+// Step 5c (our addition, see the header): for every threshold t = 1..k, the share of held-out
+// objects whose best accepted row by KDE (ties: the earlier row) is task-compatible; an object
+// with no accepted row counts as not satisfied, like an empty answer.
+void ScoreVoteThresholds(const std::vector<OutOfFoldVote>& rows, int k, TrainingReport* report) {
+  std::vector<int> groups;
+  for (const OutOfFoldVote& r : rows) groups.push_back(r.group);
+  std::sort(groups.begin(), groups.end());
+  groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
+  report->vote_threshold_cv_satisfied.assign(static_cast<std::size_t>(k), 0.0);
+  report->vote_threshold_cv_answered.assign(static_cast<std::size_t>(k), 0.0);
+  if (groups.empty()) return;
+  for (int t = 1; t <= k; ++t) {
+    int satisfied = 0, answered = 0;
+    for (int g : groups) {
+      const OutOfFoldVote* best = nullptr;
+      for (const OutOfFoldVote& r : rows) {
+        if (r.group == g && r.positives >= t && (best == nullptr || r.kde > best->kde)) best = &r;
+      }
+      answered += best != nullptr;
+      satisfied += best != nullptr && best->label == 1;
+    }
+    report->vote_threshold_cv_satisfied[static_cast<std::size_t>(t - 1)] =
+        static_cast<double>(satisfied) / static_cast<double>(groups.size());
+    report->vote_threshold_cv_answered[static_cast<std::size_t>(t - 1)] =
+        static_cast<double>(answered) / static_cast<double>(groups.size());
+  }
+  // The majority (002's rule) unless another threshold satisfies strictly more objects; among
+  // those, the strictest.
+  const int majority = k / 2 + 1;
+  int chosen = majority;
+  for (int t = k; t >= 1; --t) {
+    if (report->vote_threshold_cv_satisfied[static_cast<std::size_t>(t - 1)] >
+        report->vote_threshold_cv_satisfied[static_cast<std::size_t>(chosen - 1)]) {
+      chosen = t;
+    }
+  }
+  report->knn_min_positive = chosen;
+}
+
 // Step 5a (our addition, see the header): pooled out-of-fold k-NN accuracy of every shrinkage
 // candidate on object-grouped folds; LMNN (002 §2.1) fitted per fold on the training part.
+// Also collects step 5c's out-of-fold votes and KDE values per candidate.
 absl::Status SelectShrinkage(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels, const Eigen::VectorXi& groups,
                              const std::vector<bool>& mask, const LmnnOptions& lmnn, const TrainOptions& options,
                              TrainingReport* report) {
@@ -183,6 +232,9 @@ absl::Status SelectShrinkage(const Eigen::MatrixXd& X, const Eigen::VectorXi& la
   if (!folds.ok()) return folds.status();
   const std::vector<double>& grid = options.lmnn_shrinkage_grid;
   std::vector<long> correct(grid.size(), 0);
+  std::vector<std::vector<OutOfFoldVote>> votes(grid.size());
+  KdeOptions kde_options = options.kde;
+  kde_options.k = options.k;
   long tested = 0;
   for (std::size_t f = 0; f < folds->size(); ++f) {
     const TrainTestSplit& fold = (*folds)[f];
@@ -201,11 +253,27 @@ absl::Status SelectShrinkage(const Eigen::MatrixXd& X, const Eigen::VectorXi& la
     o.seed = lmnn.seed + 7919 * (f + 1);
     absl::StatusOr<LmnnResult> fit = FitLmnnDiagonal(Ztr, ytr, o);
     if (!fit.ok()) return fit.status();
+    std::vector<int> train_positives;
+    for (Eigen::Index i = 0; i < ytr.size(); ++i) {
+      if (ytr[i] == 1) train_positives.push_back(static_cast<int>(i));
+    }
     for (std::size_t c = 0; c < grid.size(); ++c) {
-      absl::StatusOr<KnnClassifier> knn =
-          KnnClassifier::Create(Ztr, ytr, ShrinkTowardEuclidean(fit->diagonal, Ztr, grid[c]), options.k);
+      const Eigen::VectorXd diagonal = ShrinkTowardEuclidean(fit->diagonal, Ztr, grid[c]);
+      absl::StatusOr<KnnClassifier> knn = KnnClassifier::Create(Ztr, ytr, diagonal, options.k);
       if (!knn.ok()) return knn.status();
-      correct[c] += (knn->Predict(Zte).labels.array() == yte.array()).count();
+      const NeighbourTable nb = knn->index().Search(Zte, knn->k());
+      const KnnPrediction predicted = knn->PredictFromNeighbours(nb);
+      correct[c] += (predicted.labels.array() == yte.array()).count();
+      if (!options.select_vote_threshold) continue;
+      absl::StatusOr<KdeRanker> kde = KdeRanker::Fit(SelectRows(Ztr, train_positives), diagonal, kde_options);
+      if (!kde.ok()) return kde.status();
+      const Eigen::VectorXd log_lik = kde->LogLikelihood(Zte);
+      const int positive_column = knn->ClassColumn(1);
+      for (Eigen::Index i = 0; i < yte.size(); ++i) {
+        const double vote = positive_column < 0 ? 0.0 : predicted.votes(i, positive_column);
+        votes[c].push_back({groups[fold.test[static_cast<std::size_t>(i)]], yte[i],
+                            static_cast<int>(std::lround(vote * nb.k())), log_lik[i]});
+      }
     }
     tested += static_cast<long>(yte.size());
     ++report->knn_selection_folds_used;
@@ -219,6 +287,7 @@ absl::Status SelectShrinkage(const Eigen::MatrixXd& X, const Eigen::VectorXi& la
     if (correct[c] > correct[static_cast<std::size_t>(best)]) best = static_cast<int>(c);  // ties: smaller lambda
   }
   report->lmnn_shrinkage = grid[static_cast<std::size_t>(best)];
+  if (options.select_vote_threshold) ScoreVoteThresholds(votes[static_cast<std::size_t>(best)], options.k, report);
   return absl::OkStatus();
 }
 
@@ -526,6 +595,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   model.feature_sd = standardizer->sd();
   model.metric_diagonal = diagonal;
   model.knn_k = options.k;
+  model.knn_min_positive = report.knn_min_positive;  // 0 (majority) unless step 5c chose one
   model.demonstrations = Z;
   model.demonstration_labels = data.task_labels;
   model.kde_bandwidths = kde->bandwidths();
@@ -611,6 +681,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   opt["num_components"] = absl::StrCat(gp_train_options.num_components);
   opt["lmnn_shrinkage"] = absl::StrCat(report.lmnn_shrinkage);
   opt["grouped_selection"] = group_knn ? "true" : "false";
+  opt["knn_min_positive"] = report.knn_min_positive > 0 ? absl::StrCat(report.knn_min_positive) : "majority";
   if (group_knn || group_gp) opt["selection_folds"] = absl::StrCat(options.selection_folds);
   if (group_knn) {
     std::string grid;
@@ -636,6 +707,10 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     met["grouped_cv_folds_used"] = report.knn_selection_folds_used;
     for (std::size_t c = 0; c < report.shrinkage_grid.size(); ++c) {
       met[absl::StrCat("grouped_cv_knn_accuracy/lambda_", report.shrinkage_grid[c])] = report.shrinkage_cv_accuracy[c];
+    }
+    for (std::size_t t = 0; t < report.vote_threshold_cv_satisfied.size(); ++t) {
+      met[absl::StrCat("grouped_cv_top1_satisfied/min_positive_", t + 1)] = report.vote_threshold_cv_satisfied[t];
+      met[absl::StrCat("grouped_cv_answered/min_positive_", t + 1)] = report.vote_threshold_cv_answered[t];
     }
   }
   if (group_gp && report.gp_selection_folds_used > 0) {

@@ -32,8 +32,18 @@
 //           (metric_groups); the variant with the highest pooled out-of-fold AUC (Mann-Whitney,
 //           003 §III.C) wins, ties to the earlier (smaller) grid entry. A variant whose fit
 //           fails in a fold is out of the running.
+//        c. Vote threshold of the filter (select_vote_threshold): with the chosen lambda's
+//           fold fits (k-NN and a KDE over the fold's positives, Eq. 1), each held-out object
+//           is answered as a request would be: its rows with >= t positive neighbours are
+//           accepted and the one with the highest KDE log-likelihood is its top-1; the object
+//           is satisfied when that row is task-compatible (no accepted row = not satisfied).
+//           The majority t = k/2 + 1 (002's rule) stays unless another t satisfies strictly
+//           more objects; among those the largest t wins. Why: the majority vote rejected every
+//           candidate of several held-out objects (empty answers), most on the rare-positive
+//           tasks, where a 2-of-5 vote already keeps a true positive.
 //      A fold whose training part lacks a class is skipped (for every candidate alike). Without
-//      groups: lambda = lmnn_shrinkage and the GP uses num_selected_metrics x num_components.
+//      groups: lambda = lmnn_shrinkage, the majority vote, and the GP uses
+//      num_selected_metrics x num_components.
 // Same data + options + seed -> same model (created_time aside; set it for byte-identical files).
 
 #include <cstdint>
@@ -94,6 +104,7 @@ struct TrainOptions {
   /// Step 5 (grouped selection, only with TrainingSet::groups). Fixed shrinkage without groups.
   double lmnn_shrinkage = 0.0;
   std::vector<double> lmnn_shrinkage_grid = {0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 1.0};  ///< ascending, in [0, 1]
+  bool select_vote_threshold = true;  ///< step 5c; false (or no groups): the majority rule
   /// Clamped to M. 14 = every metric the core computes (grasp::QualityMetricNames: Table 4.1's 12
   /// and the two pad-contact metrics), so the last five variants use every metric.
   std::vector<GpInputVariant> gp_variant_grid = {{3, 3}, {6, 3}, {6, 6}, {14, 3}, {14, 6}, {14, 9}, {14, 12}, {14, 14}};
@@ -134,6 +145,10 @@ struct TrainingReport {
   std::vector<double> shrinkage_grid;          ///< candidates, ascending
   std::vector<double> shrinkage_cv_accuracy;   ///< pooled out-of-fold 5-NN accuracy per candidate
   int knn_selection_folds_used = 0;
+  /// Step 5c, per vote threshold t = 1..k (entry t - 1), over the held-out objects at the chosen
+  /// lambda: share whose best accepted row by KDE is task-compatible / that have an accepted row.
+  std::vector<double> vote_threshold_cv_satisfied, vote_threshold_cv_answered;
+  int knn_min_positive = 0;                    ///< chosen threshold; 0 = majority rule (5c off)
   std::vector<GpInputVariant> gp_variants;     ///< candidates (clamped to M)
   std::vector<double> gp_variant_cv_auc;       ///< pooled out-of-fold AUC per candidate (NaN: a fit failed)
   int gp_variant_chosen = -1;                  ///< index into gp_variants, -1 = none chosen

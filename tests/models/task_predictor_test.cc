@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <set>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -107,6 +108,49 @@ TEST(TaskPredictorTest, EveryStageMatchesDirectEvaluation) {
     EXPECT_NEAR(batch->latent_variance[q], std::max(var, 0.0), 1e-7) << q;
     EXPECT_NEAR(batch->p_success[q], BruteLogisticGaussian(mean, std::max(var, 0.0)), 1e-7) << q;
   }
+}
+
+// knn_min_positive = t accepts exactly the rows with >= t positive neighbours (brute-force
+// counts); t = (k + 1) / 2 is the majority rule for odd k, and a lower t accepts a superset.
+TEST(TaskPredictorTest, VoteThresholdAcceptsRowsWithAtLeastThatManyPositiveNeighbours) {
+  const TrainedTaskModel& base = Trained().model;
+  ASSERT_EQ(base.knn_k, 5);
+  ASSERT_EQ(base.knn_min_positive, 0);  // no groups: the majority rule
+  const TrainingSet queries = MakeTaskTrainingSet(60, 123);
+  auto majority = TaskPredictor::Create(base);
+  ASSERT_TRUE(majority.ok());
+  auto reference = majority->Predict(queries.features, queries.metrics);
+  ASSERT_TRUE(reference.ok());
+  std::vector<int> counts(static_cast<std::size_t>(queries.features.rows()));
+  for (int q = 0; q < queries.features.rows(); ++q) {
+    Eigen::RowVectorXd z = queries.features.row(q);
+    for (int d = 0; d < z.size(); ++d) {
+      if (!base.histogram_mask[d]) z[d] = (z[d] - base.feature_mean[d]) / base.feature_sd[d];
+    }
+    const auto all = SortedDistances(base, z, false);
+    for (int j = 0; j < base.knn_k; ++j) counts[static_cast<std::size_t>(q)] += base.demonstration_labels[all[j].second];
+  }
+  int previous_accepted = -1;
+  std::set<int> distinct;
+  for (int t = 5; t >= 1; --t) {
+    TrainedTaskModel m = base;
+    m.knn_min_positive = t;
+    auto predictor = TaskPredictor::Create(m);
+    ASSERT_TRUE(predictor.ok()) << predictor.status();
+    auto batch = predictor->Predict(queries.features, queries.metrics);
+    ASSERT_TRUE(batch.ok());
+    EXPECT_EQ(batch->knn_vote, reference->knn_vote);  // the vote itself does not change
+    EXPECT_EQ(batch->kde_log_likelihood, reference->kde_log_likelihood);
+    for (int q = 0; q < queries.features.rows(); ++q) {
+      EXPECT_EQ(batch->knn_label[q], counts[static_cast<std::size_t>(q)] >= t ? 1 : 0) << "t " << t << " row " << q;
+    }
+    if (t == 3) EXPECT_EQ(batch->knn_label, reference->knn_label);
+    const int accepted = batch->knn_label.sum();
+    EXPECT_GE(accepted, previous_accepted) << "t " << t;
+    previous_accepted = accepted;
+    distinct.insert(accepted);
+  }
+  EXPECT_GE(distinct.size(), 3u);  // the queries span several vote counts
 }
 
 TEST(TaskPredictorTest, BatchEqualsRowByRowAndFilterOnlyScoresAccepted) {
@@ -294,6 +338,11 @@ TEST(TaskPredictorTest, CreateRejectsInconsistentModels) {
   m = good;
   m.gp_cholesky(3, 3) *= 1.1;
   expect_rejected(m, "Cholesky");
+  m = good;
+  m.knn_min_positive = 6;
+  expect_rejected(m, "knn_min_positive 6 must be in [0, knn_k = 5]");
+  m.knn_min_positive = -1;
+  expect_rejected(m, "knn_min_positive -1");
 }
 
 }  // namespace

@@ -266,6 +266,92 @@ TEST(TrainerTest, GroupedSelectionShrinksObjectIdentifyingLmnnWeightsAndGenerali
   EXPECT_EQ(again->model.metric_diagonal, b->model.metric_diagonal);
 }
 
+// Step 5c on a rare-positive task (as cap in the zoo: ~5 % positives): objects of 24 rows, 2 of
+// them task-compatible; feature 0 carries the class (+-1.5 + N(0, 1)), features 1..3 are noise.
+// A positive's 5 nearest neighbours are then mostly negatives, so the majority vote rejects the
+// positives of many held-out objects (their answer would be empty) while 1 or 2 of 5 keeps them.
+TrainingSet MakeRarePositiveSet(int objects, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  constexpr int kRows = 24, kPositives = 1, D = 4;
+  TrainingSet data;
+  data.features.resize(objects * kRows, D);
+  data.task_labels.resize(objects * kRows);
+  data.groups.resize(objects * kRows);
+  for (int g = 0; g < objects; ++g) {
+    for (int r = 0; r < kRows; ++r) {
+      const int i = g * kRows + r, label = r < kPositives ? 1 : 0;
+      data.task_labels[i] = label;
+      data.groups[i] = g;
+      data.features(i, 0) = (label ? 1.5 : -1.5) + normal(rng);
+      for (int d = 1; d < D; ++d) data.features(i, d) = normal(rng);
+    }
+  }
+  return data;
+}
+
+TEST(TrainerTest, GroupedSelectionLowersTheVoteThresholdWhereTheMajorityLeavesObjectsUnanswered) {
+  TrainOptions o = FastTrainOptions();
+  o.evaluation_splits = 0;
+  o.task = "cap";
+  const TrainingSet data = MakeRarePositiveSet(20, 8);
+  auto r = Train(data, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const TrainingReport& rep = r->report;
+  ASSERT_EQ(rep.vote_threshold_cv_satisfied.size(), 5u);
+  ASSERT_EQ(rep.vote_threshold_cv_answered.size(), 5u);
+  const std::string cv = ::testing::PrintToString(rep.vote_threshold_cv_satisfied) + " answered " +
+                         ::testing::PrintToString(rep.vote_threshold_cv_answered);
+  for (std::size_t t = 0; t < 5; ++t) {
+    EXPECT_LE(rep.vote_threshold_cv_satisfied[t], rep.vote_threshold_cv_answered[t]) << cv;
+    // A stricter threshold accepts a subset: never more objects answered.
+    if (t > 0) EXPECT_LE(rep.vote_threshold_cv_answered[t], rep.vote_threshold_cv_answered[t - 1]) << cv;
+  }
+  EXPECT_LT(rep.vote_threshold_cv_answered[2], 1.0) << cv;  // the majority leaves objects empty
+  ASSERT_GE(rep.knn_min_positive, 1);
+  EXPECT_LT(rep.knn_min_positive, 3) << cv;
+  const double best = rep.vote_threshold_cv_satisfied[static_cast<std::size_t>(rep.knn_min_positive - 1)];
+  EXPECT_GT(best, rep.vote_threshold_cv_satisfied[2]) << cv;  // strictly better than the majority
+  for (double s : rep.vote_threshold_cv_satisfied) EXPECT_LE(s, best) << cv;
+  // Recorded in the model, its metadata and card; the predictor applies it.
+  EXPECT_EQ(r->model.knn_min_positive, rep.knn_min_positive);
+  EXPECT_EQ(r->model.training_options.at("knn_min_positive"), std::to_string(rep.knn_min_positive));
+  EXPECT_TRUE(r->model.training_metrics.count("grouped_cv_top1_satisfied/min_positive_1"));
+  EXPECT_NE(ModelCardMarkdown(r->model, rep).find("k-NN vote threshold"), std::string::npos);
+  // On 20 new objects, the chosen threshold answers more of them than the majority rule, and
+  // the best accepted row by KDE is task-compatible on more of them.
+  const TrainingSet fresh = MakeRarePositiveSet(20, 99);
+  TrainedTaskModel majority_model = r->model;
+  majority_model.knn_min_positive = 0;
+  auto chosen = TaskPredictor::Create(r->model);
+  auto majority = TaskPredictor::Create(majority_model);
+  ASSERT_TRUE(chosen.ok() && majority.ok());
+  auto a = chosen->Predict(fresh.features, Eigen::MatrixXd());
+  auto b = majority->Predict(fresh.features, Eigen::MatrixXd());
+  ASSERT_TRUE(a.ok() && b.ok());
+  auto satisfied_objects = [&](const TaskPredictionBatch& p) {
+    int satisfied = 0;
+    for (int g = 0; g < 20; ++g) {
+      int best_row = -1;
+      for (int i = g * 24; i < (g + 1) * 24; ++i) {
+        if (p.knn_label[i] == 1 && (best_row < 0 || p.kde_log_likelihood[i] > p.kde_log_likelihood[best_row])) best_row = i;
+      }
+      satisfied += best_row >= 0 && fresh.task_labels[best_row] == 1;
+    }
+    return satisfied;
+  };
+  EXPECT_GT(a->knn_label.sum(), b->knn_label.sum());
+  EXPECT_GT(satisfied_objects(*a), satisfied_objects(*b)) << cv;
+  // Off: the majority rule.
+  TrainOptions off = o;
+  off.select_vote_threshold = false;
+  auto plain = Train(data, off);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->model.knn_min_positive, 0);
+  EXPECT_TRUE(plain->report.vote_threshold_cv_satisfied.empty());
+  EXPECT_EQ(plain->model.metric_diagonal, r->model.metric_diagonal);  // 5c changes only the threshold
+}
+
 TEST(TrainerTest, GroupedSelectionChoosesTheGpVariantAndRecordsIt) {
   TrainingSet data = MakeTaskTrainingSet(160, 5);
   data.groups.resize(160);

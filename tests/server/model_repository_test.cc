@@ -86,6 +86,14 @@ TEST(TaskModelFileTest, SaveLoadRoundTripGivesIdenticalPredictions) {
   EXPECT_EQ(loaded->pca_components, m.pca_components);
   EXPECT_EQ(loaded->gp_cholesky, m.gp_cholesky);
   EXPECT_EQ(loaded->gp_grad_log_lik, m.gp_grad_log_lik);
+  EXPECT_EQ(loaded->knn_min_positive, m.knn_min_positive);
+  // The vote threshold travels with the file.
+  models::TrainedTaskModel two_of_five = m;
+  two_of_five.knn_min_positive = 2;
+  ASSERT_TRUE(SaveTaskModel(two_of_five, root + "/pouring/2/model.pb").ok());
+  auto loaded_two = LoadTaskModel(root + "/pouring/2/model.pb");
+  ASSERT_TRUE(loaded_two.ok()) << loaded_two.status();
+  EXPECT_EQ(loaded_two->knn_min_positive, 2);
 
   auto before = models::TaskPredictor::Create(m);
   auto after = models::TaskPredictor::Create(*loaded);
@@ -121,6 +129,13 @@ TEST(TaskModelFileTest, CorruptFilesAreRejectedWithReasons) {
   grasp::v1::TaskModel proto = TaskModelToProto(TrainedModel());
   proto.mutable_features()->mutable_demonstrations()->set_rows(7);
   EXPECT_FALSE(TaskModelFromProto(proto).ok());
+  // A vote threshold above k can accept nothing.
+  proto = TaskModelToProto(TrainedModel());
+  proto.mutable_features()->set_knn_min_positive(proto.features().knn_k() + 1);
+  auto threshold = TaskModelFromProto(proto);
+  ASSERT_FALSE(threshold.ok());
+  EXPECT_NE(threshold.status().message().find("knn_min_positive 6 exceeds knn_k 5"), std::string::npos)
+      << threshold.status();
   // Parseable, well-shaped, numerically inconsistent: edited GP length scale.
   proto = TaskModelToProto(TrainedModel());
   proto.mutable_gp()->set_length_scales(0, proto.gp().length_scales(0) * 3.0);
