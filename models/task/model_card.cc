@@ -51,7 +51,7 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
       absl::StrAppend(&out, "k-NN vote threshold (accept with >= t of ", m.knn_k,
                       " positive neighbours), at that lambda: each held-out object's accepted rows ranked by the "
                       "fold's KDE, top-1 satisfied when task-compatible (no accepted row: not). The majority stays "
-                      "unless another t satisfies more objects.\n\n| t | objects answered | top-1 satisfied | |\n"
+                      "unless a lower t satisfies more objects (higher t: reported, not a candidate).\n\n| t | objects answered | top-1 satisfied | |\n"
                       "|---|---|---|---|\n");
       for (std::size_t t = 0; t < rep.vote_threshold_cv_satisfied.size(); ++t) {
         const int threshold = static_cast<int>(t) + 1;

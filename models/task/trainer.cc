@@ -208,11 +208,11 @@ void ScoreVoteThresholds(const std::vector<OutOfFoldVote>& rows, int k, Training
     report->vote_threshold_cv_answered[static_cast<std::size_t>(t - 1)] =
         static_cast<double>(answered) / static_cast<double>(groups.size());
   }
-  // The majority (002's rule) unless another threshold satisfies strictly more objects; among
-  // those, the strictest.
+  // The majority (002's rule) unless a lower threshold satisfies strictly more objects; among
+  // those, the strictest. Stricter thresholds are reported, never chosen (see the header).
   const int majority = k / 2 + 1;
   int chosen = majority;
-  for (int t = k; t >= 1; --t) {
+  for (int t = majority - 1; t >= 1; --t) {
     if (report->vote_threshold_cv_satisfied[static_cast<std::size_t>(t - 1)] >
         report->vote_threshold_cv_satisfied[static_cast<std::size_t>(chosen - 1)]) {
       chosen = t;

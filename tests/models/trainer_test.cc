@@ -245,6 +245,9 @@ TEST(TrainerTest, GroupedSelectionShrinksObjectIdentifyingLmnnWeightsAndGenerali
                 o.lmnn_shrinkage_grid.begin()]);
   // Recorded in the model metadata and the card.
   EXPECT_EQ(b->model.training_metrics.at("lmnn_shrinkage"), b->report.lmnn_shrinkage);
+  // Step 5c only ever loosens the majority vote.
+  EXPECT_GE(b->model.knn_min_positive, 1);
+  EXPECT_LE(b->model.knn_min_positive, 3);
   EXPECT_TRUE(b->model.training_metrics.count("grouped_cv_knn_accuracy/lambda_1"));
   EXPECT_NE(ModelCardMarkdown(b->model, b->report).find("Object-grouped model selection"), std::string::npos);
   // On 40 new objects the selected model is at least as accurate as pure LMNN (grid {0}).
@@ -312,7 +315,7 @@ TEST(TrainerTest, GroupedSelectionLowersTheVoteThresholdWhereTheMajorityLeavesOb
   EXPECT_LT(rep.knn_min_positive, 3) << cv;
   const double best = rep.vote_threshold_cv_satisfied[static_cast<std::size_t>(rep.knn_min_positive - 1)];
   EXPECT_GT(best, rep.vote_threshold_cv_satisfied[2]) << cv;  // strictly better than the majority
-  for (double s : rep.vote_threshold_cv_satisfied) EXPECT_LE(s, best) << cv;
+  for (std::size_t t = 0; t < 3; ++t) EXPECT_LE(rep.vote_threshold_cv_satisfied[t], best) << cv;  // candidates 1..3
   // Recorded in the model, its metadata and card; the predictor applies it.
   EXPECT_EQ(r->model.knn_min_positive, rep.knn_min_positive);
   EXPECT_EQ(r->model.training_options.at("knn_min_positive"), std::to_string(rep.knn_min_positive));
