@@ -276,21 +276,42 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   if (absl::Status s = Stop(stop); !s.ok()) return s;
 
   t = Clock::now();
-  SynthesisStats synthesis_stats;
-  std::vector<Grasp> candidates = SynthesizeGrasps(pc, spec, options.synthesis, &synthesis_stats);
-  result.candidates_synthesized = candidates.size() + synthesis_stats.too_wide;
-  result.rejected_too_wide = synthesis_stats.too_wide;
-  result.timings.synthesis_ms = MsSince(t);
-  if (absl::Status s = Stop(stop); !s.ok()) return s;
-
-  t = Clock::now();
   const CollisionChecker checker(pc, scene, spec, options.collision);
   const ObjectCells cells = BuildObjectCells(pc);
+  result.timings.collision_ms = MsSince(t);
+  std::vector<Grasp> candidates;
   std::vector<RejectReason> reasons;
   std::vector<double> scores;
-  CheckAndScore(pc, checker, cells, spec, &candidates, scene.table ? &*scene.table : nullptr, /*adjust=*/true,
-                options.synthesis.width_margin_m, options.synthesis.num_threads, &reasons, &scores,
-                /*score_rejected=*/false);
+  std::size_t collision_free = 0;
+  SynthesisOptions round = options.synthesis;
+  const int max_rounds = std::max(1, options.max_synthesis_rounds);
+  while (result.synthesis_rounds < max_rounds &&
+         (result.synthesis_rounds == 0 || collision_free < static_cast<std::size_t>(std::max(0, options.min_collision_free)))) {
+    round.first_index = static_cast<std::uint32_t>(result.synthesis_rounds) *
+                        static_cast<std::uint32_t>(std::max(0, options.synthesis.num_candidates));
+    ++result.synthesis_rounds;
+    t = Clock::now();
+    SynthesisStats synthesis_stats;
+    std::vector<Grasp> batch = SynthesizeGrasps(pc, spec, round, &synthesis_stats);
+    result.candidates_synthesized += batch.size() + synthesis_stats.too_wide;
+    result.rejected_too_wide += synthesis_stats.too_wide;
+    result.timings.synthesis_ms += MsSince(t);
+    if (absl::Status s = Stop(stop); !s.ok()) return s;
+
+    t = Clock::now();
+    std::vector<RejectReason> batch_reasons;
+    std::vector<double> batch_scores;
+    CheckAndScore(pc, checker, cells, spec, &batch, scene.table ? &*scene.table : nullptr, /*adjust=*/true,
+                  options.synthesis.width_margin_m, options.synthesis.num_threads, &batch_reasons, &batch_scores,
+                  /*score_rejected=*/false);
+    collision_free += static_cast<std::size_t>(std::count(batch_reasons.begin(), batch_reasons.end(), RejectReason::kOk));
+    candidates.insert(candidates.end(), batch.begin(), batch.end());
+    reasons.insert(reasons.end(), batch_reasons.begin(), batch_reasons.end());
+    scores.insert(scores.end(), batch_scores.begin(), batch_scores.end());
+    result.timings.collision_ms += MsSince(t);
+    if (absl::Status s = Stop(stop); !s.ok()) return s;
+  }
+  t = Clock::now();
   std::vector<std::size_t> kept;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     switch (reasons[i]) {
@@ -308,7 +329,7 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   if (options.max_grasps > 0 && kept.size() > static_cast<std::size_t>(options.max_grasps)) {
     kept.resize(options.max_grasps);
   }
-  result.timings.collision_ms = MsSince(t);
+  result.timings.collision_ms += MsSince(t);
   if (absl::Status s = Stop(stop); !s.ok()) return s;
 
   std::vector<Grasp> described;

@@ -33,6 +33,13 @@ struct PlanOptions {
   MetricOptions metrics;
   CollisionOptions collision;       ///< approach/closing sweep check (on by default)
   int max_grasps = 10;              ///< 0 = all surviving candidates
+  /// Further synthesis rounds for clouds few candidates fit: while fewer than min_collision_free
+  /// candidates survive the collision check and fewer than max_synthesis_rounds rounds ran,
+  /// another synthesis.num_candidates planes are sampled, continuing the sequence (ids and seeds
+  /// n, n + 1, ...; so round 1 is unchanged and the answer stays a function of the seed).
+  /// 0 / 1 = one round.
+  int min_collision_free = 0;
+  int max_synthesis_rounds = 1;
   bool compute_features = true;     ///< features are needed by task models
   bool compute_metrics = true;
   /// With compute_features and compute_metrics: when set, metrics are computed only for the
@@ -56,6 +63,7 @@ struct PlanResult {
   Eigen::MatrixXd features;              ///< grasps.size() x FeatureNames().size() (empty if not asked)
   Eigen::MatrixXd metrics;               ///< grasps.size() x 12 (empty if not asked)
   std::size_t candidates_synthesized = 0;
+  int synthesis_rounds = 0;              ///< rounds of synthesis.num_candidates planes (PlanOptions)
   std::size_t rejected_cloud_collision = 0, rejected_scene_collision = 0, rejected_too_wide = 0,
               rejected_empty = 0;
   PreprocessStats preprocess;

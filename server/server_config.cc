@@ -81,10 +81,15 @@ absl::Status Apply(const json& root, ServerOptions* o) {
     Read(*it, "max_sim_cloud_points", &o->limits.max_sim_cloud_points);
   }
   if (auto it = root.find("defaults"); it != root.end()) {
-    if (absl::Status s = CheckKeys(*it, "defaults", {"num_candidates", "max_grasps", "voxel_size_m"}); !s.ok()) {
+    if (absl::Status s = CheckKeys(*it, "defaults",
+                                   {"num_candidates", "max_grasps", "voxel_size_m", "min_collision_free",
+                                    "max_synthesis_rounds"});
+        !s.ok()) {
       return s;
     }
     Read(*it, "num_candidates", &o->defaults.num_candidates);
+    Read(*it, "min_collision_free", &o->defaults.min_collision_free);
+    Read(*it, "max_synthesis_rounds", &o->defaults.max_synthesis_rounds);
     Read(*it, "max_grasps", &o->defaults.max_grasps);
     Read(*it, "voxel_size_m", &o->defaults.voxel_size_m);
   }

@@ -47,6 +47,10 @@ absl::Status ServerOptions::Validate() const {
   if (!serve_planner && !serve_sim) {
     return absl::InvalidArgumentError("serve_planner and serve_sim are both false: nothing to serve");
   }
+  if (defaults.min_collision_free < 0 || defaults.max_synthesis_rounds < 1 || defaults.max_synthesis_rounds > 64) {
+    return absl::InvalidArgumentError(absl::StrCat("defaults.min_collision_free must be >= 0 and max_synthesis_rounds in [1, 64], got ",
+                                                   defaults.min_collision_free, " and ", defaults.max_synthesis_rounds));
+  }
   if (defaults.num_candidates < 1 || defaults.num_candidates > limits.max_candidates) {
     return absl::InvalidArgumentError(absl::StrCat("defaults.num_candidates must be in [1, limits.max_candidates=",
                                                    limits.max_candidates, "], got ", defaults.num_candidates));

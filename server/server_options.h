@@ -27,6 +27,11 @@ struct RequestDefaults {
   std::int32_t num_candidates = 500;
   std::int32_t max_grasps = 10;
   double voxel_size_m = 0.003;
+  /// A cloud on which fewer than min_collision_free candidates survive the collision check gets
+  /// further rounds of num_candidates (grasp::PlanOptions), up to max_synthesis_rounds in all
+  /// and never more than RequestLimits::max_candidates planes. 0 / 1 = one round.
+  std::int32_t min_collision_free = 20;
+  std::int32_t max_synthesis_rounds = 4;
 };
 
 struct ServerOptions {

@@ -1,5 +1,6 @@
 #include "server/validate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -388,6 +389,10 @@ absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::Scor
   out.plan.synthesis.num_candidates =
       request.num_candidates() == 0 ? options.defaults.num_candidates : request.num_candidates();
   out.max_grasps = request.max_grasps() == 0 ? options.defaults.max_grasps : request.max_grasps();
+  out.plan.min_collision_free = options.defaults.min_collision_free;
+  out.plan.max_synthesis_rounds = std::max(
+      1, std::min(options.defaults.max_synthesis_rounds,
+                  out.plan.synthesis.num_candidates > 0 ? options.limits.max_candidates / out.plan.synthesis.num_candidates : 1));
   if (out.model) {
     // A task model scores every collision-free candidate before the top-k cut.
     out.plan.max_grasps = 0;

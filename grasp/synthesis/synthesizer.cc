@@ -308,7 +308,9 @@ std::vector<Grasp> SynthesizeGrasps(const PreparedCloud& cloud, const GripperSpe
   std::vector<Outcome> outcomes(n);
   ParallelFor(n, options.num_threads, [&](std::size_t begin, std::size_t end, int /*worker*/) {
     Scratch scratch;
-    for (std::size_t i = begin; i < end; ++i) outcomes[i] = SynthesizeOne(ctx, i, &scratch, &slots[i], nullptr);
+    for (std::size_t i = begin; i < end; ++i) {
+      outcomes[i] = SynthesizeOne(ctx, options.first_index + i, &scratch, &slots[i], nullptr);
+    }
   });
   out.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {

@@ -31,6 +31,9 @@ struct SynthesisOptions {
   /// Share of candidates sliced by the tangent plane at the sample (approach = -normal; see
   /// synthesizer.cc), the rest by cross-section planes that contain the normal. 0 = paper-only.
   double tangent_fraction = 0.25;
+  /// Index of the first sampled plane: the output holds candidates first_index ..
+  /// first_index + num_candidates - 1 (PlanGrasps' further rounds continue the sequence).
+  std::uint32_t first_index = 0;
 };
 
 /// What synthesis dropped (each sampled plane yields one candidate or one drop).
@@ -40,7 +43,7 @@ struct SynthesisStats {
   std::size_t degenerate = 0;   ///< fewer than 3 points in the slab
 };
 
-/// Candidates in C. A candidate's `id` is the index of its sampled plane (0..num_candidates-1),
+/// Candidates in C. A candidate's `id` is the index of its sampled plane (first_index + 0..num_candidates-1),
 /// so it does not depend on which other planes were dropped; ids are increasing in the output.
 /// Candidate i depends only on (seed, i) and the cloud, not on num_candidates.
 std::vector<Grasp> SynthesizeGrasps(const PreparedCloud& cloud, const GripperSpec& spec,

@@ -4,6 +4,7 @@
 
 #include "grasp/pipeline.h"
 
+#include <algorithm>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -191,6 +192,68 @@ TEST(PipelineTest, RealCloudsGiveCollisionFreeGrasps) {
     EXPECT_GE(plan->grasps.size(), 10u);
     ExpectCollisionFree(*plan, PreparedPoints(*cloud, o), spec);
   }
+}
+
+// Further synthesis rounds (PlanOptions::min_collision_free): round 1 is the one-round answer,
+// later rounds continue the plane sequence, so the answer equals one round of the total count;
+// they stop once enough candidates are collision-free or max_synthesis_rounds ran.
+TEST(PipelineTest, FurtherSynthesisRoundsContinueThePlaneSequence) {
+  absl::StatusOr<PointCloud> cloud = ReadCloudFile(std::string(GRASPD_TEST_DATA_DIR) + "/krylon.pcd");
+  ASSERT_TRUE(cloud.ok()) << cloud.status();
+  const GripperSpec spec;
+  PlanOptions one = DefaultOptions(4, 40);
+  one.compute_features = one.compute_metrics = false;
+  absl::StatusOr<PlanResult> first = PlanGrasps(*cloud, Scene{}, spec, one);
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_EQ(first->synthesis_rounds, 1);
+  const std::size_t kept_one_round = first->grasps.size();
+  ASSERT_GT(kept_one_round, 0u);
+
+  PlanOptions more = one;
+  more.min_collision_free = static_cast<int>(kept_one_round) + 1;  // round 1 is short of it
+  more.max_synthesis_rounds = 3;
+  absl::StatusOr<PlanResult> rounds = PlanGrasps(*cloud, Scene{}, spec, more);
+  ASSERT_TRUE(rounds.ok()) << rounds.status();
+  EXPECT_GE(rounds->synthesis_rounds, 2);
+  EXPECT_LE(rounds->synthesis_rounds, 3);
+  EXPECT_GT(rounds->grasps.size(), kept_one_round);
+  // The same as one round of rounds x 40 planes (ids 0 .. 40 rounds - 1, same seeds).
+  PlanOptions total = one;
+  total.synthesis.num_candidates = 40 * rounds->synthesis_rounds;
+  absl::StatusOr<PlanResult> single = PlanGrasps(*cloud, Scene{}, spec, total);
+  ASSERT_TRUE(single.ok());
+  ASSERT_EQ(rounds->grasps.size(), single->grasps.size());
+  for (std::size_t i = 0; i < single->grasps.size(); ++i) {
+    EXPECT_EQ(rounds->grasps[i].grasp.id, single->grasps[i].grasp.id) << i;
+    EXPECT_EQ(rounds->grasps[i].grasp.position, single->grasps[i].grasp.position) << i;
+  }
+  EXPECT_EQ(rounds->candidates_synthesized, single->candidates_synthesized);
+  EXPECT_EQ(rounds->rejected_cloud_collision + rounds->rejected_empty + rounds->rejected_scene_collision +
+                rounds->rejected_too_wide + rounds->grasps.size(),
+            single->rejected_cloud_collision + single->rejected_empty + single->rejected_scene_collision +
+                single->rejected_too_wide + single->grasps.size());
+  // Every id of round 1 that survived is still there, unchanged.
+  for (const PlannedGrasp& g : first->grasps) {
+    const auto it = std::find_if(rounds->grasps.begin(), rounds->grasps.end(),
+                                 [&](const PlannedGrasp& r) { return r.grasp.id == g.grasp.id; });
+    ASSERT_NE(it, rounds->grasps.end()) << g.grasp.id;
+    EXPECT_EQ(it->grasp.position, g.grasp.position);
+  }
+  // Enough after round 1: one round, the same answer as without the option.
+  PlanOptions enough = one;
+  enough.min_collision_free = static_cast<int>(kept_one_round);
+  enough.max_synthesis_rounds = 3;
+  absl::StatusOr<PlanResult> stopped = PlanGrasps(*cloud, Scene{}, spec, enough);
+  ASSERT_TRUE(stopped.ok());
+  EXPECT_EQ(stopped->synthesis_rounds, 1);
+  EXPECT_EQ(stopped->grasps.size(), kept_one_round);
+  // The round cap holds even when the target is out of reach.
+  PlanOptions capped = one;
+  capped.min_collision_free = 100000;
+  capped.max_synthesis_rounds = 2;
+  absl::StatusOr<PlanResult> two = PlanGrasps(*cloud, Scene{}, spec, capped);
+  ASSERT_TRUE(two.ok());
+  EXPECT_EQ(two->synthesis_rounds, 2);
 }
 
 TEST(PipelineTest, EvaluateAgreesWithPlanAndReportsCollisions) {

@@ -70,6 +70,28 @@ std::string WithoutTimings(grasp::v1::ScoreGraspsResponse response) {
 
 Eigen::Vector3d V(const grasp::v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
+// A request whose candidates leave fewer than the server's min_collision_free (20) gets further
+// synthesis rounds of the same size (up to 4 by default), continuing the seeded plane sequence.
+TEST_F(ScoreGraspsTest, FewCollisionFreeCandidatesGetFurtherSynthesisRounds) {
+  grasp::v1::ScoreGraspsRequest request = KrylonRequest();
+  request.set_num_candidates(40);
+  request.set_max_grasps(100);
+  const grasp::v1::ScoreGraspsResponse r = Score(request);
+  EXPECT_GT(r.counts().synthesized(), 40u);   // more than one round of 40
+  EXPECT_LE(r.counts().synthesized(), 160u);  // at most 4 rounds
+  std::set<std::uint32_t> ids;
+  for (const grasp::v1::Grasp& g : r.grasps()) {
+    EXPECT_TRUE(ids.insert(g.id()).second) << "duplicate id " << g.id();
+    EXPECT_LT(g.id(), 160u);
+  }
+  ASSERT_FALSE(ids.empty());
+  EXPECT_GE(*ids.rbegin(), 40u) << "no grasp from a later round; synthesized " << r.counts().synthesized() << " returned " << r.grasps_size() << " ids " << ::testing::PrintToString(ids);
+  // Same seed, same answer.
+  const grasp::v1::ScoreGraspsResponse again = Score(request);
+  ASSERT_EQ(again.grasps_size(), r.grasps_size());
+  for (int i = 0; i < r.grasps_size(); ++i) EXPECT_EQ(again.grasps(i).id(), r.grasps(i).id());
+}
+
 TEST_F(ScoreGraspsTest, KrylonGivesWellFormedCollisionFreeGrasps) {
   const grasp::v1::ScoreGraspsResponse r = Score(KrylonRequest());
   ASSERT_GT(r.grasps_size(), 0) << r.empty_reason();

@@ -14,7 +14,8 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
     "listen": "0.0.0.0:6000", "models_dir": "/models", "gp_max_scored": 20, "worker_threads": 3, "queue_capacity": 9,
     "max_receive_message_bytes": 33554432, "drain_timeout_s": 4.5, "enable_reflection": false,
     "limits": {"max_points": 10, "max_candidates": 20, "max_grasps": 5},
-    "defaults": {"num_candidates": 15, "max_grasps": 4, "voxel_size_m": 0.01},
+    "defaults": {"num_candidates": 15, "max_grasps": 4, "voxel_size_m": 0.01, "min_collision_free": 7,
+                 "max_synthesis_rounds": 2},
     "log": {"format": "json", "level": "debug"},
     "default_gripper": "big",
     "grippers": [{"name": "big", "max_width_m": 0.2}, {"name": "parallel_jaw_85", "finger_length_m": 0.05}]
@@ -34,6 +35,8 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
   EXPECT_EQ(o.defaults.num_candidates, 15);
   EXPECT_EQ(o.defaults.max_grasps, 4);
   EXPECT_DOUBLE_EQ(o.defaults.voxel_size_m, 0.01);
+  EXPECT_EQ(o.defaults.min_collision_free, 7);
+  EXPECT_EQ(o.defaults.max_synthesis_rounds, 2);
   EXPECT_EQ(o.log_format, "json");
   EXPECT_EQ(o.log_level, "debug");
   ASSERT_EQ(o.grippers.size(), 2u);  // the built-in one was replaced, "big" added
@@ -72,6 +75,9 @@ TEST(ServerOptionsTest, ValidateNamesTheOffendingField) {
   EXPECT_THAT(message([](ServerOptions* o) { o->gp_max_scored = -2; }), HasSubstr("gp_max_scored must be >= 0, got -2"));
   EXPECT_THAT(message([](ServerOptions* o) { o->defaults.num_candidates = 6000; }),
               HasSubstr("defaults.num_candidates must be in [1, limits.max_candidates=5000], got 6000"));
+  EXPECT_THAT(message([](ServerOptions* o) { o->defaults.max_synthesis_rounds = 0; }),
+              HasSubstr("max_synthesis_rounds in [1, 64], got 20 and 0"));
+  EXPECT_THAT(message([](ServerOptions* o) { o->defaults.min_collision_free = -3; }), HasSubstr("got -3 and 4"));
   EXPECT_THAT(message([](ServerOptions* o) { o->default_gripper = "nope"; }), HasSubstr("default_gripper 'nope'"));
   EXPECT_THAT(message([](ServerOptions* o) { o->grippers.push_back(o->grippers[0]); }), HasSubstr("appears twice"));
   EXPECT_THAT(message([](ServerOptions* o) { o->grippers[0].max_width_m = -1; }),
