@@ -56,8 +56,11 @@ std::uint64_t Fnv1a(const std::string& text) {
 
 // ---- items 1 and 2: models on held-out objects ----
 
-// `shrinkage`: the served model's lmnn_shrinkage (trainer step 5a), applied to each split's LMNN.
-Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs& args, double shrinkage) {
+// `shrinkage`: the served model's lmnn_shrinkage (trainer step 5a), applied to each split's LMNN;
+// `cross_group`: the served model was trained with cross-object LMNN pairs (lmnn.h), so is each
+// split's LMNN.
+Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs& args, double shrinkage,
+                bool cross_group) {
   const EvalGraspTable& t = data.grasps;
   Json j = {{"task", task}};
   const auto it = t.task_labels.find(task);
@@ -84,6 +87,7 @@ Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs
   options.lmnn.seed = args.seed;
   options.histogram_mask = t.histogram_mask;
   options.lmnn_shrinkage = shrinkage;
+  options.lmnn_cross_group = cross_group;
   // 002 §3.2's 25 % per class where whole objects allow it, else 0.75 x the minority fraction.
   options.splits.min_class_fraction = models::FeasibleClassFloor(labels);
   j["min_class_fraction"] = options.splits.min_class_fraction;
@@ -103,6 +107,7 @@ Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs
   j["euclidean_sd"] = knn->euclidean_sd;
   j["lmnn_accuracy"] = knn->lmnn_accuracy;
   j["shipped_lmnn_shrinkage"] = knn->shrinkage;
+  j["lmnn_cross_group"] = cross_group;
   j["shrunk_mean"] = knn->shrunk_mean;
   j["shrunk_sd"] = knn->shrunk_sd;
   j["shrunk_accuracy"] = knn->shrunk_accuracy;
@@ -552,6 +557,7 @@ std::vector<std::string> ServedTasks(EvalClient& client, const EvalArgs& args, J
     // Trainer step 5's choices (absent in models trained before it: unshrunk LMNN, t-test 3 x 3).
     Json& m = (*models)[t.task()];
     m["lmnn_shrinkage"] = t.training_metrics().count("lmnn_shrinkage") ? t.training_metrics().at("lmnn_shrinkage") : 0.0;
+    m["lmnn_cross_group"] = t.metadata().count("option.lmnn_cross_group") && t.metadata().at("option.lmnn_cross_group") == "true";
     int selected = 3, components = 3;
     if (t.metadata().count("option.num_selected_metrics")) {
       (void)absl::SimpleAtoi(t.metadata().at("option.num_selected_metrics"), &selected);
@@ -645,8 +651,10 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
     std::vector<std::future<Json>> futures;
     for (const std::string& task : tasks) {
       const double shrinkage = served_models.contains(task) ? served_models[task].value("lmnn_shrinkage", 0.0) : 0.0;
-      futures.push_back(std::async(std::launch::async,
-                                   [&, task, shrinkage] { return KnnHeldOut(*data, task, args, shrinkage); }));
+      const bool cross_group = served_models.contains(task) && served_models[task].value("lmnn_cross_group", false);
+      futures.push_back(std::async(std::launch::async, [&, task, shrinkage, cross_group] {
+        return KnnHeldOut(*data, task, args, shrinkage, cross_group);
+      }));
     }
     for (std::size_t t = 0; t < tasks.size(); ++t) knn[tasks[t]] = futures[t].get();
   }

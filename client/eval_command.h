@@ -7,7 +7,9 @@
 // training data, so its object instances were never seen in training (--train-manifest checks
 // the instance seeds against a model's DATA_MANIFEST.json and refuses an overlap). It measures:
 //   1. LMNN vs Euclidean 5-NN task accuracy over random 70/30 splits of DIR's labelled grasps
-//      whose test parts hold whole objects (models/eval/heldout_evaluation.h; paper 002 Fig. 4);
+//      whose test parts hold whole objects (models/eval/heldout_evaluation.h; paper 002 Fig. 4),
+//      LMNN refitted per split in the served model's form (its shrinkage; cross-object pairs
+//      when its training option lmnn_cross_group is true);
 //   2. GP success AUC with / without t-test selection and for 1..n PCA components on the same
 //      kind of splits, with ROC curves (paper 003 Tables 5.1, 5.2);
 //   3. through the running graspd (ScoreGrasps + GripperSim.ShakeTest): per cloud of DIR and

@@ -299,12 +299,14 @@ std::string EvalSummaryMarkdown(const Json& report) {
      << " random 70/30 splits by object, paper 002 Fig. 4)\n\n";
   md << "LMNN is refitted on each split's training objects; \"shipped lambda\" shrinks that fit toward Euclidean by the "
         "served model's lmnn_shrinkage (chosen by the trainer's object-grouped CV on its own objects).\n\n";
-  md << "| task | rows | positives | objects | LMNN 5-NN | LMNN, shipped lambda | Euclidean 5-NN | most relevant features (LMNN weight) |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+  md << "LMNN pairs: *cross-object* = targets and impostors on other objects only, as the served model was trained "
+        "(models/metric/lmnn.h); *paper* = all pairs (002 §2.1).\n\n";
+  md << "| task | rows | positives | objects | LMNN pairs | LMNN 5-NN | LMNN, shipped lambda | Euclidean 5-NN | most relevant features (LMNN weight) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [task, k] : report["knn"].items()) {
     if (k.contains("error")) {
       md << "| " << task << " | " << k.value("rows", 0) << " | " << k.value("positives", 0) << " | "
-         << k.value("objects", 0) << " | not evaluated: " << k["error"].get<std::string>() << " | | | |\n";
+         << k.value("objects", 0) << " | | not evaluated: " << k["error"].get<std::string>() << " | | | |\n";
       continue;
     }
     std::vector<std::string> top;
@@ -316,8 +318,9 @@ std::string EvalSummaryMarkdown(const Json& report) {
             ? absl::StrFormat("%.3f ± %.3f (lambda %g)", k["shrunk_mean"].get<double>(), k["shrunk_sd"].get<double>(),
                               k.value("shipped_lmnn_shrinkage", 0.0))
             : std::string("—");
-    md << absl::StrFormat("| %s | %d | %d | %d | %.3f ± %.3f | %s | %.3f ± %.3f | %s |\n", task, k["rows"].get<int>(),
-                          k["positives"].get<int>(), k["objects"].get<int>(), k["lmnn_mean"].get<double>(),
+    md << absl::StrFormat("| %s | %d | %d | %d | %s | %.3f ± %.3f | %s | %.3f ± %.3f | %s |\n", task, k["rows"].get<int>(),
+                          k["positives"].get<int>(), k["objects"].get<int>(),
+                          k.value("lmnn_cross_group", false) ? "cross-object" : "paper", k["lmnn_mean"].get<double>(),
                           k["lmnn_sd"].get<double>(), shrunk, k["euclidean_mean"].get<double>(), k["euclidean_sd"].get<double>(),
                           absl::StrJoin(top, ", "));
   }

@@ -122,7 +122,8 @@ absl::StatusOr<KnnComparison> CompareKnnHeldOut(const Eigen::MatrixXd& X, const 
   absl::StatusOr<std::vector<TrainTestSplit>> splits = RepeatedGroupSplits(groups, labels, options.splits);
   if (!splits.ok()) return splits.status();
   // 002 §3.2 per split, on objects unseen in training.
-  return CompareKnnOnSplits(X, labels, *splits, options.lmnn, options.k, options.histogram_mask, options.lmnn_shrinkage);
+  return CompareKnnOnSplits(X, labels, *splits, options.lmnn, options.k, options.histogram_mask, options.lmnn_shrinkage,
+                            options.lmnn_cross_group ? groups : Eigen::VectorXi());
 }
 
 absl::Status HeldOutGpOptions::Validate() const {

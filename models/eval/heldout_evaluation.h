@@ -51,6 +51,9 @@ struct HeldOutKnnOptions {
   /// lambda of the shrunk-LMNN arm (KnnComparison::shrunk_*): e.g. the shipped model's
   /// lmnn_shrinkage, chosen by the trainer on its own (disjoint) objects.
   double lmnn_shrinkage = 0.0;
+  /// LMNN on cross-object pairs only (lmnn.h; the groups are the object ids), as a model trained
+  /// with TrainOptions::lmnn_cross_group. false = the paper's LMNN.
+  bool lmnn_cross_group = false;
 };
 
 /// @param X raw feature rows (n x D), @param labels n task labels, @param groups n object ids.

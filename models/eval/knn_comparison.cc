@@ -22,13 +22,18 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
 absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
                                                  const std::vector<TrainTestSplit>& splits,
                                                  const LmnnOptions& lmnn, int k,
-                                                 const std::vector<bool>& histogram_mask, double shrinkage) {
+                                                 const std::vector<bool>& histogram_mask, double shrinkage,
+                                                 const Eigen::VectorXi& lmnn_groups) {
   if (!(shrinkage >= 0.0 && shrinkage <= 1.0)) {
     return absl::InvalidArgumentError(absl::StrCat("CompareKnnOnSplits: shrinkage = ", shrinkage, ", need [0, 1]"));
   }
   if (labels.size() != X.rows()) {
     return absl::InvalidArgumentError(
         absl::StrCat("CompareKnnOnSplits: ", X.rows(), " rows, ", labels.size(), " labels"));
+  }
+  if (lmnn_groups.size() != 0 && lmnn_groups.size() != X.rows()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("CompareKnnOnSplits: ", X.rows(), " rows, ", lmnn_groups.size(), " group ids"));
   }
   if (absl::Status s = ValidateSplits(splits, static_cast<int>(X.rows())); !s.ok()) return s;
   const int D = static_cast<int>(X.cols());
@@ -47,7 +52,8 @@ absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const
     const Eigen::MatrixXd Xte = standardizer->Transform(SelectRows(X, split.test));
     LmnnOptions lmnn_options = lmnn;
     lmnn_options.seed = lmnn.seed + s;
-    absl::StatusOr<LmnnResult> fit = FitLmnnDiagonal(Xtr, ytr, lmnn_options);
+    const Eigen::VectorXi gtr = lmnn_groups.size() != 0 ? SelectEntries(lmnn_groups, split.train) : Eigen::VectorXi();
+    absl::StatusOr<LmnnResult> fit = FitLmnnDiagonal(Xtr, ytr, lmnn_options, gtr);
     if (!fit.ok()) return fit.status();
     weights.col(static_cast<int>(s)) = fit->diagonal;
     absl::StatusOr<KnnClassifier> learned = KnnClassifier::Create(Xtr, ytr, fit->diagonal, k);

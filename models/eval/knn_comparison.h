@@ -54,11 +54,14 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
 /// @param X raw feature rows (n x D), @param labels n class labels,
 /// @param histogram_mask empty or D flags (true = not standardized),
 /// @param shrinkage lambda in [0, 1] of the shrunk arm (KnnComparison::shrunk_*).
+/// @param lmnn_groups empty (the paper's LMNN) or n group ids: each split's LMNN pairs
+///        training rows of different groups only (cross-group LMNN, lmnn.h).
 /// @return INVALID_ARGUMENT for size mismatch, no splits, an empty part or an index outside
 ///         [0, n); LMNN / k-NN errors as is.
 absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
                                                  const std::vector<TrainTestSplit>& splits,
                                                  const LmnnOptions& lmnn, int k,
-                                                 const std::vector<bool>& histogram_mask, double shrinkage = 0.0);
+                                                 const std::vector<bool>& histogram_mask, double shrinkage = 0.0,
+                                                 const Eigen::VectorXi& lmnn_groups = Eigen::VectorXi());
 
 }  // namespace graspd::models

@@ -71,9 +71,11 @@ struct ImpostorSet {
 class LmnnProblem {
  public:
   // Target neighbours are chosen in the metric diag(target_metric) (ones = Euclidean).
-  LmnnProblem(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const LmnnOptions& options,
-              const Eigen::VectorXd& target_metric)
-      : X_(X), y_(y), n_(static_cast<int>(X.rows())), D_(static_cast<int>(X.cols())),
+  // `groups` empty, or one id per row: then pairs (targets and impostors) join rows of different
+  // groups only (cross-group LMNN, lmnn.h).
+  LmnnProblem(const Eigen::MatrixXd& X, const Eigen::VectorXi& y, const Eigen::VectorXi& groups,
+              const LmnnOptions& options, const Eigen::VectorXd& target_metric)
+      : X_(X), y_(y), groups_(groups), n_(static_cast<int>(X.rows())), D_(static_cast<int>(X.cols())),
         mu_(options.mu) {
     BuildTargets(options.num_target_neighbours, target_metric);
   }
@@ -166,7 +168,7 @@ class LmnnProblem {
       for (int q = target_begin_[i]; q < target_begin_[i + 1]; ++q) reach = std::max(reach, d_t[q]);
       const double threshold = kBandFactor * kBandFactor * (1.0 + reach);
       for (int l = 0; l < n_; ++l) {
-        if (y_[l] != y_[i] && Dm_(l, i) < threshold) {  // Dm symmetric: walk column i
+        if (y_[l] != y_[i] && !SameGroup(i, l) && Dm_(l, i) < threshold) {  // Dm symmetric: walk column i
           imp.i.push_back(i);
           imp.l.push_back(l);
         }
@@ -194,6 +196,8 @@ class LmnnProblem {
   }
 
  private:
+  bool SameGroup(int i, int l) const { return groups_.size() != 0 && groups_[i] == groups_[l]; }
+
   void BuildTargets(int k, const Eigen::VectorXd& target_metric) {
     // Target neighbours: k nearest same-class points in the Euclidean input metric (§2.1) on
     // the first pass, in the previous pass's learned metric afterwards.
@@ -204,7 +208,8 @@ class LmnnProblem {
     Eigen::VectorXd row(n_);
     for (int i = 0; i < n_; ++i) {
       for (int l = 0; l < n_; ++l) {
-        row[l] = (l == i || y_[l] != y_[i]) ? std::numeric_limits<double>::infinity() : D2(l, i);  // D2 symmetric: walk column i
+        const bool excluded = l == i || y_[l] != y_[i] || SameGroup(i, l);
+        row[l] = excluded ? std::numeric_limits<double>::infinity() : D2(l, i);  // D2 symmetric: walk column i
       }
       for (const Neighbour& nb : SmallestK(row, k)) {
         if (std::isinf(nb.squared_distance)) break;  // class has fewer than k + 1 members
@@ -239,6 +244,7 @@ class LmnnProblem {
   RowMatrix Xr_;  // row-major copy: contiguous rows for the sparse pair loop
   Eigen::MatrixXd Z_, Dm_, Wt_, WX_;  // work buffers of the dense path
   Eigen::VectorXi y_;
+  Eigen::VectorXi groups_;  // empty = no groups
   int n_;
   int D_;
   double mu_;
@@ -310,7 +316,7 @@ bool Descend(LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& 
 }  // namespace
 
 absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
-                                           const LmnnOptions& options) {
+                                           const LmnnOptions& options, const Eigen::VectorXi& groups) {
   if (absl::Status s = options.Validate(); !s.ok()) return s;
   const int n = static_cast<int>(X.rows());
   const int D = static_cast<int>(X.cols());
@@ -320,6 +326,10 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen
                                                    " entries (need n >= 2, D >= 1, equal n)"));
   }
   if (!X.allFinite()) return absl::InvalidArgumentError("FitLmnnDiagonal: X has non-finite entries");
+  if (groups.size() != 0 && groups.size() != n) {
+    return absl::InvalidArgumentError(absl::StrCat("FitLmnnDiagonal: ", n, " rows and ", groups.size(),
+                                                   " group ids (need equal, or none)"));
+  }
   const std::set<int> classes(labels.data(), labels.data() + n);
   if (classes.size() < 2) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -348,7 +358,7 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen
   Eigen::VectorXd m = s2;  // m = 1: start at the Euclidean metric
   for (int pass = 0; pass < options.passes; ++pass) {
     // Later passes: targets re-chosen in the learned metric, descent restarted from it.
-    LmnnProblem problem(Xs, labels, options, m);
+    LmnnProblem problem(Xs, labels, groups, options, m);
     result.converged = Descend(problem, options, rng, &m, &result);
   }
   result.diagonal = rescaled ? Eigen::VectorXd(m.cwiseQuotient(s2)) : m;

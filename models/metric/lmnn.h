@@ -90,10 +90,20 @@ struct LmnnResult {
 
 /// Learns the diagonal metric on standardized features `X` (n x D) with integer class
 /// labels (any values; two or more classes).
+/// @param groups empty (the paper), or one id per row (e.g. the object instance): cross-group
+///   LMNN (our addition, not in paper 002). Target neighbours j of i and impostors l of i are
+///   then taken from other groups only (group_j != group_i, group_l != group_i); pairs within a
+///   group contribute nothing to E. Why: a query comes from an object the model never saw, so
+///   its k-NN neighbours all lie on other objects. Targets on the same object (the nearest
+///   same-class rows are mostly other grasps of the same view) teach the metric to recognise the
+///   object rather than the task; cross-group pairs train exactly the neighbourhoods a query
+///   meets. A row with no same-class row in another group has no targets (as a class with one
+///   member in the paper's form).
 /// @return INVALID_ARGUMENT for bad options, sizes, non-finite X or fewer than two classes.
 absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X,
                                            const Eigen::VectorXi& labels,
-                                           const LmnnOptions& options = {});
+                                           const LmnnOptions& options = {},
+                                           const Eigen::VectorXi& groups = Eigen::VectorXi());
 
 /// Shrinkage of a learned diagonal toward the Euclidean metric (our addition, not in paper
 /// 002: a regulariser against weights that fit the training objects only; the trainer picks

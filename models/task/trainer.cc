@@ -251,7 +251,8 @@ absl::Status SelectShrinkage(const Eigen::MatrixXd& X, const Eigen::VectorXi& la
     const Eigen::MatrixXd Zte = standardizer->Transform(SelectRows(X, fold.test));
     LmnnOptions o = lmnn;
     o.seed = lmnn.seed + 7919 * (f + 1);
-    absl::StatusOr<LmnnResult> fit = FitLmnnDiagonal(Ztr, ytr, o);
+    const Eigen::VectorXi gtr = options.lmnn_cross_group ? SelectEntries(groups, fold.train) : Eigen::VectorXi();
+    absl::StatusOr<LmnnResult> fit = FitLmnnDiagonal(Ztr, ytr, o, gtr);
     if (!fit.ok()) return fit.status();
     std::vector<int> train_positives;
     for (Eigen::Index i = 0; i < ytr.size(); ++i) {
@@ -566,7 +567,10 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   if (!standardizer.ok()) return standardizer.status();
   const Eigen::MatrixXd Z = standardizer->Transform(data.features);
   progress.Begin("LMNN");
-  absl::StatusOr<LmnnResult> lmnn = FitLmnnDiagonal(Z, data.task_labels, lmnn_options);
+  // Cross-group pairs (lmnn.h) only with groups; without them the paper's LMNN.
+  const bool cross_group = options.lmnn_cross_group && data.groups.size() == n;
+  absl::StatusOr<LmnnResult> lmnn =
+      FitLmnnDiagonal(Z, data.task_labels, lmnn_options, cross_group ? data.groups : Eigen::VectorXi());
   if (!lmnn.ok()) return lmnn.status();
   report.lmnn = *lmnn;
   // The final diagonal: the all-rows fit shrunk by the chosen lambda (step 5a; lambda = 0 -> m).
@@ -673,6 +677,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   opt["lmnn_target_neighbours"] = absl::StrCat(options.lmnn.num_target_neighbours);
   opt["lmnn_mu"] = absl::StrCat(options.lmnn.mu);
   opt["lmnn_passes"] = absl::StrCat(options.lmnn.passes);
+  opt["lmnn_cross_group"] = cross_group ? "true" : "false";
   opt["kde_rule"] = options.kde.rule == BandwidthRule::kSilverman ? "silverman" : "scott";
   opt["kde_cross_validate"] = options.kde.cross_validate ? "true" : "false";
   opt["evaluation_splits"] = absl::StrCat(options.evaluation_splits);

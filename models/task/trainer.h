@@ -7,7 +7,11 @@
 //      fraction when the data has fewer), accuracies, pooled confusion matrices, and the mean /
 //      sd of each LMNN weight (Fig. 7).
 //   3. Final model: LMNN diagonal on all standardized rows (002 §2.1), k-NN filter (k = 5),
-//      KDE bandwidths over the positive demonstrations (Eq. 1).
+//      KDE bandwidths over the positive demonstrations (Eq. 1). With TrainingSet::groups and
+//      lmnn_cross_group (the default), LMNN here and in step 5 pairs rows of different groups
+//      only (cross-group LMNN, models/metric/lmnn.h; our addition): on 21 held-out objects it
+//      raised unshrunk LMNN 5-NN from 0.647 to 0.712 on handover, 0.871 to 0.897 on tool_use
+//      (bench/README.md "Evaluation").
 //   4. GP (when metrics and success labels are given, paper 003): Welch t-test per metric,
 //      the `num_selected_metrics` smallest p-values (§V.C), PCA on the standardized selected
 //      metrics keeping `num_components` (§II), GP classifier with ARD SE kernel, Laplace and
@@ -108,6 +112,10 @@ struct TrainOptions {
   double lmnn_shrinkage = 0.0;
   std::vector<double> lmnn_shrinkage_grid = {0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 1.0};  ///< ascending, in [0, 1]
   bool select_vote_threshold = true;  ///< step 5c; false (or no groups): the majority rule
+  /// With TrainingSet::groups: LMNN (steps 3, 5) pairs rows of different groups only
+  /// (cross-group LMNN, lmnn.h FitLmnnDiagonal). Step 2 (random row splits, 002 §3.2) keeps the
+  /// paper's form. Without groups: no effect.
+  bool lmnn_cross_group = true;
   /// Clamped to M. 14 = every metric the core computes (grasp::QualityMetricNames: Table 4.1's 12
   /// and the two pad-contact metrics): the t-test subsets of 3 and 6, then every metric with
   /// every component count from 3 to 14 (a coarser step of 3 skipped 10 and 11, which held-out

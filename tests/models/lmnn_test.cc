@@ -199,6 +199,80 @@ TEST(LmnnTest, RejectsSingleClassAndBadOptions) {
   EXPECT_EQ(FitLmnnDiagonal(X, y, bad).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// Rows of `groups` objects (`per_group` rows each, labels alternating). Column 0 separates the
+// labels within every object (by 1, noise 0.1) around an offset of its own (sd 3): perfect on a
+// known object, close to useless on a new one. Column 1 carries the label the same way on every
+// object, with more noise; column 2 is noise. The paper's LMNN (whose targets and impostors lie
+// mostly on the row's own object) must favour column 0, cross-object LMNN column 1.
+struct GroupedSet {
+  Eigen::MatrixXd X;
+  Eigen::VectorXi y, groups;
+};
+GroupedSet ObjectSpecificCue(int groups, int per_group, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  GroupedSet s;
+  const int n = groups * per_group;
+  s.X.resize(n, 3);
+  s.y.resize(n);
+  s.groups.resize(n);
+  for (int g = 0; g < groups; ++g) {
+    const double offset = 3.0 * noise(rng);
+    for (int r = 0; r < per_group; ++r) {
+      const int i = g * per_group + r;
+      const double c = r % 2 == 0 ? 1.0 : -1.0;
+      s.y[i] = r % 2;
+      s.groups[i] = g;
+      s.X(i, 0) = offset + 0.5 * c + 0.1 * noise(rng);
+      s.X(i, 1) = c + 0.6 * noise(rng);
+      s.X(i, 2) = noise(rng);
+    }
+  }
+  return s;
+}
+
+TEST(LmnnCrossGroupTest, LearnsTheCueThatHoldsAcrossObjects) {
+  const GroupedSet train = ObjectSpecificCue(10, 20, 5);
+  const GroupedSet test = ObjectSpecificCue(10, 20, 6);
+  auto standardizer = Standardizer::Fit(train.X);
+  ASSERT_TRUE(standardizer.ok()) << standardizer.status();
+  const Eigen::MatrixXd Xtr = standardizer->Transform(train.X);
+  const Eigen::MatrixXd Xte = standardizer->Transform(test.X);
+  auto paper = FitLmnnDiagonal(Xtr, train.y);
+  auto cross = FitLmnnDiagonal(Xtr, train.y, {}, train.groups);
+  ASSERT_TRUE(paper.ok()) << paper.status();
+  ASSERT_TRUE(cross.ok()) << cross.status();
+  const Eigen::VectorXd& mp = paper->diagonal;
+  const Eigen::VectorXd& mc = cross->diagonal;
+  EXPECT_GT(mp[0], mp[1]) << mp.transpose();  // the paper's pairs reward the object-specific cue
+  EXPECT_GT(mc[1], mc[0]) << mc.transpose();  // cross-object pairs the one that transfers
+  // On new objects (test set: other offsets) the cross-object metric's 5-NN is at least as good.
+  auto knn_paper = KnnClassifier::Create(Xtr, train.y, mp, 5);
+  auto knn_cross = KnnClassifier::Create(Xtr, train.y, mc, 5);
+  ASSERT_TRUE(knn_paper.ok() && knn_cross.ok());
+  const double acc_paper = Accuracy(test.y, knn_paper->Predict(Xte).labels);
+  const double acc_cross = Accuracy(test.y, knn_cross->Predict(Xte).labels);
+  EXPECT_GE(acc_cross, acc_paper) << acc_cross << " vs " << acc_paper;
+}
+
+TEST(LmnnCrossGroupTest, OneRowPerGroupIsThePapersFitAndBadGroupsAreRejected) {
+  const auto data = testing::InformativeFeatures(120, 8, {1, 5}, 0.9, 3);
+  Eigen::VectorXi singletons(120);
+  std::iota(singletons.data(), singletons.data() + 120, 0);
+  auto paper = FitLmnnDiagonal(data.X, data.y);
+  auto cross = FitLmnnDiagonal(data.X, data.y, {}, singletons);
+  ASSERT_TRUE(paper.ok() && cross.ok());
+  EXPECT_EQ(paper->diagonal, cross->diagonal);  // every pair joins two groups: nothing is dropped
+  EXPECT_EQ(paper->loss_history, cross->loss_history);
+  // All rows in one group: no cross-group pair, so E = 0 and the metric stays Euclidean.
+  auto one = FitLmnnDiagonal(data.X, data.y, {}, Eigen::VectorXi::Zero(120));
+  ASSERT_TRUE(one.ok());
+  EXPECT_EQ(one->diagonal, Eigen::VectorXd::Ones(8));
+  auto bad = FitLmnnDiagonal(data.X, data.y, {}, Eigen::VectorXi::Zero(7));
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("7 group ids"), std::string::npos) << bad.status();
+}
+
 TEST(LmnnShrinkageTest, InterpolatesBetweenLearnedAndEuclideanAtEqualSpread) {
   Eigen::MatrixXd X(4, 3);
   X << 0, 0, 0.00, 1, 2, 0.01, 2, 0, 0.03, 3, 2, 0.02;

@@ -269,6 +269,48 @@ TEST(TrainerTest, GroupedSelectionShrinksObjectIdentifyingLmnnWeightsAndGenerali
   EXPECT_EQ(again->model.metric_diagonal, b->model.metric_diagonal);
 }
 
+// Cross-object LMNN pairs (TrainOptions::lmnn_cross_group, lmnn.h) on the same object-identifying
+// columns: unshrunk (grid {0}), the paper's pairs weight columns 4..6 (which separate the classes
+// within an object only) well above what cross-object pairs give them (measured: about twice),
+// and the cross-object model is at least as accurate on 40 new objects.
+TEST(TrainerTest, CrossObjectLmnnPairsDoNotLearnObjectIdentityAndAreRecorded) {
+  TrainOptions o = FastTrainOptions();
+  o.evaluation_splits = 0;
+  o.task = "lift_up";
+  o.lmnn_shrinkage_grid = {0.0};
+  const TrainingSet identifying = MakeGroupedSet(20, 3, true);
+  TrainOptions paper_options = o;
+  paper_options.lmnn_cross_group = false;
+  auto cross = Train(identifying, o);
+  auto paper = Train(identifying, paper_options);
+  ASSERT_TRUE(cross.ok()) << cross.status();
+  ASSERT_TRUE(paper.ok()) << paper.status();
+  const Eigen::VectorXd& wc = cross->model.metric_diagonal;
+  const Eigen::VectorXd& wp = paper->model.metric_diagonal;
+  // Relative weight of the identifying columns against the class column 0 (sd ~0.03 columns:
+  // compare w_d var_d, the share of the squared distance).
+  const auto identity_share = [&](const Eigen::VectorXd& w) {
+    const Eigen::MatrixXd& Z = cross->model.demonstrations;
+    const Eigen::RowVectorXd mean = Z.colwise().mean();
+    const Eigen::VectorXd var = (Z.rowwise() - mean).array().square().colwise().mean().transpose();
+    return (w.segment(4, 3).cwiseProduct(var.segment(4, 3))).sum() / (w[0] * var[0]);
+  };
+  EXPECT_LT(identity_share(wc), 0.75 * identity_share(wp)) << "cross " << wc.transpose() << "\npaper " << wp.transpose();
+  const TrainingSet fresh = MakeGroupedSet(40, 99, true, 1000);
+  const double acc_cross = HeldOutAccuracy(cross->model, fresh), acc_paper = HeldOutAccuracy(paper->model, fresh);
+  EXPECT_GE(acc_cross, acc_paper) << "cross " << acc_cross << ", paper " << acc_paper;
+  EXPECT_EQ(cross->model.training_options.at("lmnn_cross_group"), "true");
+  EXPECT_EQ(paper->model.training_options.at("lmnn_cross_group"), "false");
+  // Without groups the option has no effect: the paper's LMNN.
+  TrainingSet ungrouped = identifying;
+  ungrouped.groups.resize(0);
+  auto u1 = Train(ungrouped, o);
+  auto u2 = Train(ungrouped, paper_options);
+  ASSERT_TRUE(u1.ok() && u2.ok());
+  EXPECT_EQ(u1->model.metric_diagonal, u2->model.metric_diagonal);
+  EXPECT_EQ(u1->model.training_options.at("lmnn_cross_group"), "false");
+}
+
 // Step 5c on a rare-positive task (as cap in the zoo: ~5 % positives): objects of 24 rows, 2 of
 // them task-compatible; feature 0 carries the class (+-1.5 + N(0, 1)), features 1..3 are noise.
 // A positive's 5 nearest neighbours are then mostly negatives, so the majority vote rejects the
