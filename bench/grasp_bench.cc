@@ -29,6 +29,7 @@
 #include "grasp/pipeline.h"
 #include "grasp/v1/grasp_planner.grpc.pb.h"
 #include "server/grasp_server.h"
+#include "server/logging.h"
 
 namespace {
 
@@ -141,6 +142,11 @@ RpcFixture& Server() {
     graspd::server::ServerOptions options;
     options.listen = "127.0.0.1:0";
     options.log_level = "warn";
+    // graspd's stderr logger (as the binary sets it up): stdout carries only the benchmark JSON.
+    if (absl::Status s = graspd::server::ConfigureLogging("text", options.log_level); !s.ok()) {
+      std::fprintf(stderr, "logging: %s\n", s.ToString().c_str());
+      std::abort();
+    }
     auto started = graspd::server::GraspServer::Start(options);
     if (!started.ok()) {
       std::fprintf(stderr, "graspd did not start: %s\n", started.status().ToString().c_str());
