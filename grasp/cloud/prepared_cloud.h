@@ -15,7 +15,13 @@ namespace grasp {
 struct PreprocessOptions {
   Workspace workspace;                    ///< crop box in C (disabled by default)
   bool remove_table_plane = false;        ///< RANSAC plane removal (largest plane)
-  double plane_distance_threshold_m = 0.01;
+  double plane_distance_threshold_m = 0.01;  ///< RANSAC inlier distance; points up to it are table
+  /// > 0: hysteresis band (grasp/cloud/table_band.h): points in (w, threshold] are kept when they
+  /// connect to a point above the threshold through steps of <= plane_grow_radius_m, with w from
+  /// this quantile of the points below the plane (e.g. 0.001). 0 = the fixed band (default; the
+  /// shipped models were trained with it).
+  double plane_weak_quantile = 0.0;
+  double plane_grow_radius_m = 0.006;
   int plane_max_iterations = 200;
   double voxel_size_m = 0.003;            ///< voxel-grid leaf size; <= 0 disables downsampling
   int normal_neighbours = 15;             ///< k for PCA normals
@@ -44,6 +50,8 @@ struct PreprocessStats {
   std::size_t plane_removed = 0;
   std::size_t after_downsample = 0;
   std::optional<Plane> table_plane;       ///< the removed plane, if any
+  double plane_weak_threshold_m = 0.0;    ///< lower edge of the kept band (= threshold for the fixed band)
+  std::size_t plane_band_grown = 0;       ///< points inside the band kept by the hysteresis rule
 };
 
 /// Not copyable (owns the kd-tree over its own points); pass by const reference.

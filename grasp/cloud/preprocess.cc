@@ -4,6 +4,7 @@
 //   3. optional table-plane removal: RANSAC with our own seeded sampling driving PCL's plane
 //      model (PCL's own SAC classes seed a private generator we cannot set), plus the points on
 //      the far side of the plane from the viewpoint (nothing under the support is graspable);
+//      optionally a hysteresis band that keeps flat objects' points near the table (table_band.h);
 //   4. voxel grid: one point per occupied leaf at the centroid of its points (colour and input
 //      normals averaged). Written here rather than pcl::VoxelGrid because PCL's filter silently
 //      returns the input unchanged when the leaf count overflows an int (a single far outlier
@@ -29,6 +30,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "grasp/cloud/prepared_cloud.h"
+#include "grasp/cloud/table_band.h"
 #include "grasp/parallel_for.h"
 
 namespace grasp {
@@ -51,6 +53,14 @@ absl::Status ValidateOptions(const PreprocessOptions& o) {
     if (!std::isfinite(o.plane_distance_threshold_m) || o.plane_distance_threshold_m <= 0.0) {
       return absl::InvalidArgumentError(absl::StrCat("preprocess.plane_distance_threshold_m must be > 0, got ",
                                                      o.plane_distance_threshold_m));
+    }
+    if (!(o.plane_weak_quantile >= 0.0 && o.plane_weak_quantile < 0.5)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("preprocess.plane_weak_quantile must be in [0, 0.5), got ", o.plane_weak_quantile));
+    }
+    if (o.plane_weak_quantile > 0.0 && !(o.plane_grow_radius_m > 0.0 && o.plane_grow_radius_m <= 0.1)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("preprocess.plane_grow_radius_m must be in (0, 0.1] m, got ", o.plane_grow_radius_m));
     }
     if (o.plane_max_iterations < 1 || o.plane_max_iterations > 1000000) {
       return absl::InvalidArgumentError(absl::StrCat("preprocess.plane_max_iterations must be in [1, 1e6], got ",
@@ -342,14 +352,20 @@ absl::StatusOr<std::unique_ptr<PreparedCloud>> Preprocess(const PointCloud& inpu
         plane.normal = -plane.normal;
         plane.offset = -plane.offset;
       }
-      std::vector<char> keep(pts.size());
-      for (std::size_t i = 0; i < pts.size(); ++i) {
-        // keep points strictly above the plane's inlier band
-        keep[i] = plane.SignedDistance(pts.p[i].cast<double>()) > options.plane_distance_threshold_m;
-        if (!keep[i]) ++stats.plane_removed;
-      }
-      pts.Keep(keep);
+      // Keep what lies above the plane's band: the fixed inlier band, or the hysteresis band
+      // (table_band.h).
+      std::vector<double> distance(pts.size());
+      for (std::size_t i = 0; i < pts.size(); ++i) distance[i] = plane.SignedDistance(pts.p[i].cast<double>());
+      TableBandOptions band_options;
+      band_options.threshold_m = options.plane_distance_threshold_m;
+      band_options.weak_quantile = options.plane_weak_quantile;
+      band_options.grow_radius_m = options.plane_grow_radius_m;
+      const TableBand band = SelectAboveTable(pts.p, distance, band_options);
+      for (char k : band.keep) stats.plane_removed += !k;
+      pts.Keep(band.keep);
       stats.table_plane = plane;
+      stats.plane_weak_threshold_m = band.weak_threshold_m;
+      stats.plane_band_grown = band.grown;
       if (pts.size() == 0) return nothing_left("removing the table plane");
     }
   }

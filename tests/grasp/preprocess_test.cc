@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "grasp/cloud/prepared_cloud.h"
+#include "grasp/cloud/table_band.h"
 #include "grasp/io/cloud_io.h"
 #include "tests/util/analytic_clouds.h"
 
@@ -231,6 +232,120 @@ TEST(PreprocessTest, RemovesSyntheticTableUnderObject) {
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again.value()->stats.table_plane->normal, plane.normal);
   EXPECT_EQ(again.value()->cloud.size(), (*r)->cloud.size());
+}
+
+// SelectAboveTable on hand-placed points (plane z = 0, d = z): a seed, a chain of weak points
+// 5.1-5.7 mm apart leading from it, an isolated weak point 5 cm away, table points below and in the band.
+TEST(TableBandTest, HysteresisKeepsWeakPointsConnectedToASeed) {
+  std::vector<Eigen::Vector3f> p = {
+      {0.0f, 0.0f, 0.011f},     // 0 seed
+      {0.004f, 0.0f, 0.007f},   // 1 weak, 5.66 mm from the seed
+      {0.009f, 0.0f, 0.006f},   // 2 weak, 5.10 mm from 1
+      {0.014f, 0.0f, 0.005f},   // 3 weak, 5.10 mm from 2
+      {0.060f, 0.0f, 0.006f},   // 4 weak, isolated
+      {0.020f, 0.0f, 0.0015f},  // 5 below the weak threshold: table
+      {0.0f, 0.03f, -0.002f},   // 6..8 below the plane: the table's noise
+      {0.0f, 0.04f, -0.003f},
+      {0.0f, 0.05f, -0.001f},
+  };
+  std::vector<double> d;
+  for (const auto& q : p) d.push_back(q.z());
+  TableBandOptions o;  // threshold 10 mm, radius 6 mm
+  const TableBand fixed = SelectAboveTable(p, d, o);
+  EXPECT_EQ(fixed.keep, (std::vector<char>{1, 0, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_DOUBLE_EQ(fixed.weak_threshold_m, 0.01);
+  o.weak_quantile = 0.4;  // index floor(0.4 * 2) = 0 of the sorted {-3, -2, -1} mm -> w = 3 mm
+  const TableBand h = SelectAboveTable(p, d, o);
+  EXPECT_NEAR(h.weak_threshold_m, 0.003, 1e-9);
+  EXPECT_EQ(h.keep, (std::vector<char>{1, 1, 1, 1, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(h.grown, 3u);
+  EXPECT_EQ(h.weak_dropped, 1u);
+  // A step shorter than the seed's 5.66 mm to its nearest weak point: nothing grows.
+  o.grow_radius_m = 0.0055;
+  const TableBand short_step = SelectAboveTable(p, d, o);
+  EXPECT_EQ(short_step.keep, (std::vector<char>{1, 0, 0, 0, 0, 0, 0, 0, 0}));
+}
+
+// A flat object (a 60 x 20 x 10 mm box, like the procedural pens and knives) on a table with 1 mm
+// depth noise: the fixed 10 mm band keeps only its top; the hysteresis band (quantile 0.001) keeps
+// its sides too and still removes the table.
+TEST(PreprocessTest, HysteresisBandKeepsAFlatObjectOnANoisyTable) {
+  SurfaceOptions table_o;
+  table_o.num_points = 20000;
+  table_o.seed = 4;
+  table_o.noise_stddev_m = 0.001;
+  PointCloud scene = testutil::SamplePlanePatch(0.5, table_o);  // z = 0 +- 1 mm
+  SurfaceOptions obj_o;
+  obj_o.num_points = 2000;
+  obj_o.seed = 5;
+  obj_o.noise_stddev_m = 0.001;
+  obj_o.X_CO.translation() = Eigen::Vector3d(0, 0, 0.005);  // z from 0 to 0.010
+  const PointCloud box = testutil::SampleBox({0.06, 0.02, 0.010}, obj_o);
+  std::size_t box_above_5mm = 0;
+  for (const auto& p : box.points) box_above_5mm += p.z() > 0.005f;
+  testutil::AppendCloud(box, &scene);
+  scene.viewpoint = {0.3f, 0.1f, 0.5f};
+  PreprocessOptions fixed;
+  fixed.remove_table_plane = true;
+  fixed.voxel_size_m = 0.0;
+  fixed.seed = 3;
+  PreprocessOptions hyst = fixed;
+  hyst.plane_weak_quantile = 0.001;
+  const auto f = Preprocess(scene, fixed);
+  const auto h = Preprocess(scene, hyst);
+  ASSERT_TRUE(f.ok()) << f.status();
+  ASSERT_TRUE(h.ok()) << h.status();
+  const PreprocessStats& s = (*h)->stats;
+  // The deepest 0.1 % of the table's points below its plane: about 3 sd.
+  EXPECT_GT(s.plane_weak_threshold_m, 0.0025);
+  EXPECT_LT(s.plane_weak_threshold_m, 0.0040);
+  EXPECT_GT(s.plane_band_grown, 0u);
+  std::size_t from_table = 0;
+  for (const auto& p : (*h)->cloud.points) from_table += std::abs(p.x()) > 0.035 || std::abs(p.y()) > 0.015;
+  EXPECT_LE(from_table, 5u);
+  EXPECT_GE((*h)->cloud.size(), box_above_5mm * 9 / 10);
+  EXPECT_LT(static_cast<double>((*f)->cloud.size()), 0.6 * static_cast<double>((*h)->cloud.size()))
+      << (*f)->cloud.size() << " vs " << (*h)->cloud.size();
+  for (const auto& p : (*f)->cloud.points) ASSERT_GT(p.z(), 0.009f);
+  EXPECT_EQ((*f)->stats.plane_weak_threshold_m, fixed.plane_distance_threshold_m);
+  EXPECT_EQ((*f)->stats.plane_band_grown, 0u);
+  // Same seed, same result.
+  const auto again = Preprocess(scene, hyst);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ((*again)->cloud.points, (*h)->cloud.points);
+
+  PreprocessOptions bad = hyst;
+  bad.plane_weak_quantile = 0.6;
+  const auto e = Preprocess(scene, bad);
+  EXPECT_EQ(e.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(e.status().message().find("plane_weak_quantile"), std::string::npos) << e.status();
+  bad = hyst;
+  bad.plane_grow_radius_m = 0.0;
+  EXPECT_NE(Preprocess(scene, bad).status().message().find("plane_grow_radius_m"), std::string::npos);
+}
+
+// The hysteresis band on the real table_mug.pcd: the table stays removed (one mug-sized object,
+// as with the fixed band) and every kept point lies above the weak threshold.
+TEST(PreprocessTest, HysteresisBandStillRemovesTheRealTable) {
+  const auto scene = ReadCloudFile(std::string(GRASPD_TEST_DATA_DIR) + "/table_mug.pcd");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  PreprocessOptions o;
+  o.remove_table_plane = true;
+  PreprocessOptions h = o;
+  h.plane_weak_quantile = 0.001;
+  const auto fixed = Preprocess(*scene, o);
+  const auto r = Preprocess(*scene, h);
+  ASSERT_TRUE(fixed.ok() && r.ok());
+  const PreprocessStats& s = (*r)->stats;
+  EXPECT_LT(s.plane_weak_threshold_m, o.plane_distance_threshold_m);
+  EXPECT_GT(s.plane_band_grown, 0u);
+  for (const auto& p : (*r)->cloud.points) {
+    ASSERT_GT(s.table_plane->SignedDistance(p.cast<double>()), s.plane_weak_threshold_m);
+  }
+  const Eigen::Vector3d ext = (*r)->frame.extents();
+  EXPECT_LT(ext.maxCoeff(), 0.2) << ext.transpose() << " weak " << s.plane_weak_threshold_m << " grown "
+                                 << s.plane_band_grown;
+  EXPECT_GE((*r)->cloud.size(), (*fixed)->cloud.size());
 }
 
 TEST(PreprocessTest, RemovesTableFromTableMugScene) {
