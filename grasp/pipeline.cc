@@ -284,6 +284,7 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   std::vector<double> scores;
   std::size_t collision_free = 0;
   SynthesisOptions round = options.synthesis;
+  if (options.level_to_table && !round.support_plane && scene.table) round.support_plane = *scene.table;
   const int max_rounds = std::max(1, options.max_synthesis_rounds);
   while (result.synthesis_rounds < max_rounds &&
          (result.synthesis_rounds == 0 || collision_free < static_cast<std::size_t>(std::max(0, options.min_collision_free)))) {
@@ -295,6 +296,7 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
     std::vector<Grasp> batch = SynthesizeGrasps(pc, spec, round, &synthesis_stats);
     result.candidates_synthesized += batch.size() + synthesis_stats.too_wide;
     result.rejected_too_wide += synthesis_stats.too_wide;
+    result.candidates_levelled += synthesis_stats.levelled;
     result.timings.synthesis_ms += MsSince(t);
     if (absl::Status s = Stop(stop); !s.ok()) return s;
 

@@ -29,6 +29,9 @@ using MetricRowSelector = std::function<absl::StatusOr<std::vector<int>>(const E
 struct PlanOptions {
   PreprocessOptions preprocess;
   SynthesisOptions synthesis;
+  /// Use Scene::table as synthesis.support_plane (levelled top-down candidates, synthesizer.cc)
+  /// when synthesis.support_plane is not set.
+  bool level_to_table = true;
   FeatureOptions features;
   MetricOptions metrics;
   CollisionOptions collision;       ///< approach/closing sweep check (on by default)
@@ -63,6 +66,7 @@ struct PlanResult {
   Eigen::MatrixXd features;              ///< grasps.size() x FeatureNames().size() (empty if not asked)
   Eigen::MatrixXd metrics;               ///< grasps.size() x 12 (empty if not asked)
   std::size_t candidates_synthesized = 0;
+  std::size_t candidates_levelled = 0;   ///< of those, rebuilt top-down on the table (SynthesisStats::levelled)
   int synthesis_rounds = 0;              ///< rounds of synthesis.num_candidates planes (PlanOptions)
   std::size_t rejected_cloud_collision = 0, rejected_scene_collision = 0, rejected_too_wide = 0,
               rejected_empty = 0;

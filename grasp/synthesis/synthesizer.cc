@@ -41,6 +41,21 @@
 //     position = centre + approach (h - L/2) with centre the mid-point of the extents on the
 //     tangent plane. On a sphere or a side of a cylinder deeper than h this is a chord; on a knife
 //     it is a top grasp across the blade.
+//   * Levelling (our addition; SynthesisOptions::support_plane, set from the scene's table). The
+//     paper's construction does not know the table. On an object lying on it, a cross-section
+//     candidate that closes along the table normal u puts its lower finger through the table, and
+//     a top candidate (approach within 45 degrees of -u) tilted by a side normal reaches into it;
+//     the collision check rejects them all, and PlanGrasps' retreat (moving back along the
+//     approach) also moves a tilted one sideways off a narrow object. So a candidate that closes
+//     within 45 degrees of u or approaches within 45 degrees of -u, and whose palm or fingers
+//     (at the grasp pose) come closer than the clearance c to the plane, is rebuilt at the same
+//     sample p as an enclosing slice on the plane through p parallel to the table: approach = -u,
+//     closing/width/centre from the enclosed points as for a tangent slice, fingertip depth
+//     h' = min(h, u.p + d - c) (the paper's random height where it fits, else the fingertips stop
+//     c above the table). When h' < the smallest height (p lies within about a slice thickness
+//     of the table: a knife blade) or the rebuild is too wide or degenerate, the candidate is kept
+//     as built. Measured on held-out knife o10 view 0 (bench/README "Levelling"): 0 collision-free
+//     candidates of 500 before, 16 after.
 //   * Determinism: candidate i draws from std::mt19937_64 seeded with SplitMix64(seed, i), so it
 //     depends on (seed, i) only, and the loop can run in any order.
 
@@ -51,6 +66,7 @@
 #include <limits>
 #include <random>
 
+#include "grasp/gripper.h"
 #include "grasp/parallel_for.h"
 
 namespace grasp {
@@ -165,6 +181,7 @@ struct Context {
   const SynthesisOptions* options;
   double half_s, radius, voxel, h_lo, h_hi;
   Eigen::Vector3d centroid, viewpoint;
+  std::optional<Plane> support;  ///< options.support_plane with a unit normal (unset if degenerate)
 };
 
 Context MakeContext(const PreparedCloud& cloud, const GripperSpec& spec, const SynthesisOptions& options) {
@@ -182,6 +199,12 @@ Context MakeContext(const PreparedCloud& cloud, const GripperSpec& spec, const S
   ctx.h_hi = std::max(L - s, 0.5 * L);
   ctx.centroid = cloud.frame.centroid;
   ctx.viewpoint = cloud.cloud.viewpoint.cast<double>();
+  if (const std::optional<Plane>& plane = options.support_plane) {
+    const double norm = plane->normal.norm();
+    if (std::isfinite(norm) && norm > 1e-9 && std::isfinite(plane->offset)) {
+      ctx.support = Plane{plane->normal / norm, plane->offset / norm};
+    }
+  }
   return ctx;
 }
 
@@ -194,50 +217,42 @@ struct Scratch {
 
 using Outcome = SliceInfo::Outcome;
 
-/// Candidate i of the construction described at the top of this file.
-Outcome SynthesizeOne(const Context& ctx, std::uint64_t i, Scratch* sc, Grasp* g, SliceInfo* info) {
+/// One slicing plane at sample point p: normal m and in-plane basis (e1, e2). `enclose` (tangent
+/// and levelled slices): the slab is what the fingers enclose, depth m.(p - q) in [-s/2, height],
+/// and the approach is -m; else the paper's cross-section slab |m.(q - p)| <= s/2 with approach
+/// +-m by the bulk rule.
+struct Slice {
+  Eigen::Vector3d m, e1, e2;
+  bool enclose = false;
+  double height = 0.0;
+};
+
+/// The candidate of `slice` at sample p (the construction described at the top of this file).
+Outcome BuildFromSlice(const Context& ctx, const Eigen::Vector3d& p, const Slice& slice, Scratch* sc, Grasp* g,
+                       SliceInfo* info) {
   const std::vector<Eigen::Vector3f>& points = ctx.cloud->cloud.points;
   const GripperSpec& spec = *ctx.spec;
-  std::mt19937_64 rng(CandidateSeed(ctx.options->seed, i));
-  const std::size_t sample = std::uniform_int_distribution<std::size_t>(0, points.size() - 1)(rng);
-  const double theta = std::uniform_real_distribution<double>(0.0, kPi)(rng);
-  const double height = std::uniform_real_distribution<double>(ctx.h_lo, ctx.h_hi)(rng);
-  // Drawn last, so that candidate i of a cross-section-only run is unchanged.
-  const bool tangent = std::uniform_real_distribution<double>(0.0, 1.0)(rng) < ctx.options->tangent_fraction;
-
-  const Eigen::Vector3d p = points[sample].cast<double>();
-  const Eigen::Vector3d n = ctx.cloud->cloud.normals[sample].cast<double>().normalized();
-  Eigen::Vector3d t1, t2;
-  TangentBasis(n, &t1, &t2);
-  const Eigen::Vector3d t = std::cos(theta) * t1 + std::sin(theta) * t2;
-  // Slicing-plane normal m and the plane's in-plane basis (e1, e2): (n, t) for a cross-section,
-  // (t1, t2) for the tangent plane.
-  const Eigen::Vector3d m = tangent ? n : n.cross(t);  // unit: n is orthogonal to t
-  const Eigen::Vector3d e1 = tangent ? t1 : n, e2 = tangent ? t2 : t;
-
-  if (tangent) {
-    // What the fingers enclose: depth n.(p - q) in [-s/2, h].
-    const double lo = -ctx.half_s, hi = height;
-    const Eigen::Vector3d c = p - n * (0.5 * (lo + hi));
+  const Eigen::Vector3d& m = slice.m;
+  if (slice.enclose) {
+    const double lo = -ctx.half_s, hi = slice.height;
+    const Eigen::Vector3d c = p - m * (0.5 * (lo + hi));
     ctx.cloud->tree->Slab(c.cast<float>(), static_cast<float>(std::hypot(ctx.radius, 0.5 * (hi - lo))),
-                          n.cast<float>(), static_cast<float>(0.5 * (hi - lo)), &sc->idx);
+                          m.cast<float>(), static_cast<float>(0.5 * (hi - lo)), &sc->idx);
   } else {
-    // Slab in plane coordinates (a, b) = (n.(q - p), t.(q - p)), as sortable keys.
-    ctx.cloud->tree->Slab(points[sample], static_cast<float>(ctx.radius), m.cast<float>(),
+    ctx.cloud->tree->Slab(p.cast<float>(), static_cast<float>(ctx.radius), m.cast<float>(),
                           static_cast<float>(ctx.half_s), &sc->idx);
   }
   if (info) {
-    info->sample = static_cast<std::uint32_t>(sample);
     info->plane_normal = m;
     info->slab_points = sc->idx.size();
-    info->height_m = height;
+    info->height_m = slice.height;
   }
   if (sc->idx.size() < 3) return Outcome::kDegenerate;
   sc->keys.clear();
   for (std::uint32_t j : sc->idx) {
     const Eigen::Vector3d d = points[j].cast<double>() - p;
-    if (tangent && (d - m * m.dot(d)).squaredNorm() > ctx.radius * ctx.radius) continue;
-    sc->keys.push_back(PlaneKey(e1.dot(d), e2.dot(d)));
+    if (slice.enclose && (d - m * m.dot(d)).squaredNorm() > ctx.radius * ctx.radius) continue;
+    sc->keys.push_back(PlaneKey(slice.e1.dot(d), slice.e2.dot(d)));
   }
   if (sc->keys.size() < 3) return Outcome::kDegenerate;
   std::sort(sc->keys.begin(), sc->keys.end());
@@ -259,22 +274,92 @@ Outcome SynthesizeOne(const Context& ctx, std::uint64_t i, Scratch* sc, Grasp* g
   const double width = std::max(c_max - c_min + ctx.options->width_margin_m, spec.min_width_m);
   if (width > spec.max_width_m) return Outcome::kTooWide;
 
-  const Eigen::Vector3d closing = (c2.x() * e1 + c2.y() * e2).normalized();
+  const Eigen::Vector3d closing = (c2.x() * slice.e1 + c2.y() * slice.e2).normalized();
   const Eigen::Vector3d centre =
-      p + 0.5 * (c_min + c_max) * closing + 0.5 * (v_min + v_max) * (v2.x() * e1 + v2.y() * e2);
-  Eigen::Vector3d approach = tangent ? Eigen::Vector3d(-n) : m;
-  if (!tangent) {
+      p + 0.5 * (c_min + c_max) * closing + 0.5 * (v_min + v_max) * (v2.x() * slice.e1 + v2.y() * slice.e2);
+  Eigen::Vector3d approach = slice.enclose ? Eigen::Vector3d(-m) : m;
+  if (!slice.enclose) {
     const double bulk = approach.dot(ctx.centroid - centre);
     if (std::abs(bulk) >= ctx.voxel ? bulk < 0 : approach.dot(centre - ctx.viewpoint) < 0) approach = -approach;
   }
   const Eigen::Vector3d axis = approach.cross(closing).normalized();
 
-  g->id = static_cast<std::uint32_t>(i);
   g->width_m = width;
   g->rotation.col(0) = closing;
   g->rotation.col(1) = axis;
   g->rotation.col(2) = closing.cross(axis);  // == approach, re-orthogonalized
-  g->position = centre + g->rotation.col(2) * (height - 0.5 * spec.finger_length_m);
+  g->position = centre + g->rotation.col(2) * (slice.height - 0.5 * spec.finger_length_m);
+  return Outcome::kGrasp;
+}
+
+/// Levelling (see the top of this file): does candidate g need rebuilding top-down on `plane`?
+bool NeedsLevelling(const Grasp& g, const GripperSpec& spec, const Plane& plane, double clearance) {
+  constexpr double kCos45 = 0.70710678118654752;
+  const Eigen::Vector3d& u = plane.normal;
+  if (!(std::abs(g.closing().dot(u)) > kCos45 || g.approach().dot(u) < -kCos45)) return false;
+  const GripperBoxes boxes = MakeGripperBoxes(g, spec);
+  for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
+    for (const Eigen::Vector3d& corner : BoxCorners(*part)) {
+      if (plane.SignedDistance(corner) < clearance) return true;
+    }
+  }
+  return false;
+}
+
+/// Candidate i of the construction described at the top of this file.
+Outcome SynthesizeOne(const Context& ctx, std::uint64_t i, Scratch* sc, Grasp* g, SliceInfo* info,
+                      bool* was_levelled = nullptr) {
+  const std::vector<Eigen::Vector3f>& points = ctx.cloud->cloud.points;
+  std::mt19937_64 rng(CandidateSeed(ctx.options->seed, i));
+  const std::size_t sample = std::uniform_int_distribution<std::size_t>(0, points.size() - 1)(rng);
+  const double theta = std::uniform_real_distribution<double>(0.0, kPi)(rng);
+  const double height = std::uniform_real_distribution<double>(ctx.h_lo, ctx.h_hi)(rng);
+  // Drawn last, so that candidate i of a cross-section-only run is unchanged.
+  const bool tangent = std::uniform_real_distribution<double>(0.0, 1.0)(rng) < ctx.options->tangent_fraction;
+
+  const Eigen::Vector3d p = points[sample].cast<double>();
+  const Eigen::Vector3d n = ctx.cloud->cloud.normals[sample].cast<double>().normalized();
+  Eigen::Vector3d t1, t2;
+  TangentBasis(n, &t1, &t2);
+  const Eigen::Vector3d t = std::cos(theta) * t1 + std::sin(theta) * t2;
+  // Slicing-plane normal m and the plane's in-plane basis (e1, e2): (n, t) for a cross-section,
+  // (t1, t2) for the tangent plane; m = n x t is unit since n is orthogonal to t.
+  Slice slice;
+  slice.m = tangent ? n : n.cross(t);
+  slice.e1 = tangent ? t1 : n;
+  slice.e2 = tangent ? t2 : t;
+  slice.enclose = tangent;
+  slice.height = height;
+  if (info) {
+    info->sample = static_cast<std::uint32_t>(sample);
+    info->levelled = false;
+  }
+  Outcome outcome = BuildFromSlice(ctx, p, slice, sc, g, info);
+  g->id = static_cast<std::uint32_t>(i);
+  const std::optional<Plane>& support = ctx.support;
+  const double clearance = ctx.options->support_clearance_m;
+  if (outcome != Outcome::kGrasp || !support || !NeedsLevelling(*g, *ctx.spec, *support, clearance)) return outcome;
+
+  // Levelled: the enclosing slice on the plane through p parallel to the support, approach
+  // straight down, the fingertips at the random height but at least `clearance` above the support.
+  const double level_height = std::min(height, support->SignedDistance(p) - clearance);
+  if (level_height < ctx.h_lo) return outcome;
+  Slice level;
+  level.m = support->normal;
+  TangentBasis(level.m, &level.e1, &level.e2);
+  level.enclose = true;
+  level.height = level_height;
+  Grasp levelled;
+  levelled.id = g->id;
+  SliceInfo level_info;
+  if (BuildFromSlice(ctx, p, level, sc, &levelled, info ? &level_info : nullptr) != Outcome::kGrasp) return outcome;
+  *g = levelled;
+  if (was_levelled) *was_levelled = true;
+  if (info) {
+    level_info.sample = info->sample;
+    level_info.levelled = true;
+    *info = level_info;
+  }
   return Outcome::kGrasp;
 }
 
@@ -306,17 +391,23 @@ std::vector<Grasp> SynthesizeGrasps(const PreparedCloud& cloud, const GripperSpe
   const std::size_t n = static_cast<std::size_t>(options.num_candidates);
   std::vector<Grasp> slots(n);
   std::vector<Outcome> outcomes(n);
+  std::vector<char> levelled(n, 0);
   ParallelFor(n, options.num_threads, [&](std::size_t begin, std::size_t end, int /*worker*/) {
     Scratch scratch;
     for (std::size_t i = begin; i < end; ++i) {
-      outcomes[i] = SynthesizeOne(ctx, options.first_index + i, &scratch, &slots[i], nullptr);
+      bool was_levelled = false;
+      outcomes[i] = SynthesizeOne(ctx, options.first_index + i, &scratch, &slots[i], nullptr, &was_levelled);
+      levelled[i] = was_levelled ? 1 : 0;
     }
   });
   out.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     ++st.sampled;
     switch (outcomes[i]) {
-      case Outcome::kGrasp: out.push_back(slots[i]); break;
+      case Outcome::kGrasp:
+        out.push_back(slots[i]);
+        st.levelled += levelled[i] ? 1 : 0;
+        break;
       case Outcome::kTooWide: ++st.too_wide; break;
       case Outcome::kDegenerate: ++st.degenerate; break;
     }

@@ -34,6 +34,13 @@ struct SynthesisOptions {
   /// Index of the first sampled plane: the output holds candidates first_index ..
   /// first_index + num_candidates - 1 (PlanGrasps' further rounds continue the sequence).
   std::uint32_t first_index = 0;
+  /// The surface the object rests on (a table), free side n.x + d > 0; PlanGrasps sets it from
+  /// Scene::table when level_to_table. When set, a candidate that would close within 45 degrees of
+  /// the plane normal, or approach within 45 degrees of straight down, and whose palm or fingers
+  /// reach below support_clearance_m above the plane, is rebuilt as a top-down candidate at the
+  /// same sample (synthesizer.cc, "Levelling"). Unset: paper 002 §2.3 as above.
+  std::optional<Plane> support_plane;
+  double support_clearance_m = 0.002;  ///< fingertips of a levelled candidate stay this far above the plane
 };
 
 /// What synthesis dropped (each sampled plane yields one candidate or one drop).
@@ -41,6 +48,7 @@ struct SynthesisStats {
   std::size_t sampled = 0;
   std::size_t too_wide = 0;     ///< width + margin > spec.max_width_m
   std::size_t degenerate = 0;   ///< fewer than 3 points in the slab
+  std::size_t levelled = 0;     ///< candidates rebuilt top-down on support_plane (among the output)
 };
 
 /// Candidates in C. A candidate's `id` is the index of its sampled plane (first_index + 0..num_candidates-1),
@@ -61,6 +69,7 @@ struct SliceInfo {
   std::size_t slab_points = 0;
   double height_m = 0.0;        ///< how far the fingertips reach past the slicing plane
   double spread_m = 0.0;        ///< slab extent along closing (width before the margin)
+  bool levelled = false;        ///< rebuilt top-down on SynthesisOptions::support_plane
 };
 
 /// Candidate `i` alone (what SynthesizeGrasps computes for index i); nullopt when dropped.

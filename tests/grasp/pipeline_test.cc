@@ -400,7 +400,7 @@ namespace {
 
 // A knife-like bar (20 x 2 x 1 cm) lying on the table z = 0, seen from above: cross-section
 // slices all close vertically (through the table); tangent slices + the table retreat give top
-// grasps across the bar.
+// grasps across the bar, and so do the cross-section slices once levelled (synthesizer.cc).
 TEST(PipelineTest, FlatBarOnATableGetsTopGraspsAcrossIt) {
   const GripperSpec spec;
   testutil::SurfaceOptions so;
@@ -412,13 +412,26 @@ TEST(PipelineTest, FlatBarOnATableGetsTopGraspsAcrossIt) {
   scene.table = Plane{Eigen::Vector3d::UnitZ(), 0.0};
   PlanOptions paper_only = DefaultOptions(3, 400);
   paper_only.synthesis.tangent_fraction = 0.0;
+  paper_only.level_to_table = false;
   absl::StatusOr<PlanResult> without = PlanGrasps(cloud, scene, spec, paper_only);
   ASSERT_TRUE(without.ok());
+  EXPECT_EQ(without->candidates_levelled, 0u);
+  PlanOptions retreat_only = DefaultOptions(3, 400);
+  retreat_only.level_to_table = false;
+  absl::StatusOr<PlanResult> retreated = PlanGrasps(cloud, scene, spec, retreat_only);
+  ASSERT_TRUE(retreated.ok());
+  EXPECT_GE(retreated->grasps.size(), 20u);
+  EXPECT_GT(retreated->grasps.size(), 4 * without->grasps.size());
+  paper_only.level_to_table = true;
+  absl::StatusOr<PlanResult> levelled_paper = PlanGrasps(cloud, scene, spec, paper_only);
+  ASSERT_TRUE(levelled_paper.ok());
+  EXPECT_GT(levelled_paper->grasps.size(), 4 * without->grasps.size());
+  EXPECT_GT(levelled_paper->candidates_levelled, levelled_paper->candidates_synthesized / 2);
+
   PlanOptions o = DefaultOptions(3, 400);
   absl::StatusOr<PlanResult> plan = PlanGrasps(cloud, scene, spec, o);
   ASSERT_TRUE(plan.ok()) << plan.status();
-  EXPECT_GE(plan->grasps.size(), 20u);
-  EXPECT_GT(plan->grasps.size(), 4 * without->grasps.size());
+  EXPECT_GE(plan->grasps.size(), retreated->grasps.size());
   std::size_t across = 0;
   for (const PlannedGrasp& g : plan->grasps) {
     const GripperBoxes boxes = MakeGripperBoxes(g.grasp, spec);
@@ -432,6 +445,47 @@ TEST(PipelineTest, FlatBarOnATableGetsTopGraspsAcrossIt) {
   }
   EXPECT_GE(across, plan->grasps.size() / 2);
   ExpectCollisionFree(*plan, PreparedPoints(cloud, o), spec);
+}
+
+// A pen-like rod (radius 6 mm, 14 cm) lying on the table, seen from the side at 45 degrees: the
+// seen normals tilt away from the vertical, so the tangent candidates approach tilted, and
+// retreating them along the approach moves them sideways off the rod. Levelled, they come
+// straight down with the fingertips 2 mm above the table.
+TEST(PipelineTest, LevellingGivesTopGraspsOnARodSeenFromTheSide) {
+  const GripperSpec spec;
+  testutil::SurfaceOptions so;
+  so.num_points = 8000;
+  so.X_CO = Eigen::Translation3d(0, 0, 0.006) * Eigen::AngleAxisd(0.5 * 3.14159265358979, Eigen::Vector3d::UnitY());
+  so.visible_from = Eigen::Vector3d(0.0, -0.4, 0.4);
+  so.noise_stddev_m = 0.0005;
+  const PointCloud cloud = testutil::SampleCylinder(0.006, 0.14, /*caps=*/true, so);
+  Scene scene;
+  scene.table = Plane{Eigen::Vector3d::UnitZ(), 0.0};
+  PlanOptions off = DefaultOptions(5, 500);
+  off.level_to_table = false;
+  absl::StatusOr<PlanResult> before = PlanGrasps(cloud, scene, spec, off);
+  ASSERT_TRUE(before.ok()) << before.status();
+  PlanOptions on = DefaultOptions(5, 500);
+  absl::StatusOr<PlanResult> after = PlanGrasps(cloud, scene, spec, on);
+  ASSERT_TRUE(after.ok()) << after.status();
+  EXPECT_GT(after->candidates_levelled, 0u);
+  EXPECT_GE(after->grasps.size(), 20u);
+  EXPECT_GT(after->grasps.size(), 2 * before->grasps.size());
+  std::size_t straight_down = 0;
+  for (const PlannedGrasp& g : after->grasps) {
+    if (g.grasp.approach().z() > -0.999) continue;
+    ++straight_down;
+    // Closing across the rod (its axis is x), clear of the table.
+    EXPECT_LT(std::abs(g.grasp.closing().x()), 0.3) << "grasp " << g.grasp.id;
+    const GripperBoxes boxes = MakeGripperBoxes(g.grasp, spec);
+    for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
+      for (const Eigen::Vector3d& corner : BoxCorners(*part)) {
+        EXPECT_GT(corner.z(), 0.0) << "grasp " << g.grasp.id;  // deepening may take it below the clearance
+      }
+    }
+  }
+  EXPECT_GE(straight_down, after->grasps.size() / 2);
+  ExpectCollisionFree(*after, PreparedPoints(cloud, on), spec);
 }
 
 }  // namespace

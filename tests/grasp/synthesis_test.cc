@@ -233,3 +233,61 @@ TEST(SynthesisTest, PartialViewAndEmptyInputs) {
 
 }  // namespace
 }  // namespace grasp
+
+namespace grasp {
+namespace {
+
+// Levelling (synthesizer.cc): a plane no candidate comes near changes nothing; on a rod lying on
+// the plane, a levelled candidate approaches straight down, closes parallel to the plane, and
+// stops its fingertips at the clearance (or at the paper's random height, if that is higher).
+TEST(SynthesisLevellingTest, FarPlaneChangesNothingAndNearPlaneLevelsTopDown) {
+  const GripperSpec spec;
+  SurfaceOptions o = Dense(7);
+  o.X_CO = Eigen::Translation3d(0, 0, 0.008) * Eigen::AngleAxisd(0.5 * 3.14159265358979, Eigen::Vector3d::UnitY());
+  o.visible_from = Eigen::Vector3d(0.0, -0.3, 0.5);
+  const auto cloud = Prepare(testutil::SampleCylinder(0.008, 0.12, /*caps=*/false, o));
+  ASSERT_TRUE(cloud);
+  SynthesisOptions so;
+  so.num_candidates = 300;
+  so.seed = 11;
+  const std::vector<Grasp> plain = SynthesizeGrasps(*cloud, spec, so);
+
+  SynthesisOptions far = so;
+  far.support_plane = Plane{Eigen::Vector3d::UnitZ(), 1.0};  // z = -1 m
+  SynthesisStats far_stats;
+  const std::vector<Grasp> same = SynthesizeGrasps(*cloud, spec, far, &far_stats);
+  EXPECT_EQ(far_stats.levelled, 0u);
+  ASSERT_EQ(same.size(), plain.size());
+  for (std::size_t k = 0; k < plain.size(); ++k) {
+    EXPECT_EQ(same[k].id, plain[k].id);
+    EXPECT_EQ(same[k].position, plain[k].position);
+    EXPECT_EQ(same[k].rotation, plain[k].rotation);
+  }
+
+  SynthesisOptions near = so;
+  near.support_plane = Plane{Eigen::Vector3d(0, 0, 2.0), 0.0};  // z = 0, normal not unit on purpose
+  SynthesisStats near_stats;
+  const std::vector<Grasp> levelled = SynthesizeGrasps(*cloud, spec, near, &near_stats);
+  EXPECT_GT(near_stats.levelled, plain.size() / 4);
+  std::size_t seen = 0;
+  for (const Grasp& g : levelled) {
+    SliceInfo info;
+    ASSERT_TRUE(SynthesizeCandidate(*cloud, spec, near, g.id, &info).has_value());
+    if (!info.levelled) continue;
+    ++seen;
+    ASSERT_TRUE(ValidateGrasp(g, 1e-9).ok());
+    EXPECT_NEAR(g.approach().z(), -1.0, 1e-9);
+    EXPECT_NEAR(g.closing().z(), 0.0, 1e-9);
+    // Across the rod (axis x): the spread is the diameter seen from above, at most 16 mm.
+    EXPECT_LT(std::abs(g.closing().x()), 0.3);
+    EXPECT_LE(info.spread_m, 0.016 + 0.002);
+    const double tip_z = (g.position + 0.5 * spec.finger_length_m * g.approach()).z();
+    const double sample_z = cloud->cloud.points[info.sample].z();
+    EXPECT_NEAR(tip_z, sample_z - info.height_m, 1e-6);
+    EXPECT_GE(tip_z, near.support_clearance_m - 1e-9);
+  }
+  EXPECT_EQ(seen, near_stats.levelled);
+}
+
+}  // namespace
+}  // namespace grasp
