@@ -23,11 +23,12 @@ done
 echo "== graspd (pid $pid) serving on $addr; log: $log"
 echo "== graspctl tasks"
 ./build/bin/graspctl --target "$addr" tasks
-# A task-aware answer when the shipped models are loaded: pouring on the bundled mug-on-a-table
-# cloud (else the first serving task; else task-agnostic).
+# A task-aware answer when the shipped models are loaded: handover on the bundled mug-on-a-table
+# cloud (else the first serving task; else task-agnostic). Not pouring: the shipped pouring
+# model's filter rejects every candidate on this real mug (bench/README.md, "Levelling").
 names="$(./build/bin/graspctl --target "$addr" tasks --names 2>/dev/null || true)"
 task=""
-if echo "$names" | grep -qx pouring; then task=pouring; else task="$(echo "$names" | head -n1)"; fi
+if echo "$names" | grep -qx handover; then task=handover; else task="$(echo "$names" | head -n1)"; fi
 echo "== graspctl score --cloud tests/data/table_mug.pcd --remove-plane --top 5 --seed 1 ${task:+--task $task}"
 ./build/bin/graspctl --target "$addr" score ${task:+--task "$task"} --cloud tests/data/table_mug.pcd --remove-plane \
   --top 5 --seed 1

@@ -37,7 +37,14 @@
 //     uses the tangent plane at p (m = n), approach = -n (palm outside the seen surface), and the
 //     points the fingers would enclose: depth d = n.(p - q) in [-s/2, h] (h = the random
 //     fingertip depth) within R of p, projected onto the plane (coordinates t1.(q - p),
-//     t2.(q - p)); closing/axis/width as above from that projection, and
+//     t2.(q - p)); closing and axis as above from that projection. Along the axis the pads span
+//     only the finger width w, and the projection reaches R from p (on a pen or a knife, its whole
+//     length): so when its axis extent exceeds w, the window [lo, lo + w] with
+//     lo = max(v_min, min(-w/2, v_max - w)) (around p, moved inward to lie on the object) sets
+//     the axis centre, and the points inside it the closing extent and width. Centring on the
+//     whole extent instead put every candidate on a pen near its middle (held-out set: none of
+//     the random baseline's 30 top-5 grasps on the six pen clouds had the cap between the pads;
+//     the zoo data had 7 cap positives, 48 with the window).
 //     position = centre + approach (h - L/2) with centre the mid-point of the extents on the
 //     tangent plane. On a sphere or a side of a cylinder deeper than h this is a chord; on a knife
 //     it is a top grasp across the blade.
@@ -269,6 +276,28 @@ Outcome BuildFromSlice(const Context& ctx, const Eigen::Vector3d& p, const Slice
     c_max = std::max(c_max, c);
     v_min = std::min(v_min, v);
     v_max = std::max(v_max, v);
+  }
+  if (slice.enclose && v_max - v_min > spec.finger_width_m) {
+    // Enclosing slices reach R from p, along a long object its whole visible length: centring
+    // on that would put every candidate at the object's middle. The pads span the finger width
+    // along the axis, so the grasp stays at the sample: the window [lo, lo + w] around v = 0,
+    // moved inward to lie on the object, and the closing extent of the points inside it.
+    const double w = spec.finger_width_m;
+    const double lo = std::max(v_min, std::min(-0.5 * w, v_max - w));
+    double cw_min = std::numeric_limits<double>::max(), cw_max = -cw_min;
+    for (std::uint64_t k : sc->keys) {
+      const Eigen::Vector2d q = FromPlaneKey(k);
+      const double v = v2.dot(q);
+      if (v < lo || v > lo + w) continue;
+      cw_min = std::min(cw_min, c2.dot(q));
+      cw_max = std::max(cw_max, c2.dot(q));
+    }
+    if (cw_max >= cw_min) {
+      c_min = cw_min;
+      c_max = cw_max;
+      v_min = lo;
+      v_max = lo + w;
+    }
   }
   if (info) info->spread_m = c_max - c_min;
   const double width = std::max(c_max - c_min + ctx.options->width_margin_m, spec.min_width_m);

@@ -270,6 +270,7 @@ TEST(SynthesisLevellingTest, FarPlaneChangesNothingAndNearPlaneLevelsTopDown) {
   const std::vector<Grasp> levelled = SynthesizeGrasps(*cloud, spec, near, &near_stats);
   EXPECT_GT(near_stats.levelled, plain.size() / 4);
   std::size_t seen = 0;
+  double x_min = 1.0, x_max = -1.0;
   for (const Grasp& g : levelled) {
     SliceInfo info;
     ASSERT_TRUE(SynthesizeCandidate(*cloud, spec, near, g.id, &info).has_value());
@@ -285,8 +286,15 @@ TEST(SynthesisLevellingTest, FarPlaneChangesNothingAndNearPlaneLevelsTopDown) {
     const double sample_z = cloud->cloud.points[info.sample].z();
     EXPECT_NEAR(tip_z, sample_z - info.height_m, 1e-6);
     EXPECT_GE(tip_z, near.support_clearance_m - 1e-9);
+    // The pads stay at the sample along the rod (the finger-width window, synthesizer.cc).
+    const Eigen::Vector3d sample = cloud->cloud.points[info.sample].cast<double>();
+    EXPECT_LE(std::abs(g.axis().dot(g.position - sample)), 0.5 * spec.finger_width_m + 1e-6) << "grasp " << g.id;
+    x_min = std::min(x_min, g.position.x());
+    x_max = std::max(x_max, g.position.x());
   }
   EXPECT_EQ(seen, near_stats.levelled);
+  // Spread along the whole rod (12 cm), not centred on the middle of what lies within reach.
+  EXPECT_GT(x_max - x_min, 0.6 * 0.12);
 }
 
 }  // namespace

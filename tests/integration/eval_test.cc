@@ -36,9 +36,11 @@ class EvalTest : public ::testing::Test {
     std::filesystem::remove_all(*dir_);
     // Held out: seed 99 draws other object instances than the zoo's training data (seed 2026).
     // 3 trials a grasp: with 2, the grasps the grip rule keeps held so often (21 of 26) that a GP
-    // split had no failure among its held-out objects and section 2 was not evaluated.
+    // split had no failure among its held-out objects and section 2 was not evaluated. A hammer,
+    // not a bottle: with levelled top-down candidates (synthesizer.cc) the bottle's set held 24
+    // of 26, below the splits' 10 % minimum class share; with the hammer 18 of 26.
     const CommandResult gen = Graspctl("127.0.0.1:1", "gen-data --out " + *dir_ + "/heldout --seed 99 --classes "
-                                       "mug,glass,knife,bottle --objects 1 --views 1 --grasps 8 --trials 3 "
+                                       "mug,glass,knife,hammer --objects 1 --views 1 --grasps 8 --trials 3 "
                                        "--candidates 200 --quiet");
     ASSERT_EQ(gen.exit_code, 0) << gen.err;
   }

@@ -238,7 +238,7 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   }
 
   // --gp-csv: the GP's rows from another table (gen-data's success.csv: every labelled grasp,
-  // with object_index). Here the first half of its rows, so the count shows which table was used.
+  // with object_index).
   {
     std::ifstream success(dir + "/ds/train/success.csv");
     std::string header, row;
@@ -247,10 +247,14 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
     std::vector<std::string> rows;
     while (std::getline(success, row)) rows.push_back(row);
     ASSERT_GE(rows.size(), 8u);
-    const std::size_t half = rows.size() / 2;
+    // Every second row (half of them, both objects and both success classes), so the count
+    // shows which table was used.
+    std::vector<std::string> picked;
+    for (std::size_t i = 0; i < rows.size(); i += 2) picked.push_back(rows[i]);
+    const std::size_t half = picked.size();
     std::ofstream gp(dir + "/gp.csv");
     gp << header << "\n";
-    for (std::size_t i = 0; i < half; ++i) gp << rows[i] << "\n";
+    for (const std::string& r : picked) gp << r << "\n";
     gp.close();
     const std::string base = "train --csv " + dir + "/ds/train/handover.csv --label label --task handover --splits 2 --quiet ";
     const CommandResult t = Graspctl(none, base + "--out " + dir + "/zoo_gp --group object_index --gp-csv " + dir + "/gp.csv");

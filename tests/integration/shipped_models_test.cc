@@ -35,7 +35,9 @@ TEST(ShippedModelsTest, EveryTaskServesAndScoresTheRealMug) {
 
   grasp::v1::ScoreGraspsRequest request;
   *request.mutable_cloud() = PackedCloud(LoadCoreCloud("table_mug.pcd"));
-  request.set_task("pouring");
+  // handover, as the README's demo: the shipped pouring model rejects every candidate on this
+  // real mug (bench/README.md, "Levelling"): an empty answer with its reason, checked below.
+  request.set_task("handover");
   request.set_max_grasps(5);
   request.set_seed(1);
   request.mutable_preprocessing()->set_remove_table_plane(true);
@@ -50,6 +52,16 @@ TEST(ShippedModelsTest, EveryTaskServesAndScoresTheRealMug) {
     EXPECT_TRUE(g.scores().has_kde_log_likelihood());
     EXPECT_TRUE(g.scores().has_p_success());
     EXPECT_FALSE(g.has_explanation());  // not asked for
+  }
+
+  request.set_task("pouring");
+  grasp::v1::ScoreGraspsResponse pouring;
+  auto pouring_context = Context();
+  ASSERT_TRUE(t.planner->ScoreGrasps(pouring_context.get(), request, &pouring).ok());
+  EXPECT_EQ(pouring.task_model_version(), "1");
+  if (pouring.grasps_size() == 0) {
+    EXPECT_NE(pouring.empty_reason().find("task filter of 'pouring'"), std::string::npos) << pouring.empty_reason();
+    EXPECT_GT(pouring.counts().rejected_by_task(), 0);
   }
 }
 
