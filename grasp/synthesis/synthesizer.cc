@@ -61,8 +61,8 @@
 //     h' = min(h, u.p + d - c) (the paper's random height where it fits, else the fingertips stop
 //     c above the table). When h' < the smallest height (p lies within about a slice thickness
 //     of the table: a knife blade) or the rebuild is too wide or degenerate, the candidate is kept
-//     as built. Measured on held-out knife o10 view 0 (bench/README "Levelling"): 0 collision-free
-//     candidates of 500 before, 16 after.
+//     as built. Measured on held-out knife o10 view 0 (gen-data seed 7, 300 candidates;
+//     bench/README "Levelling"): 0 collision-free candidates before, 46 after.
 //   * Determinism: candidate i draws from std::mt19937_64 seeded with SplitMix64(seed, i), so it
 //     depends on (seed, i) only, and the loop can run in any order.
 
