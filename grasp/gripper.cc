@@ -1,8 +1,8 @@
 #include "grasp/gripper.h"
 
 #include <algorithm>
-
 #include <cmath>
+#include <limits>
 
 #include "absl/strings/str_cat.h"
 
@@ -55,6 +55,14 @@ std::array<Eigen::Vector3d, 8> BoxCorners(const OrientedBox& box) {
     corners[static_cast<std::size_t>(k)] = box.center + box.rotation * local;
   }
   return corners;
+}
+
+double LowestCornerDistance(const GripperBoxes& boxes, const Plane& plane) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
+    for (const Eigen::Vector3d& corner : BoxCorners(*part)) lowest = std::min(lowest, plane.SignedDistance(corner));
+  }
+  return lowest;
 }
 
 bool BoxContains(const OrientedBox& box, const Eigen::Vector3d& p_C, double margin) {

@@ -33,6 +33,10 @@ GripperBoxes MakeSweptGripperBoxes(const Grasp& grasp, const GripperSpec& spec, 
 /// The 8 corners of `box` in C (bit k of the index: + or - half size along axis k).
 std::array<Eigen::Vector3d, 8> BoxCorners(const OrientedBox& box);
 
+/// The lowest signed distance to `plane` over the corners of the palm and both fingers (the
+/// closing region is not solid): below 0 the gripper reaches through the plane.
+double LowestCornerDistance(const GripperBoxes& boxes, const Plane& plane);
+
 /// True if p_C lies inside `box` (closed box, with `margin` added on every side).
 bool BoxContains(const OrientedBox& box, const Eigen::Vector3d& p_C, double margin = 0.0);
 

@@ -100,10 +100,7 @@ std::optional<Grasp> RetreatFromTable(const Grasp& grasp, const GripperSpec& spe
   const GripperBoxes boxes = collision.check_approach
                                  ? MakeSweptGripperBoxes(grasp, spec, collision.open_clearance_m)
                                  : MakeGripperBoxes(grasp, spec);
-  double lowest = std::numeric_limits<double>::infinity();
-  for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
-    for (const Eigen::Vector3d& corner : BoxCorners(*part)) lowest = std::min(lowest, table.SignedDistance(corner));
-  }
+  const double lowest = LowestCornerDistance(boxes, table);
   if (lowest >= kTableClearance) return std::nullopt;
   // Moving by -s a raises every point by s (-a.n).
   const double s = (kTableClearance - lowest) / -a_n;

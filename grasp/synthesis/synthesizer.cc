@@ -326,13 +326,7 @@ bool NeedsLevelling(const Grasp& g, const GripperSpec& spec, const Plane& plane,
   constexpr double kCos45 = 0.70710678118654752;
   const Eigen::Vector3d& u = plane.normal;
   if (!(std::abs(g.closing().dot(u)) > kCos45 || g.approach().dot(u) < -kCos45)) return false;
-  const GripperBoxes boxes = MakeGripperBoxes(g, spec);
-  for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
-    for (const Eigen::Vector3d& corner : BoxCorners(*part)) {
-      if (plane.SignedDistance(corner) < clearance) return true;
-    }
-  }
-  return false;
+  return LowestCornerDistance(MakeGripperBoxes(g, spec), plane) < clearance;
 }
 
 /// Candidate i of the construction described at the top of this file.

@@ -488,5 +488,22 @@ TEST(PipelineTest, LevellingGivesTopGraspsOnARodSeenFromTheSide) {
   ExpectCollisionFree(*after, PreparedPoints(cloud, on), spec);
 }
 
+// Closed forms for the default gripper (L = 4 cm fingers, w = 2 cm wide, palm behind them): from
+// above, the fingertips (L/2 below the grasp centre) are lowest; from the side, the lower edge of
+// the fingers and palm (w/2 below). A plane moved up by 1 cm lowers every distance by 1 cm.
+TEST(GripperBoxesTest, LowestCornerDistanceMatchesTheFingertipAndFingerEdgeClosedForms) {
+  const GripperSpec spec;
+  const Plane table{Eigen::Vector3d::UnitZ(), 0.0}, raised{Eigen::Vector3d::UnitZ(), -0.01};
+  const Grasp down = testutil::MakeGrasp({0.1, 0.2, 0.05}, Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitZ(), 0.04);
+  EXPECT_NEAR(LowestCornerDistance(MakeGripperBoxes(down, spec), table), 0.05 - 0.5 * spec.finger_length_m, 1e-12);
+  EXPECT_NEAR(LowestCornerDistance(MakeGripperBoxes(down, spec), raised), 0.04 - 0.5 * spec.finger_length_m, 1e-12);
+  const Grasp side = testutil::MakeGrasp({0.0, 0.0, 0.03}, Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(), 0.04);
+  EXPECT_NEAR(LowestCornerDistance(MakeGripperBoxes(side, spec), table), 0.03 - 0.5 * spec.finger_width_m, 1e-12);
+  // Upside down (approach +z), the palm is lowest: L/2 + palm depth below the centre.
+  const Grasp up = testutil::MakeGrasp({0.0, 0.0, 0.1}, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), 0.04);
+  EXPECT_NEAR(LowestCornerDistance(MakeGripperBoxes(up, spec), table),
+              0.1 - 0.5 * spec.finger_length_m - spec.palm_depth_m, 1e-12);
+}
+
 }  // namespace
 }  // namespace grasp
