@@ -46,6 +46,12 @@ void PrintAbsent(const Response& r, std::ostream& out) {
   out << "absent scores: " << absl::StrJoin(names, ", ") << ": " << reason << "\n";
 }
 
+template <typename Response>
+void PrintIgnoredGroups(const Response& r, std::ostream& out) {
+  if (r.ignored_feature_groups_size() == 0) return;
+  out << "features left out (the cloud has no colour): " << absl::StrJoin(r.ignored_feature_groups(), ", ") << "\n";
+}
+
 void PrintTimings(const grasp::v1::StageTimings& t, std::ostream& out) {
   out << absl::StrFormat(
       "timings [ms]: queue %.1f, decode %.1f, preprocess %.1f, synthesis %.1f, collision %.1f, features %.1f, "
@@ -108,6 +114,7 @@ void PrintScoreTable(const grasp::v1::ScoreGraspsResponse& r, std::ostream& out)
       c.rejected_empty(), c.rejected_by_task(), c.returned());
   PrintTimings(r.timings(), out);
   PrintAbsent(r, out);
+  PrintIgnoredGroups(r, out);
   if (r.grasps_size() == 0) {
     out << "no grasps: " << r.empty_reason() << "\n";
     return;
@@ -124,6 +131,7 @@ void PrintEvaluateTable(const grasp::v1::EvaluateGraspsResponse& r, std::ostream
   PrintGripper(r.gripper(), out);
   PrintTimings(r.timings(), out);
   PrintAbsent(r, out);
+  PrintIgnoredGroups(r, out);
   PrintGraspHeader(out, "#");
   for (int i = 0; i < r.results_size(); ++i) {
     PrintGraspRow(absl::StrCat(i), r.results(i).grasp(), out);

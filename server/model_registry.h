@@ -66,6 +66,15 @@ class TaskModel {
     for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
     return rows;
   }
+  /// The model to score a cloud without colour with. Its rgb-derived feature columns
+  /// (grasp::FeatureGroup::from_rgb) are all zeros then, which a model trained on coloured clouds
+  /// reads as evidence (models/task/feature_subset.h). Default: this model.
+  virtual const TaskModel& ForCloudWithoutColour() const { return *this; }
+  /// The feature groups this model leaves out of its distances; empty for a full model.
+  virtual const std::vector<std::string>& IgnoredFeatureGroups() const {
+    static const std::vector<std::string> kNone;
+    return kNone;
+  }
   /// Explanations (models/task/explanation.h) of the feature rows `rows` of `features`, with
   /// `top_features` contributions each. Default: UNIMPLEMENTED (a model without demonstrations).
   virtual absl::StatusOr<std::vector<models::GraspExplanation>> Explain(const Eigen::MatrixXd& features,

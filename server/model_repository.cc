@@ -10,6 +10,7 @@
 #include "grasp/features/feature_extractor.h"
 #include "grasp/features/feature_layout.h"
 #include "grasp/metrics/quality_metrics.h"
+#include "models/task/feature_subset.h"
 #include "server/task_model_file.h"
 #include "spdlog/spdlog.h"
 
@@ -74,6 +75,33 @@ TaskInfo InfoFor(const models::TrainedTaskModel& m, const std::string& task, con
   return info;
 }
 
+// The restriction of `model` for clouds without colour (models/task/feature_subset.h): every
+// column of an rgb-derived group (grasp::FeatureGroup::from_rgb) leaves the metric. Null when the
+// model has no such column, or (logged) when nothing would be left to compare.
+std::shared_ptr<const RepositoryTaskModel> WithoutColourVariant(const models::TrainedTaskModel& model,
+                                                                const TaskInfo& info,
+                                                                const models::PredictOptions& predict_options) {
+  std::vector<int> columns;
+  std::vector<std::string> groups;
+  for (std::size_t d = 0; d < model.feature_names.size(); ++d) {
+    const grasp::FeatureGroup* g = grasp::FeatureGroupOf(model.feature_names[d]);
+    if (g == nullptr || !g->from_rgb) continue;
+    columns.push_back(static_cast<int>(d));
+    if (groups.empty() || groups.back() != g->name) groups.push_back(g->name);
+  }
+  if (columns.empty()) return nullptr;
+  absl::StatusOr<models::TrainedTaskModel> restricted = models::WithoutFeatureColumns(model, columns);
+  absl::StatusOr<models::TaskPredictor> predictor =
+      restricted.ok() ? models::TaskPredictor::Create(*restricted) : absl::StatusOr<models::TaskPredictor>(restricted.status());
+  if (!predictor.ok()) {
+    spdlog::warn("task '{}' version {}: clouds without colour use the full model: {}", info.task, info.version,
+                 predictor.status().ToString());
+    return nullptr;
+  }
+  return std::make_shared<const RepositoryTaskModel>(info, *std::move(predictor), predict_options, nullptr,
+                                                     std::move(groups));
+}
+
 }  // namespace
 
 ModelRepositoryOptions ModelRepositoryOptions::ForFeatureExtractor(const std::string& root) {
@@ -88,8 +116,14 @@ ModelRepositoryOptions ModelRepositoryOptions::ForFeatureExtractor(const std::st
 // ---- RepositoryTaskModel ----
 
 RepositoryTaskModel::RepositoryTaskModel(TaskInfo info, models::TaskPredictor predictor,
-                                         const models::PredictOptions& predict_options)
-    : info_(std::move(info)), predictor_(std::move(predictor)), predict_options_(predict_options) {}
+                                         const models::PredictOptions& predict_options,
+                                         std::shared_ptr<const RepositoryTaskModel> without_colour,
+                                         std::vector<std::string> ignored_groups)
+    : info_(std::move(info)),
+      predictor_(std::move(predictor)),
+      predict_options_(predict_options),
+      without_colour_(std::move(without_colour)),
+      ignored_groups_(std::move(ignored_groups)) {}
 
 absl::StatusOr<std::vector<TaskScores>> RepositoryTaskModel::ScoreRows(const Eigen::MatrixXd& features,
                                                                        const Eigen::MatrixXd& metrics,
@@ -201,8 +235,10 @@ absl::StatusOr<std::shared_ptr<const RepositoryTaskModel>> LoadRepositoryTaskMod
   models::PredictOptions predict_options;
   predict_options.score_rejected = options.gp_scores_rejected;
   predict_options.max_scored = options.gp_max_scored;
-  return std::make_shared<const RepositoryTaskModel>(InfoFor(*model, task, version, path), *std::move(predictor),
-                                                     predict_options);
+  TaskInfo info = InfoFor(*model, task, version, path);
+  std::shared_ptr<const RepositoryTaskModel> without_colour = WithoutColourVariant(*model, info, predict_options);
+  return std::make_shared<const RepositoryTaskModel>(std::move(info), *std::move(predictor), predict_options,
+                                                     std::move(without_colour));
 }
 
 // ---- ModelRepository ----

@@ -51,7 +51,11 @@ struct ModelRepositoryOptions {
 /// One validated, immutable task model.
 class RepositoryTaskModel final : public TaskModel {
  public:
-  RepositoryTaskModel(TaskInfo info, models::TaskPredictor predictor, const models::PredictOptions& predict_options);
+  /// `without_colour`: the restriction used for clouds without colour (null: this model);
+  /// `ignored_groups`: the feature groups this model leaves out (for a restriction).
+  RepositoryTaskModel(TaskInfo info, models::TaskPredictor predictor, const models::PredictOptions& predict_options,
+                      std::shared_ptr<const RepositoryTaskModel> without_colour = nullptr,
+                      std::vector<std::string> ignored_groups = {});
 
   const TaskInfo& info() const override { return info_; }
   /// accepted = k-NN label 1; rank_key = KDE log-likelihood (Eq. 1); p_success / variance
@@ -68,6 +72,10 @@ class RepositoryTaskModel final : public TaskModel {
                                                                 const std::vector<int>& rows,
                                                                 int top_features) const override;
 
+  /// The restriction of this model without its rgb-derived feature columns (built at load).
+  const TaskModel& ForCloudWithoutColour() const override { return without_colour_ ? *without_colour_ : *this; }
+  const std::vector<std::string>& IgnoredFeatureGroups() const override { return ignored_groups_; }
+
   const models::TaskPredictor& predictor() const { return predictor_; }
   /// words x 33 FPFH codebook the model's features were computed with; 0 rows = the default
   /// codebook (grasp::FpfhCodebook::Default()). The caller plans with it for this task.
@@ -79,6 +87,8 @@ class RepositoryTaskModel final : public TaskModel {
   TaskInfo info_;
   models::TaskPredictor predictor_;
   models::PredictOptions predict_options_;
+  std::shared_ptr<const RepositoryTaskModel> without_colour_;
+  std::vector<std::string> ignored_groups_;
 };
 
 /// Loads, validates and warms one model file as `task` / `version` (see the header comment).

@@ -45,6 +45,25 @@ void FillAbsentScores(const std::shared_ptr<const TaskModel>& model, bool regist
   }
 }
 
+// A cloud carries colour when it has rgb that is not zero on every point (a segmenter that
+// drops colour often leaves rgb = 0, as in GPD's krylon.pcd; no camera sees pure black
+// everywhere).
+bool CarriesColour(const grasp::PointCloud& cloud) {
+  if (!cloud.has_rgb()) return false;
+  return std::any_of(cloud.rgb.begin(), cloud.rgb.end(), [](const auto& c) { return c[0] | c[1] | c[2]; });
+}
+
+// The model that scores `cloud`: for a cloud without colour, the restriction that leaves the
+// rgb-derived features out (TaskModel::ForCloudWithoutColour). Null without a model.
+template <typename Response>
+const TaskModel* ModelFor(const std::shared_ptr<const TaskModel>& model, const grasp::PointCloud& cloud,
+                          Response* response) {
+  if (!model) return nullptr;
+  const TaskModel* chosen = CarriesColour(cloud) ? model.get() : &model->ForCloudWithoutColour();
+  for (const std::string& g : chosen->IgnoredFeatureGroups()) response->add_ignored_feature_groups(g);
+  return chosen;
+}
+
 void CopyRow(const Eigen::MatrixXd& m, int row, google::protobuf::RepeatedField<double>* out) {
   if (row < 0 || row >= m.rows()) return;
   out->Reserve(static_cast<int>(m.cols()));
@@ -131,9 +150,10 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
 
   // With a task model, the costly (hull) metrics are computed only for the grasps its GP will
   // score (DESIGN.md performance budget), unless the client asked for every grasp's metrics.
+  const TaskModel* model = ModelFor(v.model, *cloud, response);  // kept alive by v.model
   grasp::PlanOptions plan_options = v.plan;
-  if (v.model && !request.return_metrics()) {
-    plan_options.metric_rows = [model = v.model](const Eigen::MatrixXd& features) { return model->MetricRows(features); };
+  if (model != nullptr && !request.return_metrics()) {
+    plan_options.metric_rows = [model](const Eigen::MatrixXd& features) { return model->MetricRows(features); };
   }
   absl::StatusOr<grasp::PlanResult> plan = grasp::PlanGrasps(*cloud, v.scene, v.gripper, plan_options, stop);
   if (!plan.ok()) return plan.status();
@@ -143,10 +163,10 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
   std::vector<std::size_t> order;
   std::vector<TaskScores> task_scores;
   std::size_t rejected_by_task = 0;
-  if (v.model) {
+  if (model != nullptr) {
     if (absl::Status s = stop(); !s.ok()) return s;
     const Clock::time_point scoring_start = Clock::now();
-    absl::StatusOr<std::vector<TaskScores>> scores = v.model->Score(*plan);
+    absl::StatusOr<std::vector<TaskScores>> scores = model->Score(*plan);
     if (!scores.ok()) return scores.status();
     if (scores->size() != plan->grasps.size()) {
       return absl::InternalError(absl::StrCat("task model '", request.task(), "' returned ", scores->size(),
@@ -173,16 +193,16 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
     const grasp::PlannedGrasp& planned = plan->grasps[i];
     grasp::v1::Grasp* g = response->add_grasps();
     GraspToProto(planned.grasp, v.gripper, g);
-    const TaskScores* ts = v.model ? &task_scores[i] : nullptr;
+    const TaskScores* ts = model != nullptr ? &task_scores[i] : nullptr;
     if (ts != nullptr) returned_scores.push_back(ts);
     ScoresToProto(planned.geometric_score, ts, g->mutable_scores());
     if (request.return_features()) CopyRow(plan->features, planned.row, g->mutable_features());
     if (request.return_metrics()) CopyRow(plan->metrics, planned.row, g->mutable_metrics());
   }
-  if (v.model && v.explain_features > 0 && !order.empty()) {
+  if (model != nullptr && v.explain_features > 0 && !order.empty()) {
     std::vector<int> rows;
     for (std::size_t i : order) rows.push_back(plan->grasps[i].row);
-    if (absl::Status s = Explain(*v.model, plan->features, rows, v.explain_features, response->mutable_grasps());
+    if (absl::Status s = Explain(*model, plan->features, rows, v.explain_features, response->mutable_grasps());
         !s.ok()) {
       return s;
     }
@@ -231,11 +251,12 @@ absl::Status RunEvaluateGrasps(const grasp::v1::EvaluateGraspsRequest& request, 
                                             " grasps"));
   }
 
+  const TaskModel* model = ModelFor(v.model, *cloud, response);  // kept alive by v.model
   std::vector<TaskScores> task_scores;
-  if (v.model) {
+  if (model != nullptr) {
     if (absl::Status s = stop(); !s.ok()) return s;
     const Clock::time_point scoring_start = Clock::now();
-    absl::StatusOr<std::vector<TaskScores>> scores = v.model->Score(*result);
+    absl::StatusOr<std::vector<TaskScores>> scores = model->Score(*result);
     if (!scores.ok()) return scores.status();
     if (scores->size() != v.grasps.size()) {
       return absl::InternalError(absl::StrCat("task model '", request.task(), "' returned ", scores->size(),
@@ -250,17 +271,18 @@ absl::Status RunEvaluateGrasps(const grasp::v1::EvaluateGraspsRequest& request, 
     grasp::v1::EvaluatedGrasp* out = response->add_results();
     GraspToProto(v.grasps[i], v.gripper, out->mutable_grasp());
     out->set_collision(ToProto(result->reasons[i]));
-    const TaskScores* ts = v.model ? &task_scores[i] : nullptr;
+    const TaskScores* ts = model != nullptr ? &task_scores[i] : nullptr;
     if (ts != nullptr) returned_scores.push_back(ts);
     ScoresToProto(result->geometric_scores[i], ts, out->mutable_grasp()->mutable_scores());
     if (request.return_features()) CopyRow(result->features, static_cast<int>(i), out->mutable_grasp()->mutable_features());
     if (request.return_metrics()) CopyRow(result->metrics, static_cast<int>(i), out->mutable_grasp()->mutable_metrics());
   }
-  if (v.model && v.explain_features > 0 && result->features.rows() == static_cast<Eigen::Index>(v.grasps.size())) {
+  if (model != nullptr && v.explain_features > 0 &&
+      result->features.rows() == static_cast<Eigen::Index>(v.grasps.size())) {
     std::vector<int> rows(v.grasps.size());
     std::iota(rows.begin(), rows.end(), 0);
     const absl::StatusOr<std::vector<models::GraspExplanation>> explanations =
-        v.model->Explain(result->features, rows, v.explain_features);
+        model->Explain(result->features, rows, v.explain_features);
     if (!explanations.ok()) return explanations.status();
     for (std::size_t i = 0; i < explanations->size(); ++i) {
       ToProto((*explanations)[i], response->mutable_results(static_cast<int>(i))->mutable_grasp()->mutable_explanation());

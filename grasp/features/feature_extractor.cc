@@ -32,8 +32,10 @@ struct Layout {
   std::vector<std::string> names;
   std::vector<FeatureGroup> groups;
 
-  void Add(const std::string& group, const std::vector<std::string>& columns, bool is_histogram) {
-    groups.push_back({group, static_cast<int>(names.size()), static_cast<int>(columns.size()), is_histogram});
+  void Add(const std::string& group, const std::vector<std::string>& columns, bool is_histogram,
+           bool from_rgb = false) {
+    groups.push_back(
+        {group, static_cast<int>(names.size()), static_cast<int>(columns.size()), is_histogram, from_rgb});
     for (const auto& c : columns) names.push_back(group + "/" + c);
   }
   static std::vector<std::string> Numbered(const std::string& prefix, int n) {
@@ -52,12 +54,12 @@ const Layout& GetLayout() {
     l->Add("relative_grasp_position", {"major", "middle", "minor"}, false);
     l->Add("openings", {"present", "angle_rad", "signed_distance"}, false);
     l->Add("fpfh_bow", Layout::Numbered("word_", layout::kFpfhWords), true);
-    l->Add("intensity_hist", Layout::Numbered("bin_", layout::kImageHistBins), true);
-    l->Add("gradient1_hist", Layout::Numbered("bin_", layout::kImageHistBins), true);
-    l->Add("gradient2_hist", Layout::Numbered("bin_", layout::kImageHistBins), true);
-    l->Add("gradient3_hist", Layout::Numbered("bin_", layout::kImageHistBins), true);
-    l->Add("colour_cnh", ColourChartNames(), true);
-    l->Add("colour_uniformity", {"entropy", "mean", "variance"}, false);
+    l->Add("intensity_hist", Layout::Numbered("bin_", layout::kImageHistBins), true, true);
+    l->Add("gradient1_hist", Layout::Numbered("bin_", layout::kImageHistBins), true, true);
+    l->Add("gradient2_hist", Layout::Numbered("bin_", layout::kImageHistBins), true, true);
+    l->Add("gradient3_hist", Layout::Numbered("bin_", layout::kImageHistBins), true, true);
+    l->Add("colour_cnh", ColourChartNames(), true, true);
+    l->Add("colour_uniformity", {"entropy", "mean", "variance"}, false, true);
     return l;
   }();
   return *kLayout;
@@ -85,14 +87,18 @@ void WarmUpFeatureTables() {
 }
 const std::vector<FeatureGroup>& FeatureGroups() { return GetLayout().groups; }
 
-bool IsHistogramFeature(const std::string& name) {
+const FeatureGroup* FeatureGroupOf(const std::string& name) {
   for (const FeatureGroup& g : FeatureGroups()) {
-    if (g.is_histogram && name.size() > g.name.size() && name.compare(0, g.name.size(), g.name) == 0 &&
-        name[g.name.size()] == '/') {
-      return true;
+    if (name.size() > g.name.size() && name.compare(0, g.name.size(), g.name) == 0 && name[g.name.size()] == '/') {
+      return &g;
     }
   }
-  return false;
+  return nullptr;
+}
+
+bool IsHistogramFeature(const std::string& name) {
+  const FeatureGroup* g = FeatureGroupOf(name);
+  return g != nullptr && g->is_histogram;
 }
 
 absl::Status FeatureOptions::Validate() const {

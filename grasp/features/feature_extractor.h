@@ -19,6 +19,9 @@ struct FeatureGroup {
   int offset = 0;         ///< first column
   int size = 0;           ///< number of columns
   bool is_histogram = false;  ///< histograms are not standardized (002 §3.2)
+  /// Computed from the cloud's rgb (intensity, image gradients, colour): all zeros, the
+  /// "no evidence" value, when the cloud has none (feature_layout.h).
+  bool from_rgb = false;
 };
 
 /// FPFH bag-of-words codebook: `words` rows are 33-bin FPFH cluster centres.
@@ -42,6 +45,8 @@ const std::vector<std::string>& FeatureNames();
 const std::vector<FeatureGroup>& FeatureGroups();
 /// True if `name` is a column of a histogram group ("<group>/<bin>" with is_histogram).
 bool IsHistogramFeature(const std::string& name);
+/// The group ("<group>/<column>") of a column, if `name` is one of FeatureNames()' groups.
+const FeatureGroup* FeatureGroupOf(const std::string& name);
 
 struct ObjectCells;
 

@@ -65,6 +65,68 @@ TEST(ShippedModelsTest, EveryTaskServesAndScoresTheRealMug) {
   }
 }
 
+// table_mug.pcd has no rgb, so its intensity, image-gradient and colour columns are all zeros,
+// which the shipped models (trained on coloured clouds) would read as "black and textureless":
+// 3 sd below the training mean on colour_uniformity/variance, the leading term of every
+// explanation, and KDE log-likelihoods near -11,800. graspd scores such a cloud with the model
+// restricted to the other columns (models/task/feature_subset.h) and says so; rgb that is zero on
+// every point counts as no colour. A coloured cloud uses the full model.
+TEST(ShippedModelsTest, ColourlessCloudsLeaveTheColourFeaturesOut) {
+  auto repository = server::ModelRepository::Open(
+      server::ModelRepositoryOptions::ForFeatureExtractor(std::string(GRASPD_SOURCE_DIR) + "/models/zoo"));
+  ASSERT_TRUE(repository.ok()) << repository.status();
+  TestServer t = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*repository)));
+  const std::vector<std::string> colour_groups = {"intensity_hist", "gradient1_hist", "gradient2_hist",
+                                                  "gradient3_hist", "colour_cnh",     "colour_uniformity"};
+  const grasp::PointCloud xyz = LoadCoreCloud("table_mug.pcd");
+  grasp::PointCloud black = xyz, grey = xyz;
+  black.rgb.assign(xyz.size(), {0, 0, 0});
+  grey.rgb.assign(xyz.size(), {0, 0, 0});
+  for (std::size_t i = 0; i < grey.size(); ++i) {  // a little texture, as a camera would give
+    const auto v = static_cast<std::uint8_t>(110 + (i * 7919) % 40);
+    grey.rgb[i] = {v, v, v};
+  }
+  auto score = [&](const grasp::PointCloud& cloud) {
+    grasp::v1::ScoreGraspsRequest request;
+    *request.mutable_cloud() = PackedCloud(cloud);
+    request.set_task("handover");
+    request.set_max_grasps(5);
+    request.set_seed(1);
+    request.set_explain_features(4);
+    request.mutable_preprocessing()->set_remove_table_plane(true);
+    grasp::v1::ScoreGraspsResponse response;
+    auto context = Context();
+    EXPECT_TRUE(t.planner->ScoreGrasps(context.get(), request, &response).ok());
+    return response;
+  };
+  const grasp::v1::ScoreGraspsResponse plain = score(xyz), zero = score(black), coloured = score(grey);
+  EXPECT_THAT(plain.ignored_feature_groups(), ::testing::ElementsAreArray(colour_groups));
+  EXPECT_THAT(zero.ignored_feature_groups(), ::testing::ElementsAreArray(colour_groups));
+  EXPECT_EQ(coloured.ignored_feature_groups_size(), 0);
+  ASSERT_GT(plain.grasps_size(), 0) << plain.empty_reason();
+  ASSERT_EQ(zero.grasps_size(), plain.grasps_size());
+  for (int i = 0; i < plain.grasps_size(); ++i) {
+    const grasp::v1::Grasp& g = plain.grasps(i);
+    EXPECT_EQ(zero.grasps(i).id(), g.id());
+    EXPECT_EQ(zero.grasps(i).scores().kde_log_likelihood(), g.scores().kde_log_likelihood());
+    EXPECT_GT(g.scores().kde_log_likelihood(), -1000.0) << "grasp " << g.id();
+    ASSERT_TRUE(g.has_explanation());
+    for (const grasp::v1::FeatureContribution& f : g.explanation().features()) {
+      const std::string group = f.feature().substr(0, f.feature().find('/'));
+      EXPECT_THAT(colour_groups, ::testing::Not(::testing::Contains(group))) << "grasp " << g.id() << ": " << f.feature();
+    }
+  }
+  // The coloured cloud is scored on every column: its colour feature leads some explanation.
+  bool colour_counts = false;
+  for (const grasp::v1::Grasp& g : coloured.grasps()) {
+    for (const grasp::v1::FeatureContribution& f : g.explanation().features()) {
+      colour_counts = colour_counts || std::count(colour_groups.begin(), colour_groups.end(),
+                                                  f.feature().substr(0, f.feature().find('/'))) > 0;
+    }
+  }
+  EXPECT_TRUE(colour_counts);
+}
+
 // With a task, graspd computes the (hull) quality metrics only for the grasps the model's GP
 // scores (RepositoryTaskModel::MetricRows), unless the client asks for metrics. Both ways give
 // the same grasps, order and scores, on every shipped task and both real clouds.
