@@ -3,13 +3,16 @@
 //   BM_PlanGrasps/<cloud>/<candidates>/<threads>  the core request path (grasp::PlanGrasps:
 //       preprocess, synthesis, collision, features, metrics) with the options graspd uses for a
 //       task-agnostic request returning 10 grasps with features and metrics;
+//   BM_PlanGraspsOnTable/<cloud>/<candidates>/<level>  the same with the removed plane as the
+//       scene's table, levelling off (0) or on (1);
 //   BM_ScoreGraspsRpc/<cloud>/<candidates>        the same through a real in-process graspd on
 //       127.0.0.1 and a generated stub (adds encode, transport, decode, validation, queueing).
 // Clouds: 0 = tests/data/krylon.pcd, 1 = tests/data/table_mug.pcd (table plane removed),
 //         2 = a synthetic 20k-point cloud (seeded; a 6 cm x 12 cm cylinder on a 30 cm square
 //             table patch, both sampled uniformly by area, 20,000 points).
 // Counters: p50_ms / p90_ms over the per-request wall times of the run; <stage>_ms the mean per
-// stage (PlanGrasps only); grasps = grasps returned; synthesized = candidates synthesized.
+// stage (PlanGrasps only); grasps = grasps returned; synthesized = candidates synthesized;
+// levelled = candidates rebuilt top-down.
 //
 //   build-bench/bin/grasp_bench --benchmark_format=json --benchmark_out=bench/results/grasp_bench.json
 
@@ -83,21 +86,14 @@ void ReportPercentiles(benchmark::State& state, std::vector<double> ms) {
   state.counters["p90_ms"] = at(0.9);
 }
 
-void BM_PlanGrasps(benchmark::State& state) {
-  const int which = static_cast<int>(state.range(0));
+void RunPlan(benchmark::State& state, int which, const grasp::Scene& scene, const grasp::PlanOptions& options) {
   const grasp::PointCloud& cloud = Cloud(which);
-  grasp::PlanOptions options;
-  options.synthesis.num_candidates = static_cast<int>(state.range(1));
-  options.synthesis.num_threads = static_cast<int>(state.range(2));
-  options.preprocess.num_threads = static_cast<int>(state.range(2));
-  options.preprocess.remove_table_plane = RemovePlane(which);
-  options.max_grasps = 10;
   const grasp::GripperSpec spec;
   std::vector<double> totals;
   grasp::StageTimings sum;
-  std::size_t grasps = 0, synthesized = 0;
+  std::size_t grasps = 0, synthesized = 0, levelled = 0;
   for (auto _ : state) {
-    auto plan = grasp::PlanGrasps(cloud, grasp::Scene{}, spec, options);
+    auto plan = grasp::PlanGrasps(cloud, scene, spec, options);
     if (!plan.ok()) {
       state.SkipWithError(plan.status().ToString().c_str());
       return;
@@ -111,6 +107,7 @@ void BM_PlanGrasps(benchmark::State& state) {
     sum.metrics_ms += t.metrics_ms;
     grasps = plan->grasps.size();
     synthesized = plan->candidates_synthesized;
+    levelled = plan->candidates_levelled;
   }
   const double n = static_cast<double>(totals.size());
   state.counters["preprocess_ms"] = sum.preprocess_ms / n;
@@ -120,14 +117,53 @@ void BM_PlanGrasps(benchmark::State& state) {
   state.counters["metrics_ms"] = sum.metrics_ms / n;
   state.counters["grasps"] = static_cast<double>(grasps);
   state.counters["synthesized"] = static_cast<double>(synthesized);
+  state.counters["levelled"] = static_cast<double>(levelled);
   state.counters["points"] = static_cast<double>(cloud.size());
   ReportPercentiles(state, std::move(totals));
   state.SetLabel(kCloudNames[which]);
+}
+
+grasp::PlanOptions BenchOptions(int which, int candidates, int threads) {
+  grasp::PlanOptions options;
+  options.synthesis.num_candidates = candidates;
+  options.synthesis.num_threads = threads;
+  options.preprocess.num_threads = threads;
+  options.preprocess.remove_table_plane = RemovePlane(which);
+  options.max_grasps = 10;
+  return options;
+}
+
+void BM_PlanGrasps(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  RunPlan(state, which, grasp::Scene{},
+          BenchOptions(which, static_cast<int>(state.range(1)), static_cast<int>(state.range(2))));
 }
 BENCHMARK(BM_PlanGrasps)
     ->ArgNames({"cloud", "candidates", "threads"})
     ->ArgsProduct({{0, 1, 2}, {100, 500, 1000}, {1}})
     ->Args({2, 500, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+// The removed table plane (normal toward the viewpoint) sent back as the scene's table, the way a
+// client that knows its table does: the table becomes an obstacle, and with level_to_table (arg
+// level = 1, the default) candidates near it are rebuilt top-down (synthesizer.cc, levelling).
+void BM_PlanGraspsOnTable(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  grasp::PlanOptions options = BenchOptions(which, static_cast<int>(state.range(1)), 1);
+  options.level_to_table = state.range(2) != 0;
+  auto prepared = grasp::Preprocess(Cloud(which), options.preprocess);
+  if (!prepared.ok() || !(*prepared)->stats.table_plane) {
+    state.SkipWithError("no table plane found");
+    return;
+  }
+  grasp::Scene scene;
+  scene.table = (*prepared)->stats.table_plane;
+  RunPlan(state, which, scene, options);
+}
+BENCHMARK(BM_PlanGraspsOnTable)
+    ->ArgNames({"cloud", "candidates", "level"})
+    ->ArgsProduct({{1, 2}, {500, 1000}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 
