@@ -35,8 +35,9 @@ int PrintJson(const google::protobuf::Message& message, std::ostream& out, std::
 }
 
 void FillPreprocessing(bool remove_plane, const std::optional<double>& voxel_m,
-                       grasp::v1::PreprocessingOptions* out) {
+                       grasp::v1::PreprocessingOptions* out, bool plane_as_table) {
   out->set_remove_table_plane(remove_plane);
+  out->set_use_removed_plane_as_table(plane_as_table);
   if (voxel_m) out->set_voxel_size_m(*voxel_m);
 }
 

@@ -20,7 +20,9 @@ void SetDeadline(const ClientOptions& options, grpc::ClientContext* context);
 int RpcFailed(const char* what, const grpc::Status& status, const ClientOptions& options, std::ostream& err);
 /// Prints `message` in the proto3 JSON mapping; kOk or kLocalError.
 int PrintJson(const google::protobuf::Message& message, std::ostream& out, std::ostream& err);
-void FillPreprocessing(bool remove_plane, const std::optional<double>& voxel_m, grasp::v1::PreprocessingOptions* out);
+/// `plane_as_table`: the removed plane is the scene's table (PreprocessingOptions.use_removed_plane_as_table).
+void FillPreprocessing(bool remove_plane, const std::optional<double>& voxel_m, grasp::v1::PreprocessingOptions* out,
+                       bool plane_as_table = false);
 /// Reads a cloud file (reporting dropped non-finite points on `err`); nullopt after printing why.
 std::optional<LoadedCloud> LoadCloud(const std::string& path, const std::string& frame_id, std::ostream& err);
 /// Reads grasps from JSON: {"grasps": [...]} (e.g. `graspctl score --json` output; other keys

@@ -76,7 +76,7 @@ int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& 
   request.set_gripper(args.gripper);
   request.set_return_features(args.features);
   request.set_return_metrics(args.metrics);
-  FillPreprocessing(args.remove_plane, args.voxel_m, request.mutable_preprocessing());
+  FillPreprocessing(args.remove_plane, args.voxel_m, request.mutable_preprocessing(), args.plane_as_table);
   if (args.order == "kde") request.set_order(grasp::v1::GRASP_ORDER_KDE);
   if (args.order == "p") request.set_order(grasp::v1::GRASP_ORDER_P_SUCCESS);
   if (args.order == "combined") request.set_order(grasp::v1::GRASP_ORDER_COMBINED);
@@ -108,7 +108,7 @@ int RunEvaluate(const ClientOptions& options, const EvaluateArgs& args, std::ost
   request.set_gripper(args.gripper);
   request.set_return_features(args.features);
   request.set_return_metrics(args.metrics);
-  FillPreprocessing(args.remove_plane, args.voxel_m, request.mutable_preprocessing());
+  FillPreprocessing(args.remove_plane, args.voxel_m, request.mutable_preprocessing(), args.plane_as_table);
 
   auto stub = grasp::v1::GraspPlanner::NewStub(MakeChannel(options));
   grpc::ClientContext context;

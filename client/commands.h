@@ -43,6 +43,7 @@ struct ScoreArgs {
   int candidates = 0;            ///< num_candidates; 0 = server default
   std::uint64_t seed = 0;
   bool remove_plane = false;
+  bool plane_as_table = false;   ///< the removed plane is the scene's table
   std::optional<double> voxel_m;
   bool features = false, metrics = false;
   bool json = false;
@@ -60,6 +61,7 @@ struct EvaluateArgs {
   std::string frame_id;
   std::string gripper;
   bool remove_plane = false;
+  bool plane_as_table = false;   ///< the removed plane is the scene's table
   std::optional<double> voxel_m;
   bool features = false, metrics = false;
   bool json = false;

@@ -2,7 +2,7 @@
 //   graspctl --target HOST:PORT [--timeout-ms N] health [--service S]
 //   graspctl ... tasks [--json] [--names]
 //   graspctl ... score --cloud FILE [--task T] [--top K] [--candidates N] [--seed S]
-//                      [--remove-plane] [--voxel M] [--features] [--metrics] [--json]
+//                      [--remove-plane [--table-from-plane]] [--voxel M] [--features] [--metrics] [--json]
 //   graspctl ... evaluate --cloud FILE --grasps JSON_FILE [--task T] [--json]
 //   graspctl ... sim (--mesh FILE | --cloud FILE) (--grasp G... | --grasps JSON | --from-score [--task T] [--top K])
 //                    [--trials N] [--seed S] [--json]
@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
   score->add_option("--gripper", score_args.gripper, "gripper name (empty = server default)");
   score->add_option("--frame-id", score_args.frame_id, "frame name of the cloud (default 'cloud')");
   score->add_flag("--remove-plane", score_args.remove_plane, "remove the largest plane (table) first");
+  score->add_flag("--table-from-plane", score_args.plane_as_table,
+                  "with --remove-plane: the removed plane is the table (an obstacle; candidates near it come from above)");
   score->add_option("--voxel", score_voxel, "voxel size in metres (0 = no downsampling)")->check(CLI::NonNegativeNumber);
   score->add_flag("--features", score_args.features, "return the feature vector of each grasp");
   score->add_flag("--metrics", score_args.metrics, "return the 14 quality metrics of each grasp (Table 4.1 and the pad contacts)");
@@ -75,6 +77,8 @@ int main(int argc, char** argv) {
   evaluate->add_option("--gripper", eval_args.gripper, "gripper name (empty = server default)");
   evaluate->add_option("--frame-id", eval_args.frame_id, "frame name of the cloud (default 'cloud')");
   evaluate->add_flag("--remove-plane", eval_args.remove_plane, "remove the largest plane (table) first");
+  evaluate->add_flag("--table-from-plane", eval_args.plane_as_table,
+                     "with --remove-plane: the removed plane is the table (collisions with it count)");
   evaluate->add_option("--voxel", eval_voxel, "voxel size in metres (0 = no downsampling)")->check(CLI::NonNegativeNumber);
   evaluate->add_flag("--features", eval_args.features, "return the feature vector of each grasp");
   evaluate->add_flag("--metrics", eval_args.metrics, "return the 14 quality metrics of each grasp (Table 4.1 and the pad contacts)");

@@ -252,6 +252,14 @@ absl::Status Describe(const PreparedCloud& cloud, const ObjectCells& cells, cons
   return absl::OkStatus();
 }
 
+// The scene the checks use: the caller's, or with PlanOptions::table_from_removed_plane and no
+// table of its own, with the plane preprocessing removed as its table.
+Scene SceneWithTable(const Scene& scene, const PreparedCloud& pc, const PlanOptions& options) {
+  Scene out = scene;
+  if (options.table_from_removed_plane && !out.table && pc.stats.table_plane) out.table = pc.stats.table_plane;
+  return out;
+}
+
 }  // namespace
 
 absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scene, const GripperSpec& spec,
@@ -272,8 +280,9 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   result.timings.preprocess_ms = MsSince(t);
   if (absl::Status s = Stop(stop); !s.ok()) return s;
 
+  const Scene scene_used = SceneWithTable(scene, pc, options);
   t = Clock::now();
-  const CollisionChecker checker(pc, scene, spec, options.collision);
+  const CollisionChecker checker(pc, scene_used, spec, options.collision);
   const ObjectCells cells = BuildObjectCells(pc);
   result.timings.collision_ms = MsSince(t);
   std::vector<Grasp> candidates;
@@ -281,7 +290,7 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   std::vector<double> scores;
   std::size_t collision_free = 0;
   SynthesisOptions round = options.synthesis;
-  if (options.level_to_table && !round.support_plane && scene.table) round.support_plane = *scene.table;
+  if (options.level_to_table && !round.support_plane && scene_used.table) round.support_plane = *scene_used.table;
   const int max_rounds = std::max(1, options.max_synthesis_rounds);
   while (result.synthesis_rounds < max_rounds &&
          (result.synthesis_rounds == 0 || collision_free < static_cast<std::size_t>(std::max(0, options.min_collision_free)))) {
@@ -300,7 +309,7 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
     t = Clock::now();
     std::vector<RejectReason> batch_reasons;
     std::vector<double> batch_scores;
-    CheckAndScore(pc, checker, cells, spec, &batch, scene.table ? &*scene.table : nullptr, /*adjust=*/true,
+    CheckAndScore(pc, checker, cells, spec, &batch, scene_used.table ? &*scene_used.table : nullptr, /*adjust=*/true,
                   options.synthesis.width_margin_m, options.synthesis.num_threads, &batch_reasons, &batch_scores,
                   /*score_rejected=*/false);
     collision_free += static_cast<std::size_t>(std::count(batch_reasons.begin(), batch_reasons.end(), RejectReason::kOk));
@@ -370,7 +379,7 @@ absl::StatusOr<EvaluateResult> EvaluateGrasps(const PointCloud& cloud, const Sce
   if (absl::Status s = Stop(stop); !s.ok()) return s;
 
   t = Clock::now();
-  const CollisionChecker checker(pc, scene, spec, options.collision);
+  const CollisionChecker checker(pc, SceneWithTable(scene, pc, options), spec, options.collision);
   const ObjectCells cells = BuildObjectCells(pc);
   std::vector<Grasp> as_given = grasps;
   CheckAndScore(pc, checker, cells, spec, &as_given, /*table=*/nullptr, /*adjust=*/false, 0.0,

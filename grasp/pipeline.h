@@ -32,6 +32,10 @@ struct PlanOptions {
   /// Use Scene::table as synthesis.support_plane (levelled top-down candidates, synthesizer.cc)
   /// when synthesis.support_plane is not set.
   bool level_to_table = true;
+  /// With preprocess.remove_table_plane and no Scene::table: the removed plane
+  /// (PreprocessStats::table_plane, oriented toward the viewpoint) is the scene's table for the
+  /// collision check, the table retreat and levelling.
+  bool table_from_removed_plane = false;
   FeatureOptions features;
   MetricOptions metrics;
   CollisionOptions collision;       ///< approach/closing sweep check (on by default)

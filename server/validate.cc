@@ -235,7 +235,13 @@ absl::Status CheckScene(const grasp::v1::Scene& scene, grasp::Scene* out) {
 }
 
 absl::Status CheckPreprocessing(const grasp::v1::PreprocessingOptions& p, const ServerOptions& options,
-                                grasp::PreprocessOptions* out) {
+                                grasp::PlanOptions* plan) {
+  grasp::PreprocessOptions* out = &plan->preprocess;
+  if (p.use_removed_plane_as_table() && !p.remove_table_plane()) {
+    return absl::InvalidArgumentError(
+        "preprocessing.use_removed_plane_as_table = true needs preprocessing.remove_table_plane = true");
+  }
+  plan->table_from_removed_plane = p.use_removed_plane_as_table();
   out->voxel_size_m = p.has_voxel_size_m() ? p.voxel_size_m() : options.defaults.voxel_size_m;
   if (!std::isfinite(out->voxel_size_m) || out->voxel_size_m < 0 || out->voxel_size_m > 1.0) {
     return absl::InvalidArgumentError(absl::StrCat("preprocessing.voxel_size_m must be in [0, 1] m, got ",
@@ -380,7 +386,7 @@ absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::Scor
     return s;
   }
   if (absl::Status s = CheckScene(request.scene(), &out.scene); !s.ok()) return s;
-  if (absl::Status s = CheckPreprocessing(request.preprocessing(), options, &out.plan.preprocess); !s.ok()) return s;
+  if (absl::Status s = CheckPreprocessing(request.preprocessing(), options, &out.plan); !s.ok()) return s;
 
   out.plan.preprocess.seed = request.seed();
   out.plan.preprocess.use_input_normals = out.layout.has_normals;  // the client's normals win
@@ -435,7 +441,7 @@ absl::StatusOr<ValidatedEvaluateRequest> ValidateEvaluateRequest(const grasp::v1
     return s;
   }
   if (absl::Status s = CheckScene(request.scene(), &out.scene); !s.ok()) return s;
-  if (absl::Status s = CheckPreprocessing(request.preprocessing(), options, &out.plan.preprocess); !s.ok()) return s;
+  if (absl::Status s = CheckPreprocessing(request.preprocessing(), options, &out.plan); !s.ok()) return s;
   out.plan.preprocess.seed = request.seed();
   out.plan.preprocess.use_input_normals = out.layout.has_normals;
   out.plan.features.seed = request.seed();

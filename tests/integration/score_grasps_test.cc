@@ -380,5 +380,53 @@ TEST_F(ScoreGraspsTest, TableMugWithPlaneRemoval) {
   EXPECT_TRUE(r.grasps_size() > 0 || !r.empty_reason().empty());
 }
 
+// use_removed_plane_as_table: the plane RANSAC removed (normal toward the viewpoint) becomes the
+// scene's table. Without it, candidates through the real mug's table pass (no table is known);
+// with it, they are rejected, and every returned gripper box stays above the removed plane. A
+// client's own table wins, and the option needs plane removal.
+TEST_F(ScoreGraspsTest, RemovedPlaneAsTableKeepsTheGripperAboveIt) {
+  grasp::v1::ScoreGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(LoadCoreCloud("table_mug.pcd"));
+  request.set_seed(1);
+  request.set_max_grasps(100);
+  request.mutable_preprocessing()->set_remove_table_plane(true);
+  const grasp::v1::ScoreGraspsResponse without = Score(request);
+  EXPECT_EQ(without.counts().rejected_scene_collision(), 0u);
+
+  request.mutable_preprocessing()->set_use_removed_plane_as_table(true);
+  const grasp::v1::ScoreGraspsResponse with = Score(request);
+  EXPECT_GT(with.counts().rejected_scene_collision(), 0u);
+  ASSERT_GT(with.grasps_size(), 0) << with.empty_reason();
+  ASSERT_TRUE(with.preprocess().has_removed_plane());
+  grasp::Plane plane;
+  plane.normal = V(with.preprocess().removed_plane().normal());
+  plane.offset = with.preprocess().removed_plane().offset();
+  EXPECT_GT(plane.SignedDistance(Eigen::Vector3d::Zero()), 0.0);  // the viewpoint is above it
+  const grasp::GripperSpec spec = server::FromProto(with.gripper());
+  for (const grasp::v1::Grasp& g : with.grasps()) {
+    EXPECT_GE(grasp::LowestCornerDistance(grasp::MakeGripperBoxes(server::GraspFromProto(g), spec), plane), -1e-9)
+        << "grasp " << g.id();
+  }
+  // Without the table, at least one collision-free candidate reached below the plane.
+  int below = 0;
+  for (const grasp::v1::Grasp& g : without.grasps()) {
+    below += grasp::LowestCornerDistance(grasp::MakeGripperBoxes(server::GraspFromProto(g), spec), plane) < 0.0;
+  }
+  EXPECT_GT(below, 0);
+
+  // The client's table (here 1 m below the removed one) takes precedence: nothing hits it.
+  grasp::v1::ScoreGraspsRequest own = request;
+  *own.mutable_scene()->mutable_table() = with.preprocess().removed_plane();
+  own.mutable_scene()->mutable_table()->set_offset(plane.offset + 1.0);
+  EXPECT_EQ(Score(own).counts().rejected_scene_collision(), 0u);
+
+  request.mutable_preprocessing()->set_remove_table_plane(false);
+  grasp::v1::ScoreGraspsResponse ignored;
+  auto context = Context();
+  const grpc::Status bad = server_->planner->ScoreGrasps(context.get(), request, &ignored);
+  EXPECT_EQ(bad.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(bad.error_message(), HasSubstr("use_removed_plane_as_table"));
+}
+
 }  // namespace
 }  // namespace graspd::testing
