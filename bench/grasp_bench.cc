@@ -145,21 +145,16 @@ BENCHMARK(BM_PlanGrasps)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
 
-// The removed table plane (normal toward the viewpoint) sent back as the scene's table, the way a
-// client that knows its table does: the table becomes an obstacle, and with level_to_table (arg
-// level = 1, the default) candidates near it are rebuilt top-down (synthesizer.cc, levelling).
+// The removed table plane (normal toward the viewpoint) as the scene's table
+// (PlanOptions::table_from_removed_plane): the table becomes an obstacle, and with
+// level_to_table (arg level = 1, the default) candidates near it are rebuilt top-down
+// (synthesizer.cc, levelling).
 void BM_PlanGraspsOnTable(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   grasp::PlanOptions options = BenchOptions(which, static_cast<int>(state.range(1)), 1);
+  options.table_from_removed_plane = true;
   options.level_to_table = state.range(2) != 0;
-  auto prepared = grasp::Preprocess(Cloud(which), options.preprocess);
-  if (!prepared.ok() || !(*prepared)->stats.table_plane) {
-    state.SkipWithError("no table plane found");
-    return;
-  }
-  grasp::Scene scene;
-  scene.table = (*prepared)->stats.table_plane;
-  RunPlan(state, which, scene, options);
+  RunPlan(state, which, grasp::Scene{}, options);
 }
 BENCHMARK(BM_PlanGraspsOnTable)
     ->ArgNames({"cloud", "candidates", "level"})
