@@ -108,10 +108,10 @@ void PrintScoreTable(const grasp::v1::ScoreGraspsResponse& r, std::ostream& out)
                          p.plane_removed());
   const grasp::v1::CandidateCounts& c = r.counts();
   out << absl::StrFormat(
-      "candidates: %d synthesized; rejected: %d cloud collision, %d scene collision, %d too wide, %d empty, %d by "
-      "task; %d returned\n",
+      "candidates: %d synthesized; rejected: %d cloud collision, %d scene collision, %d too wide, %d empty, %d "
+      "duplicate, %d by task; %d returned\n",
       c.synthesized(), c.rejected_cloud_collision(), c.rejected_scene_collision(), c.rejected_too_wide(),
-      c.rejected_empty(), c.rejected_by_task(), c.returned());
+      c.rejected_empty(), c.rejected_duplicate(), c.rejected_by_task(), c.returned());
   PrintTimings(r.timings(), out);
   PrintAbsent(r, out);
   PrintIgnoredGroups(r, out);

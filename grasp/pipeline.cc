@@ -334,6 +334,9 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
     if (scores[a] != scores[b]) return scores[a] > scores[b];
     return candidates[a].id < candidates[b].id;
   });
+  const std::size_t before_duplicates = kept.size();
+  kept = KeepDistinct(candidates, kept, options.duplicates);
+  result.rejected_duplicate = before_duplicates - kept.size();
   if (options.max_grasps > 0 && kept.size() > static_cast<std::size_t>(options.max_grasps)) {
     kept.resize(options.max_grasps);
   }

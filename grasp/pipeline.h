@@ -11,6 +11,7 @@
 #include "grasp/collision/collision_checker.h"
 #include "grasp/features/feature_extractor.h"
 #include "grasp/metrics/quality_metrics.h"
+#include "grasp/synthesis/duplicates.h"
 #include "grasp/synthesis/synthesizer.h"
 #include "grasp/types.h"
 
@@ -40,6 +41,10 @@ struct PlanOptions {
   MetricOptions metrics;
   CollisionOptions collision;       ///< approach/closing sweep check (on by default)
   int max_grasps = 10;              ///< 0 = all surviving candidates
+  /// Collision-free candidates that duplicate a better-scored one (grasp/synthesis/duplicates.h)
+  /// are dropped before max_grasps applies, and counted in PlanResult::rejected_duplicate.
+  /// A negative tolerance keeps them all.
+  DuplicateTolerance duplicates;
   /// Further synthesis rounds for clouds few candidates fit: while fewer than min_collision_free
   /// candidates survive the collision check and fewer than max_synthesis_rounds rounds ran,
   /// another synthesis.num_candidates planes are sampled, continuing the sequence (ids and seeds
@@ -74,6 +79,7 @@ struct PlanResult {
   int synthesis_rounds = 0;              ///< rounds of synthesis.num_candidates planes (PlanOptions)
   std::size_t rejected_cloud_collision = 0, rejected_scene_collision = 0, rejected_too_wide = 0,
               rejected_empty = 0;
+  std::size_t rejected_duplicate = 0;    ///< collision-free, but a duplicate of a better-scored grasp
   PreprocessStats preprocess;
   ObjectFrame object_frame;
   StageTimings timings;

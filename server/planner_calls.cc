@@ -220,6 +220,7 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
   counts->set_rejected_scene_collision(plan->rejected_scene_collision);
   counts->set_rejected_too_wide(plan->rejected_too_wide);
   counts->set_rejected_empty(plan->rejected_empty);
+  counts->set_rejected_duplicate(plan->rejected_duplicate);
   counts->set_rejected_by_task(rejected_by_task);
   counts->set_returned(response->grasps_size());
 

@@ -260,6 +260,10 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
         plan_options.features.seed = ukey(kPlan);
         plan_options.synthesis.num_candidates = options.candidates_per_view;
         plan_options.max_grasps = 0;
+        // Every collision-free candidate, duplicates included, as when the shipped models'
+        // data were generated: dropping them here changes which grasps are sampled for labels,
+        // so it waits for a regeneration of models/zoo (bench/README, "Duplicate candidates").
+        plan_options.duplicates.position_m = -1.0;
         grasp::Scene scene;
         scene.table = grasp::Plane{Eigen::Vector3d::UnitZ(), 0.0};
         absl::StatusOr<grasp::PlanResult> plan = grasp::PlanGrasps(cloud, scene, options.gripper, plan_options);

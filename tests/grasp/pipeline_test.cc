@@ -75,7 +75,7 @@ TEST(PipelineTest, AnalyticSolidsGiveCollisionFreeOrderedDescribedGrasps) {
     // Every synthesized candidate is either kept or counted under one reason.
     EXPECT_EQ(plan->candidates_synthesized, plan->grasps.size() + plan->rejected_cloud_collision +
                                                 plan->rejected_scene_collision + plan->rejected_too_wide +
-                                                plan->rejected_empty);
+                                                plan->rejected_empty + plan->rejected_duplicate);
     for (std::size_t i = 1; i < plan->grasps.size(); ++i) {
       EXPECT_GE(plan->grasps[i - 1].geometric_score, plan->grasps[i].geometric_score);
     }
@@ -229,9 +229,9 @@ TEST(PipelineTest, FurtherSynthesisRoundsContinueThePlaneSequence) {
   }
   EXPECT_EQ(rounds->candidates_synthesized, single->candidates_synthesized);
   EXPECT_EQ(rounds->rejected_cloud_collision + rounds->rejected_empty + rounds->rejected_scene_collision +
-                rounds->rejected_too_wide + rounds->grasps.size(),
+                rounds->rejected_too_wide + rounds->rejected_duplicate + rounds->grasps.size(),
             single->rejected_cloud_collision + single->rejected_empty + single->rejected_scene_collision +
-                single->rejected_too_wide + single->grasps.size());
+                single->rejected_too_wide + single->rejected_duplicate + single->grasps.size());
   // Every id of round 1 that survived is still there, unchanged.
   for (const PlannedGrasp& g : first->grasps) {
     const auto it = std::find_if(rounds->grasps.begin(), rounds->grasps.end(),
@@ -447,18 +447,24 @@ TEST(PipelineTest, FlatBarOnATableGetsTopGraspsAcrossIt) {
   ExpectCollisionFree(*plan, PreparedPoints(cloud, o), spec);
 }
 
+// A pen-like rod (radius 6 mm, 14 cm, axis x) lying on the table z = 0, seen from the side at
+// 45 degrees.
+PointCloud RodLyingOnTheTable() {
+  testutil::SurfaceOptions so;
+  so.num_points = 8000;
+  so.X_CO = Eigen::Translation3d(0, 0, 0.006) * Eigen::AngleAxisd(0.5 * 3.14159265358979, Eigen::Vector3d::UnitY());
+  so.visible_from = Eigen::Vector3d(0.0, -0.4, 0.4);
+  so.noise_stddev_m = 0.0005;
+  return testutil::SampleCylinder(0.006, 0.14, /*caps=*/true, so);
+}
+
 // A pen-like rod (radius 6 mm, 14 cm) lying on the table, seen from the side at 45 degrees: the
 // seen normals tilt away from the vertical, so the tangent candidates approach tilted, and
 // retreating them along the approach moves them sideways off the rod. Levelled, they come
 // straight down with the fingertips 2 mm above the table.
 TEST(PipelineTest, LevellingGivesTopGraspsOnARodSeenFromTheSide) {
   const GripperSpec spec;
-  testutil::SurfaceOptions so;
-  so.num_points = 8000;
-  so.X_CO = Eigen::Translation3d(0, 0, 0.006) * Eigen::AngleAxisd(0.5 * 3.14159265358979, Eigen::Vector3d::UnitY());
-  so.visible_from = Eigen::Vector3d(0.0, -0.4, 0.4);
-  so.noise_stddev_m = 0.0005;
-  const PointCloud cloud = testutil::SampleCylinder(0.006, 0.14, /*caps=*/true, so);
+  const PointCloud cloud = RodLyingOnTheTable();
   Scene scene;
   scene.table = Plane{Eigen::Vector3d::UnitZ(), 0.0};
   PlanOptions off = DefaultOptions(5, 500);
@@ -486,6 +492,49 @@ TEST(PipelineTest, LevellingGivesTopGraspsOnARodSeenFromTheSide) {
   }
   EXPECT_GE(straight_down, after->grasps.size() / 2);
   ExpectCollisionFree(*after, PreparedPoints(cloud, on), spec);
+}
+
+// Levelled candidates of the same horizontal slab on a rod lying on the table come out as the
+// same grasp; PlanGrasps keeps the best-scored one of each group of duplicates
+// (PlanOptions::duplicates), and with the check off returns exactly the dropped ones on top.
+TEST(PipelineTest, DuplicateCandidatesAreDroppedAndCounted) {
+  const GripperSpec spec;
+  const PointCloud cloud = RodLyingOnTheTable();
+  Scene scene;
+  scene.table = Plane{Eigen::Vector3d::UnitZ(), 0.0};
+  PlanOptions on = DefaultOptions(5, 500);
+  on.compute_features = on.compute_metrics = false;
+  absl::StatusOr<PlanResult> distinct = PlanGrasps(cloud, scene, spec, on);
+  ASSERT_TRUE(distinct.ok()) << distinct.status();
+  PlanOptions off = on;
+  off.duplicates.position_m = -1.0;
+  absl::StatusOr<PlanResult> all = PlanGrasps(cloud, scene, spec, off);
+  ASSERT_TRUE(all.ok()) << all.status();
+
+  EXPECT_EQ(all->rejected_duplicate, 0u);
+  EXPECT_GT(distinct->rejected_duplicate, 0u);
+  EXPECT_EQ(all->grasps.size(), distinct->grasps.size() + distinct->rejected_duplicate);
+  for (std::size_t i = 0; i < distinct->grasps.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      EXPECT_FALSE(AreDuplicates(distinct->grasps[i].grasp, distinct->grasps[j].grasp, on.duplicates))
+          << "grasps " << distinct->grasps[j].grasp.id << " and " << distinct->grasps[i].grasp.id;
+    }
+  }
+  // Every grasp of the full list is kept, or duplicates a kept one that ranks before it.
+  for (std::size_t i = 0; i < all->grasps.size(); ++i) {
+    const PlannedGrasp& g = all->grasps[i];
+    const auto kept = std::find_if(distinct->grasps.begin(), distinct->grasps.end(),
+                                   [&](const PlannedGrasp& d) { return d.grasp.id == g.grasp.id; });
+    if (kept != distinct->grasps.end()) continue;
+    bool covered = false;
+    for (std::size_t j = 0; j < i && !covered; ++j) {
+      const PlannedGrasp& better = all->grasps[j];
+      covered = AreDuplicates(better.grasp, g.grasp, on.duplicates) &&
+                std::any_of(distinct->grasps.begin(), distinct->grasps.end(),
+                            [&](const PlannedGrasp& d) { return d.grasp.id == better.grasp.id; });
+    }
+    EXPECT_TRUE(covered) << "grasp " << g.grasp.id << " was dropped without a better kept duplicate";
+  }
 }
 
 // Closed forms for the default gripper (L = 4 cm fingers, w = 2 cm wide, palm behind them): from

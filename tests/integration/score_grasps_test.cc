@@ -125,7 +125,7 @@ TEST_F(ScoreGraspsTest, KrylonGivesWellFormedCollisionFreeGrasps) {
   const grasp::v1::CandidateCounts& c = r.counts();
   EXPECT_EQ(c.returned(), static_cast<unsigned>(r.grasps_size()));
   EXPECT_GE(c.synthesized(), c.rejected_cloud_collision() + c.rejected_scene_collision() + c.rejected_too_wide() +
-                                 c.rejected_empty() + c.returned());
+                                 c.rejected_empty() + c.rejected_duplicate() + c.returned());
   EXPECT_EQ(r.preprocess().input_points(), krylon_->size());
   EXPECT_GT(r.preprocess().points_used(), 0u);
 
