@@ -27,7 +27,10 @@ absl::StatusOr<std::vector<GraspExplanation>> ExplainGrasps(const TaskPredictor&
   if (!standardizer.ok()) return standardizer.status();
   const Eigen::MatrixXd Z = standardizer->TransformClipped(features);
   const Eigen::ArrayXd m = model.metric_diagonal.array();
-  const int top = std::min(top_features, D);
+  // Features the metric ignores (m_d = 0: LMNN zeroed them, or the colourless variant of
+  // feature_subset.h dropped them) contribute 0 whatever the grasp: never listed.
+  const int used = static_cast<int>((m > 0.0).count());
+  const int top = std::min(top_features, used);
 
   std::vector<GraspExplanation> out(static_cast<std::size_t>(features.rows()));
   std::vector<int> order(static_cast<std::size_t>(D));
@@ -48,7 +51,11 @@ absl::StatusOr<std::vector<GraspExplanation>> ExplainGrasps(const TaskPredictor&
     const Eigen::RowVectorXd x = model.demonstrations.row(e.nearest_demonstration);
     Eigen::ArrayXd c = m * (Z.row(r) - x).array().transpose();
     std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(c[a]) > std::abs(c[b]); });
+    // By |c_d|, largest first; among equal contributions, features the metric uses first.
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      if (std::abs(c[a]) != std::abs(c[b])) return std::abs(c[a]) > std::abs(c[b]);
+      return (m[a] > 0.0) > (m[b] > 0.0);
+    });
     e.features.reserve(static_cast<std::size_t>(top));
     for (int j = 0; j < top; ++j) {
       const int d = order[static_cast<std::size_t>(j)];

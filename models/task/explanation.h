@@ -40,7 +40,8 @@ struct GraspExplanation {
 };
 
 /// Explains each row of `features` (raw, unstandardized; rows x feature_dimension()).
-/// @param top_features how many contributions to list per row (capped at the feature count)
+/// @param top_features how many contributions to list per row (capped at the number of features
+///        with m_d > 0: a zero-weight feature never contributes and is never listed)
 /// @return INVALID_ARGUMENT for a wrong column count, non-finite entries or top_features < 1.
 absl::StatusOr<std::vector<GraspExplanation>> ExplainGrasps(const TaskPredictor& predictor,
                                                             const Eigen::MatrixXd& features, int top_features);

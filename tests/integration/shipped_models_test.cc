@@ -92,7 +92,7 @@ TEST(ShippedModelsTest, ColourlessCloudsLeaveTheColourFeaturesOut) {
     request.set_task("handover");
     request.set_max_grasps(5);
     request.set_seed(1);
-    request.set_explain_features(4);
+    request.set_explain_features(1000);  // every feature the metric uses, and no other
     request.mutable_preprocessing()->set_remove_table_plane(true);
     grasp::v1::ScoreGraspsResponse response;
     auto context = Context();
@@ -111,7 +111,11 @@ TEST(ShippedModelsTest, ColourlessCloudsLeaveTheColourFeaturesOut) {
     EXPECT_EQ(zero.grasps(i).scores().kde_log_likelihood(), g.scores().kde_log_likelihood());
     EXPECT_GT(g.scores().kde_log_likelihood(), -1000.0) << "grasp " << g.id();
     ASSERT_TRUE(g.has_explanation());
+    // 42 of the 104 columns are not derived from rgb; zero-weight features are never listed.
+    EXPECT_GT(g.explanation().features_size(), 0);
+    EXPECT_LE(g.explanation().features_size(), 42) << "grasp " << g.id();
     for (const grasp::v1::FeatureContribution& f : g.explanation().features()) {
+      EXPECT_GT(f.lmnn_weight(), 0.0) << "grasp " << g.id() << ": " << f.feature();
       const std::string group = f.feature().substr(0, f.feature().find('/'));
       EXPECT_THAT(colour_groups, ::testing::Not(::testing::Contains(group))) << "grasp " << g.id() << ": " << f.feature();
     }

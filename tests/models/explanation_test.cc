@@ -68,11 +68,14 @@ TEST(ExplanationTest, ContributionsDecomposeTheDistanceToTheNearestPositive) {
     queries.row(r) = RawDemonstration(m, FirstPositive(m, r));
     for (int d = 0; d < 10; ++d) queries(r, d) += 0.7 * normal(rng) * m.feature_sd[d];
   }
-  auto explanations = ExplainGrasps(p, queries, D + 10);  // more than D: capped at D
+  auto explanations = ExplainGrasps(p, queries, D + 10);  // more than D: capped at the weighted ones
   ASSERT_TRUE(explanations.ok()) << explanations.status();
+  const int weighted = static_cast<int>((m.metric_diagonal.array() > 0.0).count());
+  ASSERT_GT(weighted, 0);
   for (int r = 0; r < queries.rows(); ++r) {
     const GraspExplanation& e = (*explanations)[r];
-    ASSERT_EQ(static_cast<int>(e.features.size()), D);
+    ASSERT_EQ(static_cast<int>(e.features.size()), weighted);
+    for (const FeatureContribution& f : e.features) EXPECT_GT(f.weight, 0.0) << f.name;
     // Brute force: the nearest positive demonstration in D_M (Eq. 2).
     Eigen::RowVectorXd z = queries.row(r);
     for (int d = 0; d < D; ++d) {
