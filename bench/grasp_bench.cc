@@ -6,7 +6,8 @@
 //   BM_PlanGraspsOnTable/<cloud>/<candidates>/<level>  the same with the removed plane as the
 //       scene's table, levelling off (0) or on (1);
 //   BM_ScoreGraspsRpc/<cloud>/<candidates>        the same through a real in-process graspd on
-//       127.0.0.1 and a generated stub (adds encode, transport, decode, validation, queueing).
+//       127.0.0.1 and a generated stub (adds encode, transport, decode, validation, queueing);
+//   BM_KeepDistinct/<cloud>/<candidates>          PlanGrasps' duplicate check alone (duplicates.h).
 // Clouds: 0 = tests/data/krylon.pcd, 1 = tests/data/table_mug.pcd (table plane removed),
 //         2 = a synthetic 20k-point cloud (seeded; a 6 cm x 12 cm cylinder on a 30 cm square
 //             table patch, both sampled uniformly by area, 20,000 points).
@@ -161,6 +162,41 @@ BENCHMARK(BM_PlanGraspsOnTable)
     ->ArgsProduct({{1, 2}, {500, 1000}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
+
+// The duplicate check of PlanGrasps (grasp/synthesis/duplicates.h) alone: greedy suppression over
+// every collision-free candidate in score order (planned once, with the check off), the removed
+// plane as the table as in BM_PlanGraspsOnTable. Counters: input = candidates checked, kept.
+void BM_KeepDistinct(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  grasp::PlanOptions options = BenchOptions(which, static_cast<int>(state.range(1)), 1);
+  options.table_from_removed_plane = true;
+  options.max_grasps = 0;
+  options.compute_features = options.compute_metrics = false;
+  options.duplicates.position_m = -1.0;
+  auto plan = grasp::PlanGrasps(Cloud(which), grasp::Scene{}, grasp::GripperSpec{}, options);
+  if (!plan.ok()) {
+    state.SkipWithError(plan.status().ToString().c_str());
+    return;
+  }
+  std::vector<grasp::Grasp> grasps;
+  for (const grasp::PlannedGrasp& g : plan->grasps) grasps.push_back(g.grasp);
+  std::vector<std::size_t> order(grasps.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const grasp::DuplicateTolerance tolerance;
+  std::size_t kept = 0;
+  for (auto _ : state) {
+    std::vector<std::size_t> distinct = grasp::KeepDistinct(grasps, order, tolerance);
+    kept = distinct.size();
+    benchmark::DoNotOptimize(distinct.data());
+  }
+  state.counters["input"] = static_cast<double>(grasps.size());
+  state.counters["kept"] = static_cast<double>(kept);
+  state.SetLabel(kCloudNames[which]);
+}
+BENCHMARK(BM_KeepDistinct)
+    ->ArgNames({"cloud", "candidates"})
+    ->ArgsProduct({{0, 1, 2}, {500, 2000}})
+    ->Unit(benchmark::kMicrosecond);
 
 struct RpcFixture {
   std::unique_ptr<graspd::server::GraspServer> server;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <unordered_map>
 
 namespace grasp {
 namespace {
@@ -38,12 +40,35 @@ bool AreDuplicates(const Grasp& a, const Grasp& b, const DuplicateTolerance& tol
 std::vector<std::size_t> KeepDistinct(const std::vector<Grasp>& grasps, const std::vector<std::size_t>& order,
                                       const DuplicateTolerance& tolerance) {
   if (!tolerance.enabled()) return order;
+  // Kept grasps hashed by position on a grid of cell = position_m (at least 0.1 mm): a duplicate
+  // of grasp i lies in i's cell or one of its 26 neighbours, so each check reads a few cells
+  // instead of every kept grasp (5,000 distinct candidates: 12.5 M comparisons without it).
+  const double cell = std::max(tolerance.position_m, 1e-4);
+  auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+  };
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
   std::vector<std::size_t> kept;
   kept.reserve(order.size());
   for (std::size_t i : order) {
-    const bool duplicate = std::any_of(kept.begin(), kept.end(),
-                                       [&](std::size_t k) { return AreDuplicates(grasps[k], grasps[i], tolerance); });
-    if (!duplicate) kept.push_back(i);
+    const Eigen::Vector3d& p = grasps[i].position;
+    const std::int64_t cx = static_cast<std::int64_t>(std::floor(p.x() / cell));
+    const std::int64_t cy = static_cast<std::int64_t>(std::floor(p.y() / cell));
+    const std::int64_t cz = static_cast<std::int64_t>(std::floor(p.z() / cell));
+    bool duplicate = false;
+    for (std::int64_t dx = -1; dx <= 1 && !duplicate; ++dx) {
+      for (std::int64_t dy = -1; dy <= 1 && !duplicate; ++dy) {
+        for (std::int64_t dz = -1; dz <= 1 && !duplicate; ++dz) {
+          const auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
+          if (it == cells.end()) continue;
+          duplicate = std::any_of(it->second.begin(), it->second.end(),
+                                  [&](std::size_t k) { return AreDuplicates(grasps[k], grasps[i], tolerance); });
+        }
+      }
+    }
+    if (duplicate) continue;
+    kept.push_back(i);
+    cells[key(cx, cy, cz)].push_back(i);
   }
   return kept;
 }

@@ -35,7 +35,8 @@ bool AreDuplicates(const Grasp& a, const Grasp& b, const DuplicateTolerance& tol
 
 /// Greedy suppression over `grasps` taken in the order `order` (best first): keeps an entry when it
 /// is no duplicate of an entry kept before it. Returns the kept entries of `order`, in order.
-/// O(order.size() x kept) pose comparisons, about 40 flops each.
+/// Kept grasps are hashed on a position grid, so each entry is compared with the kept grasps
+/// within one cell of it only (grasp/synthesis/duplicates.cc).
 std::vector<std::size_t> KeepDistinct(const std::vector<Grasp>& grasps, const std::vector<std::size_t>& order,
                                       const DuplicateTolerance& tolerance);
 

@@ -5,6 +5,7 @@
 #include "grasp/synthesis/duplicates.h"
 
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -92,6 +93,37 @@ TEST(DuplicatesTest, KeepDistinctKeepsTheFirstOfEachGroupInOrder) {
   DuplicateTolerance off;
   off.position_m = -1.0;
   EXPECT_EQ(KeepDistinct(grasps, {4, 3, 2, 1, 0}, off), (std::vector<std::size_t>{4, 3, 2, 1, 0}));
+}
+
+// The position grid of KeepDistinct changes nothing: the same result as comparing each entry with
+// every grasp kept before it, on seeded clusters of near-identical grasps straddling cell borders.
+TEST(DuplicatesTest, KeepDistinctMatchesTheAllPairsScan) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Grasp> grasps;
+  for (int c = 0; c < 40; ++c) {
+    const Eigen::Vector3d centre(0.01 * u(rng), 0.01 * u(rng), 0.3 + 0.01 * u(rng));
+    const Grasp base = Turned(Base(), 1, u(rng));
+    for (int k = 0; k < 12; ++k) {
+      Grasp g = Turned(base, k % 3, 6.0 * kDeg * u(rng));
+      g.position = centre + 0.0025 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      g.width_m += 0.002 * u(rng);
+      grasps.push_back(g);
+    }
+  }
+  std::vector<std::size_t> order(grasps.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = (i * 97) % order.size();  // 97 coprime to 480
+  const DuplicateTolerance t;
+  std::vector<std::size_t> brute;
+  for (std::size_t i : order) {
+    bool duplicate = false;
+    for (std::size_t k : brute) duplicate = duplicate || AreDuplicates(grasps[k], grasps[i], t);
+    if (!duplicate) brute.push_back(i);
+  }
+  const std::vector<std::size_t> kept = KeepDistinct(grasps, order, t);
+  EXPECT_EQ(kept, brute);
+  EXPECT_LT(kept.size(), grasps.size());  // the clusters do hold duplicates
+  EXPECT_GT(kept.size(), 40u);            // and more than one grasp per cluster
 }
 
 }  // namespace
