@@ -13,9 +13,11 @@
 #include "grasp/features/feature_extractor.h"
 #include "grasp/gripper.h"
 #include "grasp/metrics/quality_metrics.h"
+#include "grasp/synthesis/duplicates.h"
 #include "server/convert.h"
 #include "server/planner_calls.h"
 #include "tests/integration/test_server.h"
+#include "tests/util/analytic_clouds.h"
 
 namespace graspd::testing {
 namespace {
@@ -426,6 +428,37 @@ TEST_F(ScoreGraspsTest, RemovedPlaneAsTableKeepsTheGripperAboveIt) {
   const grpc::Status bad = server_->planner->ScoreGrasps(context.get(), request, &ignored);
   EXPECT_EQ(bad.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_THAT(bad.error_message(), HasSubstr("use_removed_plane_as_table"));
+}
+
+// A pen-like rod lying on the client's table: most levelled candidates repeat one another
+// (grasp/synthesis/duplicates.h). The answer holds no two duplicates, and the count says how
+// many were dropped.
+TEST_F(ScoreGraspsTest, DuplicateCandidatesAreDroppedFromTheAnswer) {
+  grasp::testutil::SurfaceOptions so;
+  so.num_points = 8000;
+  so.X_CO = Eigen::Translation3d(0, 0, 0.006) * Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitY());
+  so.visible_from = Eigen::Vector3d(0.0, -0.4, 0.4);
+  so.noise_stddev_m = 0.0005;
+  const grasp::PointCloud rod = grasp::testutil::SampleCylinder(0.006, 0.14, /*caps=*/true, so);
+  grasp::v1::ScoreGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(rod);
+  request.set_seed(5);
+  request.set_max_grasps(100);
+  request.mutable_scene()->mutable_table()->mutable_normal()->set_z(1.0);
+  const grasp::v1::ScoreGraspsResponse r = Score(request);
+  ASSERT_GT(r.grasps_size(), 1) << r.empty_reason();
+  EXPECT_GT(r.counts().rejected_duplicate(), static_cast<unsigned>(r.grasps_size()));
+  const grasp::v1::CandidateCounts& c = r.counts();
+  EXPECT_GE(c.synthesized(), c.rejected_cloud_collision() + c.rejected_scene_collision() + c.rejected_too_wide() +
+                                 c.rejected_empty() + c.rejected_duplicate() + c.returned());
+  const grasp::DuplicateTolerance tolerance;
+  for (int i = 0; i < r.grasps_size(); ++i) {
+    for (int j = 0; j < i; ++j) {
+      EXPECT_FALSE(grasp::AreDuplicates(server::GraspFromProto(r.grasps(i)), server::GraspFromProto(r.grasps(j)),
+                                        tolerance))
+          << "grasps " << r.grasps(j).id() << " and " << r.grasps(i).id();
+    }
+  }
 }
 
 }  // namespace
