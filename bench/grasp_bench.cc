@@ -7,10 +7,13 @@
 //       scene's table, levelling off (0) or on (1);
 //   BM_ScoreGraspsRpc/<cloud>/<candidates>        the same through a real in-process graspd on
 //       127.0.0.1 and a generated stub (adds encode, transport, decode, validation, queueing);
-//   BM_KeepDistinct/<cloud>/<candidates>          PlanGrasps' duplicate check alone (duplicates.h).
+//   BM_KeepDistinct/<cloud>/<candidates>          PlanGrasps' duplicate check alone (duplicates.h);
+//   BM_PlanGraspsDescribeAll/<cloud>/<dedup>      every collision-free candidate described (as for a
+//       task model), duplicate check off (0) or on (1).
 // Clouds: 0 = tests/data/krylon.pcd, 1 = tests/data/table_mug.pcd (table plane removed),
 //         2 = a synthetic 20k-point cloud (seeded; a 6 cm x 12 cm cylinder on a 30 cm square
-//             table patch, both sampled uniformly by area, 20,000 points).
+//             table patch, both sampled uniformly by area, 20,000 points),
+//         3 = a synthetic pen lying on a table, seen from the side (PenOnTable; table removed).
 // Counters: p50_ms / p90_ms over the per-request wall times of the run; <stage>_ms the mean per
 // stage (PlanGrasps only); grasps = grasps returned; synthesized = candidates synthesized;
 // levelled = candidates rebuilt top-down.
@@ -58,6 +61,35 @@ grasp::PointCloud Synthetic20k() {
   return cloud;
 }
 
+// A pen lying on a table, seen from the side at 45 degrees: a 6 mm x 14 cm cylinder (axis x,
+// on the table z = 0) and a 30 cm square table patch, sampled uniformly by area over the parts the
+// camera at (0, -0.4, 0.4) sees (outward normal toward it), 12,000 points; seeded.
+grasp::PointCloud PenOnTable() {
+  std::mt19937_64 rng(14);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  grasp::PointCloud cloud;
+  const Eigen::Vector3d eye(0.0, -0.4, 0.4);
+  const double r = 0.006, len = 0.14, side = 0.30;
+  const double pen_area = 2 * M_PI * r * len, table_area = side * side;
+  while (cloud.points.size() < 12000) {
+    Eigen::Vector3d p, n;
+    if (u(rng) < pen_area / (pen_area + table_area)) {
+      const double phi = 2 * M_PI * u(rng);
+      n = Eigen::Vector3d(0.0, std::cos(phi), std::sin(phi));
+      p = Eigen::Vector3d(len * (u(rng) - 0.5), 0.0, r) + r * n;
+    } else {
+      p = Eigen::Vector3d(side * (u(rng) - 0.5), side * (u(rng) - 0.5), 0.0);
+      n = Eigen::Vector3d::UnitZ();
+      if (std::abs(p.x()) < 0.5 * len && std::abs(p.y()) < r) continue;  // under the pen
+    }
+    if (n.dot(eye - p) <= 0.0) continue;  // faces away from the camera
+    cloud.points.push_back(p.cast<float>());
+  }
+  cloud.viewpoint = eye.cast<float>();
+  cloud.frame_id = "synthetic";
+  return cloud;
+}
+
 const grasp::PointCloud& Cloud(int which) {
   static const std::vector<grasp::PointCloud>* const kClouds = [] {
     auto* clouds = new std::vector<grasp::PointCloud>;
@@ -70,12 +102,13 @@ const grasp::PointCloud& Cloud(int which) {
       clouds->push_back(*std::move(c));
     }
     clouds->push_back(Synthetic20k());
+    clouds->push_back(PenOnTable());
     return clouds;
   }();
   return (*kClouds)[which];
 }
 
-const char* kCloudNames[] = {"krylon", "table_mug", "synthetic20k"};
+const char* kCloudNames[] = {"krylon", "table_mug", "synthetic20k", "pen_on_table"};
 
 bool RemovePlane(int which) { return which != 0; }
 
@@ -195,8 +228,26 @@ void BM_KeepDistinct(benchmark::State& state) {
 }
 BENCHMARK(BM_KeepDistinct)
     ->ArgNames({"cloud", "candidates"})
-    ->ArgsProduct({{0, 1, 2}, {500, 2000}})
+    ->ArgsProduct({{0, 1, 2, 3}, {500, 2000}})
     ->Unit(benchmark::kMicrosecond);
+
+// What a task-aware request computes (graspd describes every collision-free candidate for the
+// task model: max_grasps 0, features and metrics), with the removed plane as the table, and
+// PlanGrasps' duplicate check off (0) or on (1): on a pen lying on the table most levelled
+// candidates repeat one another, and every copy was described.
+void BM_PlanGraspsDescribeAll(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  grasp::PlanOptions options = BenchOptions(which, 500, 1);
+  options.table_from_removed_plane = true;
+  options.max_grasps = 0;
+  if (state.range(1) == 0) options.duplicates.position_m = -1.0;
+  RunPlan(state, which, grasp::Scene{}, options);
+}
+BENCHMARK(BM_PlanGraspsDescribeAll)
+    ->ArgNames({"cloud", "dedup"})
+    ->ArgsProduct({{1, 3}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 struct RpcFixture {
   std::unique_ptr<graspd::server::GraspServer> server;
