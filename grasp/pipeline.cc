@@ -260,6 +260,23 @@ Scene SceneWithTable(const Scene& scene, const PreparedCloud& pc, const PlanOpti
   return out;
 }
 
+// The collision-free candidates, best geometric score first (ties by id), without the
+// duplicates of better-ranked ones (PlanOptions::duplicates).
+std::vector<std::size_t> RankedDistinct(const std::vector<Grasp>& candidates, const std::vector<RejectReason>& reasons,
+                                        const std::vector<double>& scores, const DuplicateTolerance& tolerance,
+                                        std::size_t* collision_free) {
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (reasons[i] == RejectReason::kOk) kept.push_back(i);
+  }
+  std::stable_sort(kept.begin(), kept.end(), [&](std::size_t a, std::size_t b) {
+    if (scores[a] != scores[b]) return scores[a] > scores[b];
+    return candidates[a].id < candidates[b].id;
+  });
+  *collision_free = kept.size();
+  return KeepDistinct(candidates, kept, tolerance);
+}
+
 }  // namespace
 
 absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scene, const GripperSpec& spec,
@@ -288,12 +305,12 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   std::vector<Grasp> candidates;
   std::vector<RejectReason> reasons;
   std::vector<double> scores;
-  std::size_t collision_free = 0;
+  std::size_t distinct = 0;  // collision-free candidates that are no duplicates, so far
   SynthesisOptions round = options.synthesis;
   if (options.level_to_table && !round.support_plane && scene_used.table) round.support_plane = *scene_used.table;
   const int max_rounds = std::max(1, options.max_synthesis_rounds);
   while (result.synthesis_rounds < max_rounds &&
-         (result.synthesis_rounds == 0 || collision_free < static_cast<std::size_t>(std::max(0, options.min_collision_free)))) {
+         (result.synthesis_rounds == 0 || distinct < static_cast<std::size_t>(std::max(0, options.min_collision_free)))) {
     round.first_index = static_cast<std::uint32_t>(result.synthesis_rounds) *
                         static_cast<std::uint32_t>(std::max(0, options.synthesis.num_candidates));
     ++result.synthesis_rounds;
@@ -312,31 +329,27 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
     CheckAndScore(pc, checker, cells, spec, &batch, scene_used.table ? &*scene_used.table : nullptr, /*adjust=*/true,
                   options.synthesis.width_margin_m, options.synthesis.num_threads, &batch_reasons, &batch_scores,
                   /*score_rejected=*/false);
-    collision_free += static_cast<std::size_t>(std::count(batch_reasons.begin(), batch_reasons.end(), RejectReason::kOk));
     candidates.insert(candidates.end(), batch.begin(), batch.end());
     reasons.insert(reasons.end(), batch_reasons.begin(), batch_reasons.end());
     scores.insert(scores.end(), batch_scores.begin(), batch_scores.end());
+    std::size_t collision_free = 0;
+    distinct = RankedDistinct(candidates, reasons, scores, options.duplicates, &collision_free).size();
     result.timings.collision_ms += MsSince(t);
     if (absl::Status s = Stop(stop); !s.ok()) return s;
   }
   t = Clock::now();
-  std::vector<std::size_t> kept;
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    switch (reasons[i]) {
-      case RejectReason::kOk: kept.push_back(i); break;
+  for (const RejectReason reason : reasons) {
+    switch (reason) {
+      case RejectReason::kOk: break;
       case RejectReason::kCollidesWithCloud: ++result.rejected_cloud_collision; break;
       case RejectReason::kCollidesWithScene: ++result.rejected_scene_collision; break;
       case RejectReason::kTooWide: ++result.rejected_too_wide; break;
       case RejectReason::kEmptyClosingRegion: ++result.rejected_empty; break;
     }
   }
-  std::stable_sort(kept.begin(), kept.end(), [&](std::size_t a, std::size_t b) {
-    if (scores[a] != scores[b]) return scores[a] > scores[b];
-    return candidates[a].id < candidates[b].id;
-  });
-  const std::size_t before_duplicates = kept.size();
-  kept = KeepDistinct(candidates, kept, options.duplicates);
-  result.rejected_duplicate = before_duplicates - kept.size();
+  std::size_t collision_free = 0;
+  std::vector<std::size_t> kept = RankedDistinct(candidates, reasons, scores, options.duplicates, &collision_free);
+  result.rejected_duplicate = collision_free - kept.size();
   if (options.max_grasps > 0 && kept.size() > static_cast<std::size_t>(options.max_grasps)) {
     kept.resize(options.max_grasps);
   }

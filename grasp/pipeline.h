@@ -46,7 +46,8 @@ struct PlanOptions {
   /// A negative tolerance keeps them all.
   DuplicateTolerance duplicates;
   /// Further synthesis rounds for clouds few candidates fit: while fewer than min_collision_free
-  /// candidates survive the collision check and fewer than max_synthesis_rounds rounds ran,
+  /// distinct candidates (collision-free and no duplicates, see `duplicates`) survive and fewer
+  /// than max_synthesis_rounds rounds ran,
   /// another synthesis.num_candidates planes are sampled, continuing the sequence (ids and seeds
   /// n, n + 1, ...; so round 1 is unchanged and the answer stays a function of the seed).
   /// 0 / 1 = one round.

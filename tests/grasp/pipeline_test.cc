@@ -537,6 +537,30 @@ TEST(PipelineTest, DuplicateCandidatesAreDroppedAndCounted) {
   }
 }
 
+// Further synthesis rounds count distinct candidates: on the rod, one round leaves far more
+// collision-free candidates than distinct ones, and a min_collision_free between the two asks
+// for another round.
+TEST(PipelineTest, FurtherRoundsCountDistinctCandidates) {
+  const GripperSpec spec;
+  const PointCloud cloud = RodLyingOnTheTable();
+  Scene scene;
+  scene.table = Plane{Eigen::Vector3d::UnitZ(), 0.0};
+  PlanOptions one = DefaultOptions(5, 100);
+  one.compute_features = one.compute_metrics = false;
+  absl::StatusOr<PlanResult> first = PlanGrasps(cloud, scene, spec, one);
+  ASSERT_TRUE(first.ok()) << first.status();
+  const std::size_t distinct = first->grasps.size();
+  const std::size_t collision_free = distinct + first->rejected_duplicate;
+  ASSERT_GT(collision_free, distinct + 10);
+  PlanOptions more = one;
+  more.min_collision_free = static_cast<int>(distinct + 5);  // below the collision-free count
+  more.max_synthesis_rounds = 4;
+  absl::StatusOr<PlanResult> rounds = PlanGrasps(cloud, scene, spec, more);
+  ASSERT_TRUE(rounds.ok()) << rounds.status();
+  EXPECT_GE(rounds->synthesis_rounds, 2);
+  EXPECT_GT(rounds->grasps.size(), distinct);
+}
+
 // Closed forms for the default gripper (L = 4 cm fingers, w = 2 cm wide, palm behind them): from
 // above, the fingertips (L/2 below the grasp centre) are lowest; from the side, the lower edge of
 // the fingers and palm (w/2 below). A plane moved up by 1 cm lowers every distance by 1 cm.
