@@ -305,12 +305,13 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   std::vector<Grasp> candidates;
   std::vector<RejectReason> reasons;
   std::vector<double> scores;
-  std::size_t distinct = 0;  // collision-free candidates that are no duplicates, so far
+  std::size_t collision_free = 0;
+  std::vector<std::size_t> kept;  // the distinct collision-free candidates so far, best first
   SynthesisOptions round = options.synthesis;
   if (options.level_to_table && !round.support_plane && scene_used.table) round.support_plane = *scene_used.table;
   const int max_rounds = std::max(1, options.max_synthesis_rounds);
   while (result.synthesis_rounds < max_rounds &&
-         (result.synthesis_rounds == 0 || distinct < static_cast<std::size_t>(std::max(0, options.min_collision_free)))) {
+         (result.synthesis_rounds == 0 || kept.size() < static_cast<std::size_t>(std::max(0, options.min_collision_free)))) {
     round.first_index = static_cast<std::uint32_t>(result.synthesis_rounds) *
                         static_cast<std::uint32_t>(std::max(0, options.synthesis.num_candidates));
     ++result.synthesis_rounds;
@@ -332,8 +333,7 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
     candidates.insert(candidates.end(), batch.begin(), batch.end());
     reasons.insert(reasons.end(), batch_reasons.begin(), batch_reasons.end());
     scores.insert(scores.end(), batch_scores.begin(), batch_scores.end());
-    std::size_t collision_free = 0;
-    distinct = RankedDistinct(candidates, reasons, scores, options.duplicates, &collision_free).size();
+    kept = RankedDistinct(candidates, reasons, scores, options.duplicates, &collision_free);
     result.timings.collision_ms += MsSince(t);
     if (absl::Status s = Stop(stop); !s.ok()) return s;
   }
@@ -347,8 +347,6 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
       case RejectReason::kEmptyClosingRegion: ++result.rejected_empty; break;
     }
   }
-  std::size_t collision_free = 0;
-  std::vector<std::size_t> kept = RankedDistinct(candidates, reasons, scores, options.duplicates, &collision_free);
   result.rejected_duplicate = collision_free - kept.size();
   if (options.max_grasps > 0 && kept.size() > static_cast<std::size_t>(options.max_grasps)) {
     kept.resize(options.max_grasps);

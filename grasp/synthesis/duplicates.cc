@@ -44,17 +44,21 @@ std::vector<std::size_t> KeepDistinct(const std::vector<Grasp>& grasps, const st
   // of grasp i lies in i's cell or one of its 26 neighbours, so each check reads a few cells
   // instead of every kept grasp (5,000 distinct candidates: 12.5 M comparisons without it).
   const double cell = std::max(tolerance.position_m, 1e-4);
-  auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791);
+  // Cell coordinates clamped to +-2^52 before the cast (a client's cloud may sit anywhere);
+  // the key wraps in unsigned arithmetic. Clamped or colliding cells only cost comparisons.
+  auto cell_of = [cell](double x) {
+    return static_cast<std::int64_t>(std::clamp(std::floor(x / cell), -4503599627370496.0, 4503599627370496.0));
   };
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
+  auto key = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (static_cast<std::uint64_t>(x) * 73856093u) ^ (static_cast<std::uint64_t>(y) * 19349663u) ^
+           (static_cast<std::uint64_t>(z) * 83492791u);
+  };
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells;
   std::vector<std::size_t> kept;
   kept.reserve(order.size());
   for (std::size_t i : order) {
     const Eigen::Vector3d& p = grasps[i].position;
-    const std::int64_t cx = static_cast<std::int64_t>(std::floor(p.x() / cell));
-    const std::int64_t cy = static_cast<std::int64_t>(std::floor(p.y() / cell));
-    const std::int64_t cz = static_cast<std::int64_t>(std::floor(p.z() / cell));
+    const std::int64_t cx = cell_of(p.x()), cy = cell_of(p.y()), cz = cell_of(p.z());
     bool duplicate = false;
     for (std::int64_t dx = -1; dx <= 1 && !duplicate; ++dx) {
       for (std::int64_t dy = -1; dy <= 1 && !duplicate; ++dy) {

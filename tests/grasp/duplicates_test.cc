@@ -126,5 +126,16 @@ TEST(DuplicatesTest, KeepDistinctMatchesTheAllPairsScan) {
   EXPECT_GT(kept.size(), 40u);            // and more than one grasp per cluster
 }
 
+// Positions far outside any cell range (a client's cloud may sit anywhere) are clamped into the
+// grid: still compared exactly, no overflow (the ASan/UBSan build runs this too).
+TEST(DuplicatesTest, FarAwayGraspsAreStillComparedExactly) {
+  Grasp far = Base();
+  far.position = Eigen::Vector3d(1e300, -1e300, 3e18);
+  Grasp other = far;
+  other.position.x() = -1e300;
+  const std::vector<Grasp> grasps = {far, far, other};
+  EXPECT_EQ(KeepDistinct(grasps, {0, 1, 2}, DuplicateTolerance{}), (std::vector<std::size_t>{0, 2}));
+}
+
 }  // namespace
 }  // namespace grasp
