@@ -19,7 +19,7 @@ set(GRASPD_SERVER_SOURCES
 add_library(graspd_server STATIC ${GRASPD_SERVER_SOURCES})
 target_include_directories(graspd_server PUBLIC ${GRASPD_ROOT})
 target_link_libraries(graspd_server
-  PUBLIC graspd_proto grasp models sim gRPC::grpc++ absl::status absl::statusor absl::time spdlog::spdlog
+  PUBLIC graspd_proto grasp models sim gRPC::grpc++ absl::status absl::statusor absl::str_format absl::time spdlog::spdlog
   PRIVATE gRPC::grpc++_reflection nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
 
 add_executable(graspd main.cc)

@@ -36,6 +36,11 @@ struct TaskInfo {
   std::vector<std::string> feature_names;
   std::string gripper;
   std::string model_path;
+  /// The task filter (models/task/task_predictor.h step 6): accepted iff at least
+  /// knn_min_positive of the knn_k nearest demonstrations are positive (0 = a majority).
+  /// knn_k = 0: not a k-NN filter, or unknown.
+  int knn_k = 0;
+  int knn_min_positive = 0;
 };
 
 /// Task-aware scores of one candidate; unset = not computed by this model.

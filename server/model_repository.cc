@@ -65,6 +65,8 @@ TaskInfo InfoFor(const models::TrainedTaskModel& m, const std::string& task, con
   info.feature_names = m.feature_names;
   info.gripper = m.gripper;
   info.model_path = path;
+  info.knn_k = m.knn_k;
+  info.knn_min_positive = m.knn_min_positive;
   info.training_metrics = m.training_metrics;
   info.metadata["created_time"] = m.created_time;
   info.metadata["data_hash"] = m.data_hash;

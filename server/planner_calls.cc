@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "server/convert.h"
 
 namespace graspd::server {
@@ -80,19 +82,49 @@ void FillNames(bool features, bool metrics, Response* response) {
   }
 }
 
-std::string EmptyReason(const grasp::PlanResult& plan, std::size_t rejected_by_task, const std::string& task) {
+// What was synthesized and dropped before the task filter, for an empty answer's reason.
+std::string CandidateSummary(const grasp::PlanResult& plan) {
+  std::string out = absl::StrCat(plan.candidates_synthesized, " candidates synthesized in ", plan.synthesis_rounds,
+                                 plan.synthesis_rounds == 1 ? " round: " : " rounds: ", plan.rejected_cloud_collision,
+                                 " collide with the cloud, ", plan.rejected_scene_collision, " with the scene, ",
+                                 plan.rejected_too_wide, " are wider than the gripper opens, ", plan.rejected_empty,
+                                 " have no points between the fingers");
+  if (plan.rejected_duplicate > 0) absl::StrAppend(&out, ", ", plan.rejected_duplicate, " repeat a better candidate");
+  return out;
+}
+
+// How close the task filter came: the best k-NN vote among the rejected candidates against the
+// vote the model accepts (knn_min_positive of knn_k positive neighbours; 0 = a majority).
+std::string FilterMargin(const std::vector<TaskScores>& scores, const TaskInfo& info) {
+  std::optional<double> best;
+  for (const TaskScores& s : scores) {
+    if (s.knn_vote && (!best || *s.knn_vote > *best)) best = *s.knn_vote;
+  }
+  if (!best) return "";
+  std::string out = absl::StrCat("; the best k-NN vote was ", absl::StrFormat("%.2f", *best));
+  if (info.knn_k > 0) {
+    absl::StrAppend(&out, " (",
+                    info.knn_min_positive > 0 ? absl::StrCat(info.knn_min_positive, " of ")
+                                              : std::string("a majority of "),
+                    "the ", info.knn_k, " nearest demonstrations must be positive",
+                    info.knn_min_positive > 0
+                        ? absl::StrFormat(": a vote of %.2f", static_cast<double>(info.knn_min_positive) / info.knn_k)
+                        : std::string(),
+                    ")");
+  }
+  return out;
+}
+
+std::string EmptyReason(const grasp::PlanResult& plan, std::size_t rejected_by_task, const std::string& task,
+                        const std::vector<TaskScores>& task_scores, const TaskInfo* info) {
   if (plan.candidates_synthesized == 0) {
     return absl::StrCat("no candidates could be synthesized on the ", plan.preprocess.after_downsample,
                         " points left after preprocessing");
   }
-  if (plan.grasps.empty()) {
-    return absl::StrCat("all ", plan.candidates_synthesized, " candidates were rejected: ",
-                        plan.rejected_cloud_collision, " collide with the cloud, ", plan.rejected_scene_collision,
-                        " with the scene, ", plan.rejected_too_wide, " are wider than the gripper opens, ",
-                        plan.rejected_empty, " have no points between the fingers");
-  }
+  if (plan.grasps.empty()) return absl::StrCat("no candidate is collision-free: of the ", CandidateSummary(plan));
   return absl::StrCat("all ", rejected_by_task, " collision-free candidates were rejected by the task filter of '",
-                      task, "'");
+                      task, "'", info != nullptr ? FilterMargin(task_scores, *info) : std::string(), "; of the ",
+                      CandidateSummary(plan));
 }
 
 double PSuccessOrLowest(const TaskScores& s) { return s.p_success ? *s.p_success : -1.0; }
@@ -226,7 +258,10 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
 
   ToProto(plan->preprocess, v.plan.preprocess.voxel_size_m, dropped, response->mutable_preprocess());
   ToProto(plan->object_frame, response->mutable_object_frame());
-  if (response->grasps_size() == 0) response->set_empty_reason(EmptyReason(*plan, rejected_by_task, request.task()));
+  if (response->grasps_size() == 0) {
+    response->set_empty_reason(EmptyReason(*plan, rejected_by_task, request.task(), task_scores,
+                                           model != nullptr ? &model->info() : nullptr));
+  }
   FillNames(request.return_features(), request.return_metrics(), response);
   response->set_seed(request.seed());
   return absl::OkStatus();

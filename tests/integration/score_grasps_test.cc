@@ -9,6 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
 #include "client/cloud_convert.h"
 #include "grasp/features/feature_extractor.h"
 #include "grasp/gripper.h"
@@ -366,6 +367,31 @@ TEST(ScoreGraspsCapTest, MillionPointCloudIsRejectedOnlyByALoweredPointCap) {
   EXPECT_EQ(status.error_code(), grpc::RESOURCE_EXHAUSTED);
   // The server's point cap, not gRPC's message limit ("Received message larger than max").
   EXPECT_THAT(status.error_message(), HasSubstr("1000000 points, more than the server's max_points 999999"));
+}
+
+// An empty answer says what dropped the candidates. A 30 cm ball is wider than the 85 mm
+// gripper opens in every cross-section; its tangent slices enclose nothing graspable either.
+TEST_F(ScoreGraspsTest, EmptyAnswersCountWhatDroppedTheCandidates) {
+  grasp::testutil::SurfaceOptions surface;
+  surface.num_points = 6000;
+  surface.visible_from = Eigen::Vector3d(0.0, 0.0, 1.0);
+  grasp::v1::ScoreGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(grasp::testutil::SampleSphere(0.15, surface));
+  request.set_seed(3);
+  request.set_num_candidates(200);
+  const grasp::v1::ScoreGraspsResponse r = Score(request);
+  ASSERT_EQ(r.grasps_size(), 0);
+  const grasp::v1::CandidateCounts& c = r.counts();
+  EXPECT_GT(c.rejected_too_wide(), 0u);
+  EXPECT_EQ(c.synthesized(), c.rejected_cloud_collision() + c.rejected_scene_collision() + c.rejected_too_wide() +
+                                 c.rejected_empty());
+  // Every round of 200 (up to the server's 4) ran, since fewer than 20 candidates fit.
+  EXPECT_EQ(c.synthesized(), 800u);
+  EXPECT_EQ(r.empty_reason(),
+            absl::StrCat("no candidate is collision-free: of the 800 candidates synthesized in 4 rounds: ",
+                         c.rejected_cloud_collision(), " collide with the cloud, 0 with the scene, ",
+                         c.rejected_too_wide(), " are wider than the gripper opens, ", c.rejected_empty(),
+                         " have no points between the fingers"));
 }
 
 TEST_F(ScoreGraspsTest, TableMugWithPlaneRemoval) {

@@ -10,11 +10,50 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
 #include "server/model_repository.h"
 #include "tests/integration/test_server.h"
 
 namespace graspd::testing {
 namespace {
+
+// An empty task-aware answer says how close the filter came: the best k-NN vote among the
+// rejected candidates, which EvaluateGrasps must reproduce on the same candidates (the
+// task-agnostic answer of the same request), against the model's threshold.
+void ExpectTheReasonNamesTheBestVote(TestServer& t, const grasp::v1::ScoreGraspsRequest& request,
+                                     const grasp::v1::ScoreGraspsResponse& empty) {
+  const std::string& reason = empty.empty_reason();
+  const std::string key = "the best k-NN vote was ";
+  const std::size_t at = reason.find(key);
+  ASSERT_NE(at, std::string::npos) << reason;
+  const double said = std::stod(reason.substr(at + key.size(), 4));
+  EXPECT_THAT(reason, ::testing::HasSubstr(" of the 5 nearest demonstrations must be positive: a vote of 0.60"));
+  EXPECT_THAT(reason, ::testing::HasSubstr(absl::StrCat(empty.counts().synthesized(), " candidates synthesized in ")));
+  EXPECT_LT(said, 0.6);  // else a candidate would have passed
+
+  grasp::v1::ScoreGraspsRequest all = request;
+  all.set_task("");
+  all.set_max_grasps(1000);
+  grasp::v1::ScoreGraspsResponse candidates;
+  auto context = Context();
+  ASSERT_TRUE(t.planner->ScoreGrasps(context.get(), all, &candidates).ok());
+  ASSERT_EQ(static_cast<std::uint32_t>(candidates.grasps_size()), empty.counts().rejected_by_task());
+  grasp::v1::EvaluateGraspsRequest evaluate;
+  *evaluate.mutable_cloud() = request.cloud();
+  *evaluate.mutable_preprocessing() = request.preprocessing();
+  evaluate.set_seed(request.seed());
+  evaluate.set_task(request.task());
+  for (const auto& g : candidates.grasps()) *evaluate.add_grasps() = g;
+  grasp::v1::EvaluateGraspsResponse votes;
+  auto evaluate_context = Context();
+  ASSERT_TRUE(t.planner->EvaluateGrasps(evaluate_context.get(), evaluate, &votes).ok());
+  double best = -1.0;
+  for (const auto& r : votes.results()) {
+    ASSERT_TRUE(r.grasp().scores().has_knn_vote());
+    best = std::max(best, r.grasp().scores().knn_vote());
+  }
+  EXPECT_NEAR(said, best, 0.005) << reason;
+}
 
 TEST(ShippedModelsTest, EveryTaskServesAndScoresTheRealMug) {
   auto repository = server::ModelRepository::Open(
@@ -62,6 +101,7 @@ TEST(ShippedModelsTest, EveryTaskServesAndScoresTheRealMug) {
   if (pouring.grasps_size() == 0) {
     EXPECT_NE(pouring.empty_reason().find("task filter of 'pouring'"), std::string::npos) << pouring.empty_reason();
     EXPECT_GT(pouring.counts().rejected_by_task(), 0);
+    ExpectTheReasonNamesTheBestVote(t, request, pouring);
   }
 }
 
