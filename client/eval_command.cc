@@ -28,6 +28,7 @@
 #include "grasp/io/cloud_io.h"
 #include "grasp/v1/grasp_planner.grpc.pb.h"
 #include "grasp/v1/gripper_sim.grpc.pb.h"
+#include "models/eval/bootstrap.h"
 #include "models/eval/heldout_evaluation.h"
 #include "server/convert.h"
 #include "sim/objects/mesh_io.h"
@@ -399,9 +400,20 @@ struct Tally {
   double topk_satisfied_sum = 0;
   bool judged = true;
   std::map<std::string, int> top1_outcomes, topk_outcomes;  // trials per outcome
-  void Add(const Json& grasps, double threshold) {
+  // Per (cloud, task) pair, in the order added (the same for every method): the top-1 grasp's
+  // success rate, satisfied and held-and-satisfied (0 for an empty answer), and its object.
+  std::vector<double> pair_success, pair_satisfied, pair_both;
+  std::vector<int> pair_object;
+  void Add(const Json& grasps, double threshold, int object) {
     ++clouds;
-    if (grasps.empty()) return;
+    pair_object.push_back(object);
+    const bool any = !grasps.empty();
+    const double first_rate = any ? grasps.front().value("success_rate", 0.0) : 0.0;
+    const bool first_satisfied = any && grasps.front().value("satisfied", false);
+    pair_success.push_back(first_rate);
+    pair_satisfied.push_back(first_satisfied ? 1.0 : 0.0);
+    pair_both.push_back(first_satisfied && first_rate >= threshold ? 1.0 : 0.0);
+    if (!any) return;
     ++answered;
     const Json& first = grasps.front();
     AddOutcomes(first, &top1_outcomes);
@@ -441,6 +453,40 @@ struct Tally {
     return j;
   }
 };
+
+// 95 % confidence intervals of the pooled top-1 rates, and of each method's paired difference to
+// the baselines on the same (cloud, task) pairs, by the cluster bootstrap over objects
+// (models/eval/bootstrap.h): a cloud's tasks and an object's views are not independent.
+void AddPooledIntervals(const std::map<std::string, Tally>& pooled, std::uint64_t seed, Json* out) {
+  models::BootstrapOptions options;
+  options.seed = seed;
+  const auto interval = [&](const std::vector<double>& values, const std::vector<int>& groups) -> Json {
+    absl::StatusOr<models::MeanInterval> ci = models::ClusterBootstrapMean(values, groups, options);
+    if (!ci.ok()) return nullptr;
+    return {{"mean", ci->mean}, {"lo", ci->lo}, {"hi", ci->hi}};
+  };
+  const std::vector<std::pair<const char*, std::vector<double> Tally::*>> rates = {
+      {"top1_success", &Tally::pair_success},
+      {"top1_satisfied", &Tally::pair_satisfied},
+      {"top1_success_and_satisfied", &Tally::pair_both}};
+  for (const auto& [method, tally] : pooled) {
+    if (tally.pair_object.empty()) continue;
+    Json& j = (*out)[method];
+    for (const auto& [name, member] : rates) j["ci95"][name] = interval(tally.*member, tally.pair_object);
+    if (method == "random" || method == "geometric") continue;  // differences of the task-aware methods only
+    for (const char* baseline : {"random", "geometric"}) {
+      const auto b = pooled.find(baseline);
+      if ( b == pooled.end() || b->second.pair_object != tally.pair_object) continue;
+      for (const auto& [name, member] : rates) {
+        const std::vector<double>& mine = tally.*member;
+        const std::vector<double>& theirs = b->second.*member;
+        std::vector<double> difference(mine.size());
+        for (std::size_t i = 0; i < mine.size(); ++i) difference[i] = mine[i] - theirs[i];
+        j["minus_" + std::string(baseline)][name] = interval(difference, tally.pair_object);
+      }
+    }
+  }
+}
 
 // Trial outcomes per method over the distinct grasps of all clouds (the geometric and random
 // answers of a cloud are the same for every task, so the per-task tallies count them once per
@@ -670,8 +716,10 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
   OutcomePool outcome_pool;
   Json clouds = Json::array();
   int cloud_index = 0;
+  int object_index = -1;
   for (const EvalObject& object : data->objects) {
     if (args.max_clouds > 0 && cloud_index >= args.max_clouds) break;
+    ++object_index;
     absl::StatusOr<sim::LabelledMesh> mesh = sim::ReadMeshFile(object.mesh_path);
     if (!mesh.ok()) {
       err << "graspctl eval: " << mesh.status().message() << "\n";
@@ -733,8 +781,8 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
             list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second,
                                        label.ok() ? &*label : nullptr, &viewpoint, occlusion.get(), prepared.get(), &spec));
           }
-          tallies[task][method].Add(list, data->success_threshold);
-          pooled[method].Add(list, data->success_threshold);
+          tallies[task][method].Add(list, data->success_threshold, object_index);
+          pooled[method].Add(list, data->success_threshold, object_index);
           outcome_pool.Add(cloud_index, method, list);
           per_method[method] = list;
         }
@@ -755,6 +803,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
   report["shake"] = shake;
   Json shake_pooled = Json::object();  // over every (cloud, task) pair
   for (const auto& [method, tally] : pooled) shake_pooled[method] = tally.ToJson();
+  AddPooledIntervals(pooled, Mix(args.seed, 8, 0), &shake_pooled);
   report["shake_pooled"] = shake_pooled;
   report["outcomes"] = outcome_pool.ToJson();
   report["clouds"] = clouds;
@@ -787,7 +836,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
           list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second, nullptr));
         }
         Tally tally;
-        tally.Add(list, data->success_threshold);
+        tally.Add(list, data->success_threshold, /*object=*/0);
         Json summary = tally.ToJson();
         summary["grasps"] = list;
         record["tasks"][task][method] = summary;

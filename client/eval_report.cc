@@ -33,6 +33,44 @@ std::string Pct(const Json& j, const char* key) {
   return absl::StrFormat("%.1f %%", 100.0 * j[key].get<double>());
 }
 
+// " (lo-hi %)" of j[group][key] = {mean, lo, hi} (models/eval/bootstrap.h); "" when absent.
+std::string Interval(const Json& j, const char* group, const char* key) {
+  if (!j.contains(group) || !j[group].contains(key) || !j[group][key].is_object()) return "";
+  const Json& ci = j[group][key];
+  return absl::StrFormat(" (%.1f to %.1f)", 100.0 * ci["lo"].get<double>(), 100.0 * ci["hi"].get<double>());
+}
+
+// Signed percentage points with the interval: "+2.3 (-4.1 to +8.0)".
+std::string PointsWithInterval(const Json& ci) {
+  if (!ci.is_object()) return "—";
+  return absl::StrFormat("%+.1f (%+.1f to %+.1f)", 100.0 * ci["mean"].get<double>(), 100.0 * ci["lo"].get<double>(),
+                         100.0 * ci["hi"].get<double>());
+}
+
+// Each task-aware method's pooled top-1 rates minus the baselines' on the same pairs.
+void PairedDifferences(const Json& report, std::ostream& md) {
+  bool header = false;
+  for (const auto& [method, t] : report["shake_pooled"].items()) {
+    for (const char* baseline : {"random", "geometric"}) {
+      const std::string key = std::string("minus_") + baseline;
+      if (!t.contains(key) || method == "random" || method == "geometric") continue;
+      if (!header) {
+        md << "\nPaired differences in percentage points (task-aware minus baseline on the same (cloud, task) "
+              "pairs; empty answers count as failures). In brackets: 95 % interval of the cluster bootstrap over "
+              "objects (2000 resamples; a cloud's tasks and an object's views are not independent, so objects are "
+              "resampled, not pairs). An interval that contains 0 is no measured difference.\n\n"
+           << "| method | baseline | top-1 success | top-1 satisfied | top-1 held and satisfied |\n|---|---|---|---|---|\n";
+        header = true;
+      }
+      const Json& d = t[key];
+      md << "| " << MethodLabel(method) << " | " << baseline << " | "
+         << PointsWithInterval(d.value("top1_success", Json())) << " | "
+         << PointsWithInterval(d.value("top1_satisfied", Json())) << " | "
+         << PointsWithInterval(d.value("top1_success_and_satisfied", Json())) << " |\n";
+    }
+  }
+}
+
 // The GP variant of the shipped models' configuration (t-test, 3 metrics, 3 components), or
 // the first t-test variant.
 const Json* ShippedGpVariant(const Json& gp) {
@@ -372,16 +410,18 @@ std::string EvalSummaryMarkdown(const Json& report) {
     }
   }
   if (report.contains("shake_pooled") && !report["shake_pooled"].empty()) {
-    md << "\nPooled over every (cloud, task) pair; *over answered* leaves the empty answers out.\n\n"
+    md << "\nPooled over every (cloud, task) pair; *over answered* leaves the empty answers out. In brackets: 95 % "
+          "interval of the cluster bootstrap over objects (see the paired differences below).\n\n"
        << "| method | pairs | answered | top-1 success | top-1 success over answered | top-1 held | top-1 satisfied |\n"
        << "|---|---|---|---|---|---|---|\n";
     for (const std::string& m : MethodsOf(report)) {
       if (!report["shake_pooled"].contains(m)) continue;
       const Json& t = report["shake_pooled"][m];
       md << "| " << MethodLabel(m) << " | " << t["clouds"] << " | " << t["answered"] << " | " << Pct(t, "top1_success")
-         << " | " << Pct(t, "top1_success_answered") << " | " << Pct(t, "top1_held") << " | "
-         << Pct(t, "top1_satisfied") << " |\n";
+         << Interval(t, "ci95", "top1_success") << " | " << Pct(t, "top1_success_answered") << " | "
+         << Pct(t, "top1_held") << " | " << Pct(t, "top1_satisfied") << Interval(t, "ci95", "top1_satisfied") << " |\n";
     }
+    PairedDifferences(report, md);
   }
   md << "\n";
   Outcomes(report, md);

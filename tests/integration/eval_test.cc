@@ -160,6 +160,35 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
     EXPECT_NEAR(p["top1_success_answered"].get<double>(), answered > 0 ? sum / answered : 0.0, 1e-12) << m;
   }
   EXPECT_THAT(run.out, HasSubstr("| method | pairs | answered | top-1 success | top-1 success over answered |"));
+  // Bootstrap intervals (models/eval/bootstrap.h): around the pooled rate, inside [0, 1]; each
+  // paired difference's mean is the difference of the two methods' pooled rates.
+  for (const auto& [m, pairs] : pooled_pairs) {
+    const Json& p = r["shake_pooled"][m];
+    ASSERT_TRUE(p.contains("ci95")) << m;
+    for (const char* key : {"top1_success", "top1_satisfied", "top1_success_and_satisfied"}) {
+      const Json& ci = p["ci95"][key];
+      ASSERT_TRUE(ci.is_object()) << m << " " << key;
+      EXPECT_LE(0.0, ci["lo"].get<double>()) << m << " " << key;
+      EXPECT_LE(ci["lo"].get<double>(), ci["mean"].get<double>()) << m << " " << key;
+      EXPECT_LE(ci["mean"].get<double>(), ci["hi"].get<double>()) << m << " " << key;
+      EXPECT_LE(ci["hi"].get<double>(), 1.0) << m << " " << key;
+      if (p.contains(key)) EXPECT_NEAR(ci["mean"].get<double>(), p[key].get<double>(), 1e-12) << m << " " << key;
+    }
+    if (m == "random" || m == "geometric") {
+      EXPECT_FALSE(p.contains("minus_random")) << m;
+      continue;
+    }
+    for (const char* baseline : {"random", "geometric"}) {
+      const Json& d = p["minus_" + std::string(baseline)]["top1_success"];
+      ASSERT_TRUE(d.is_object()) << m << " - " << baseline;
+      EXPECT_NEAR(d["mean"].get<double>(),
+                  p["top1_success"].get<double>() - r["shake_pooled"][baseline]["top1_success"].get<double>(), 1e-12);
+      EXPECT_LE(d["lo"].get<double>(), d["mean"].get<double>());
+      EXPECT_LE(d["mean"].get<double>(), d["hi"].get<double>());
+    }
+  }
+  EXPECT_THAT(run.out, HasSubstr("Paired differences in percentage points"));
+  EXPECT_THAT(run.out, HasSubstr("| task-aware (combined) | random | "));
   // The outcome breakdown: trial counts per method over the distinct grasps, as the records say.
   for (const auto& [m, grasps] : distinct) {
     std::map<std::string, int> expected;
