@@ -51,6 +51,10 @@ int RunGenData(const GenDataArgs& args, std::ostream& out, std::ostream& err) {
       << summary->candidates << " candidates (" << summary->collision_free << " collision-free), "
       << summary->labelled << " labelled grasps (" << summary->successes << " hold in the shake test) in "
       << absl::StrFormat("%.1f", summary->seconds) << " s\n";
+  if (summary->views_skipped > 0) {
+    out << "  " << summary->views_skipped
+        << " view(s) skipped: the request path refuses their cloud (manifest.json, objects[].skipped_views)\n";
+  }
   for (int t = 0; t < sim::kNumTasks; ++t) {
     out << "  " << sim::TaskName(sim::AllTasks()[t]) << ": " << summary->positives[t] << " positive of "
         << summary->applicable[t] << "\n";

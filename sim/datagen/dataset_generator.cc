@@ -250,7 +250,6 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
         if (!rendered.ok()) return rendered.status();
         const grasp::PointCloud cloud = DenseCloud(*rendered, /*drop_table=*/false);
         const std::string cloud_file = absl::StrCat("clouds/", name, "_v", v, ".pcd");
-        if (absl::Status s = grasp::WriteCloudFile((dir / cloud_file).string(), cloud); !s.ok()) return s;
 
         // The request path graspd runs for a client that asks for table removal.
         grasp::PlanOptions plan_options;
@@ -267,7 +266,17 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
         grasp::Scene scene;
         scene.table = grasp::Plane{Eigen::Vector3d::UnitZ(), 0.0};
         absl::StatusOr<grasp::PlanResult> plan = grasp::PlanGrasps(cloud, scene, options.gripper, plan_options);
+        if (!plan.ok() && absl::IsInvalidArgument(plan.status())) {
+          // A view graspd would refuse (e.g. the camera saw only the table: nothing is left
+          // after plane removal) has nothing to label. It is skipped and listed, not fatal:
+          // the other views do not depend on it (their seeds are keyed by object and view).
+          ++summary.views_skipped;
+          object_json["skipped_views"].push_back(
+              nlohmann::json{{"view", v}, {"reason", std::string(plan.status().message())}});
+          continue;
+        }
         if (!plan.ok()) return plan.status();
+        if (absl::Status s = grasp::WriteCloudFile((dir / cloud_file).string(), cloud); !s.ok()) return s;
         summary.candidates += plan->candidates_synthesized;
         summary.collision_free += plan->grasps.size();
         ++summary.views;
@@ -387,7 +396,7 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
   }
   nlohmann::json classes = nlohmann::json::array();
   for (ObjectClass c : options.classes) classes.push_back(ClassStr(c));
-  const nlohmann::json manifest = {
+  nlohmann::json manifest = {
       {"format", "graspd-dataset/1"},
       {"seed", options.seed},
       {"frame", "world: the table is z = 0, objects rest on it at the origin"},
@@ -415,6 +424,9 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
       {"feature_names", grasp::FeatureNames()},
       {"metric_names", grasp::QualityMetricNames()},
       {"objects", objects_json}};
+  // Only when there are any, so that the manifests of earlier data sets (models/zoo's
+  // DATA_MANIFEST.json) regenerate unchanged.
+  if (summary.views_skipped > 0) manifest["counts"]["views_skipped"] = summary.views_skipped;
   std::ofstream out(dir / "manifest.json");
   out << manifest.dump(2) << "\n";
   out.close();

@@ -68,6 +68,10 @@ struct DatasetOptions {
 
 struct DatasetSummary {
   int objects = 0, views = 0;
+  /// Views whose cloud the request path refuses (INVALID_ARGUMENT from PlanGrasps, e.g. nothing
+  /// left after removing the table plane); listed in the manifest under the object's
+  /// "skipped_views" with the reason, and not counted in `views`.
+  int views_skipped = 0;
   std::size_t candidates = 0;         ///< synthesized
   std::size_t collision_free = 0;
   std::size_t labelled = 0;           ///< rows of grasps.csv

@@ -110,6 +110,44 @@ TEST(DatasetGeneratorTest, WritesConsistentFilesAndLabels) {
   }
 }
 
+// A pen 9.4 mm tall (seed 127's first pen) lies inside the 10 mm table band: on view 0 plane
+// removal leaves no point, so graspd would refuse the cloud (INVALID_ARGUMENT). That view is
+// skipped and listed with the reason; the other view is labelled as usual.
+TEST(DatasetGeneratorTest, ViewsTheRequestPathRefusesAreSkippedAndListed) {
+  const std::string dir = TempDir("skip");
+  DatasetOptions o;
+  o.seed = 127;
+  o.classes = {ObjectClass::kPen};
+  o.objects_per_class = 1;
+  o.views_per_object = 2;
+  o.candidates_per_view = 100;
+  o.grasps_per_view = 2;
+  o.shake_trials = 1;
+  absl::StatusOr<DatasetSummary> s = GenerateDataset(o, dir);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->views_skipped, 1);
+  EXPECT_EQ(s->views, 1);
+  EXPECT_GT(s->labelled, 0u);
+  const std::filesystem::path root(dir);
+  const nlohmann::json manifest = nlohmann::json::parse(Slurp(root / "manifest.json"));
+  EXPECT_EQ(manifest["counts"]["views_skipped"], 1);
+  const nlohmann::json& object = manifest["objects"][0];
+  ASSERT_EQ(object["skipped_views"].size(), 1u);
+  EXPECT_EQ(object["skipped_views"][0]["view"], 0);
+  EXPECT_THAT(object["skipped_views"][0]["reason"].get<std::string>(),
+              ::testing::HasSubstr("no points left after removing the table plane"));
+  ASSERT_EQ(object["views"].size(), 1u);
+  EXPECT_EQ(object["views"][0]["view"], 1);
+  EXPECT_FALSE(std::filesystem::exists(root / "clouds" / "o0_v0.pcd"));
+  EXPECT_TRUE(std::filesystem::exists(root / "clouds" / "o0_v1.pcd"));
+  const std::vector<std::string> rows = Lines(Slurp(root / "grasps.csv"));
+  ASSERT_EQ(rows.size(), s->labelled + 1);
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> cells = absl::StrSplit(rows[i], ',');
+    EXPECT_EQ(cells[3], "1") << rows[i];  // the view column: every labelled grasp is from view 1
+  }
+}
+
 TEST(DatasetGeneratorTest, SameSeedSameBytesOnAnyThreadCount) {
   const std::string a = TempDir("seed_a"), b = TempDir("seed_b"), c = TempDir("seed_c");
   ASSERT_TRUE(GenerateDataset(Small(9, 1), a).ok());
