@@ -4,6 +4,7 @@
 //   graspctl ... score --cloud FILE [--task T] [--top K] [--candidates N] [--seed S]
 //                      [--remove-plane [--table-from-plane]] [--voxel M] [--features] [--metrics] [--json]
 //   graspctl ... evaluate --cloud FILE --grasps JSON_FILE [--task T] [--json]
+//   graspctl eval-diff --a REPORT_DIR --b REPORT_DIR [--method task:combined] [--json]
 //   graspctl ... sim (--mesh FILE | --cloud FILE) (--grasp G... | --grasps JSON | --from-score [--task T] [--top K])
 //                    [--trials N] [--seed S] [--json]
 //   graspctl gen-data --out DIR [--seed S] [--classes mug,knife,...] [--objects N] [--views V] ...
@@ -16,6 +17,7 @@
 
 #include "client/commands.h"
 #include "client/eval_command.h"
+#include "client/eval_diff.h"
 #include "client/gen_data_command.h"
 #include "client/sim_command.h"
 #include "client/train_command.h"
@@ -204,6 +206,17 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   eval->add_flag("--quiet", ev.quiet, "no progress lines");
 
+  EvalDiffArgs diff_args;
+  CLI::App* eval_diff = app.add_subcommand(
+      "eval-diff", "paired difference B - A of two eval reports on the same clouds, with bootstrap intervals (local)");
+  eval_diff->add_option("--a", diff_args.a, "report A: an eval --out directory or its report.json")->required()
+      ->check(CLI::ExistingPath);
+  eval_diff->add_option("--b", diff_args.b, "report B (same data and tasks)")->required()->check(CLI::ExistingPath);
+  eval_diff->add_option("--method", diff_args.method, "method compared (task:combined, task:kde, geometric, random)")
+      ->capture_default_str();
+  eval_diff->add_option("--seed", diff_args.seed, "bootstrap seed")->capture_default_str();
+  eval_diff->add_flag("--json", diff_args.json, "print JSON instead of a markdown table");
+
   CLI11_PARSE(app, argc, argv);
   if (*train && train_args.csv_path.empty() && train_args.demos_dir.empty()) {
     std::cerr << "graspctl train: give --csv FILE or --demos DIR\n";
@@ -226,5 +239,6 @@ int main(int argc, char** argv) {
   if (*train) return RunTrain(train_args, std::cout, std::cerr);
   if (*predict) return RunPredict(predict_args, std::cout, std::cerr);
   if (*eval) return RunEval(options, ev, std::cout, std::cerr);
+  if (*eval_diff) return RunEvalDiff(diff_args, std::cout, std::cerr);
   return kLocalError;
 }
