@@ -21,6 +21,7 @@
 #include "client/command_util.h"
 #include "client/eval_data.h"
 #include "client/eval_report.h"
+#include "client/eval_served.h"
 #include "client/sim_command.h"
 #include "grasp/cloud/prepared_cloud.h"
 #include "grasp/collision/collision_checker.h"
@@ -709,6 +710,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
     if (!args.quiet) err << "eval: GP AUC variants on held-out objects, " << args.gp_splits << " splits\n";
     report["gp"] = GpHeldOut(*data, args, served_models);
   }
+  if (!args.models_dir.empty()) report["served"] = ServedModelsOnHeldOut(*data, served_models, args.models_dir, Mix(args.seed, 9, 0));
 
   // Item 3: the service on DIR's clouds, simulated on the true meshes, judged by the teacher.
   std::map<std::string, std::map<std::string, Tally>> tallies;  // task -> method -> tally

@@ -20,6 +20,8 @@
 //      every trial (held, slipped, dropped, collided on approach, did not close), pooled per
 //      method and binned by approach vs view ray and by occluded fraction (grasp::OcclusionMap
 //      over the cloud prepared as the server does) to say why grasps fail;
+//   2b. --models DIR: the served models' own k-NN filter and GP on the held-out labelled grasps
+//      (client/eval_served.h);
 //   4. --real-cloud FILE...: the same three answers on real sensor clouds, shake-tested on a
 //      reconstruction of the object from the cloud (table plane removed, 3 mm voxels, convex hull
 //      / convex pieces / voxel spheres: --reconstruction). No teacher (no part labels).
@@ -51,6 +53,9 @@ struct EvalArgs {
   /// Task-aware orders compared (ScoreGrasps order: kde, p, combined = the server default);
   /// each is a method "task:<order>" next to "geometric" and "random".
   std::vector<std::string> orders = {"kde", "combined"};
+  /// Non-empty: the served models' files are read from DIR/<task>/<version>/model.pb and
+  /// predicted on the held-out labelled grasps (client/eval_served.h; report "served").
+  std::string models_dir;
   std::int64_t sim_timeout_ms = 600'000;
   bool quiet = false;
 };

@@ -183,6 +183,33 @@ void Outcomes(const Json& report, std::ostream& md) {
   md << "\n";
 }
 
+// Section 2b (client/eval_served.h): the served model files on the held-out labelled grasps.
+void ServedModels(const Json& served, std::ostream& md) {
+  md << "## 2b. The served models on the held-out labelled grasps\n\n"
+     << "Sections 1 and 2 refit on splits of the held-out objects; here each served model file predicts every "
+        "labelled grasp of the held-out set as it is (trained on other objects). Filter: the k-NN vote against the "
+        "teacher's labels where the task applies; *accepted task-positive* = share of the accepted grasps the "
+        "teacher labels positive. GP: AUC of P(success) against the shake-test labels of every grasp, with the 95 % "
+        "interval of the cluster bootstrap over objects.\n\n"
+     << "| task | version | rows | filter accuracy | accepted | accepted task-positive | GP AUC (95 % interval) |\n"
+     << "|---|---|---|---|---|---|---|\n";
+  for (const auto& [task, j] : served.items()) {
+    if (j.contains("error")) {
+      md << "| " << task << " | " << j.value("version", std::string()) << " | not evaluated: "
+         << j["error"].get<std::string>() << " | | | | |\n";
+      continue;
+    }
+    md << "| " << task << " | " << j.value("version", std::string()) << " | " << j.value("rows", 0) << " | "
+       << Pct(j, "filter_accuracy") << " | " << j.value("accepted", 0) << " | " << Pct(j, "accepted_positive_share")
+       << " | "
+       << (j.contains("gp_auc") ? absl::StrFormat("%.3f (%.3f to %.3f)", j["gp_auc"]["mean"].get<double>(),
+                                                  j["gp_auc"]["lo"].get<double>(), j["gp_auc"]["hi"].get<double>())
+                                : std::string("—"))
+       << " |\n";
+  }
+  md << "\n";
+}
+
 void Targets(const Json& report, std::ostream& md) {
   md << "## Targets (issue 5)\n\n| target | task | measured | met |\n|---|---|---|---|\n";
   auto row = [&](const std::string& what, const std::string& task, double value, bool met, bool percent) {
@@ -227,6 +254,13 @@ void Targets(const Json& report, std::ostream& md) {
         row(absl::StrCat("GP AUC >= 0.90 (", VariantName(*v), ", as shipped)"), "all", (*v)["auc_mean"].get<double>(),
             (*v)["auc_mean"].get<double>() >= kAucTarget, false);
       }
+    }
+  }
+  if (report.contains("served")) {
+    for (const auto& [task, j] : report["served"].items()) {
+      if (!j.contains("gp_auc")) continue;
+      const double auc = j["gp_auc"]["mean"].get<double>();
+      row("GP AUC >= 0.90 (the served model file, on the held-out labelled grasps)", task, auc, auc >= kAucTarget, false);
     }
   }
   md << "\n";
@@ -390,6 +424,8 @@ std::string EvalSummaryMarkdown(const Json& report) {
       md << "\n\n";
     }
   }
+
+  if (report.contains("served") && !report["served"].empty()) ServedModels(report["served"], md);
 
   md << "## 3. Top grasps of ScoreGrasps, shake-tested on the true meshes and judged by the teacher\n\n"
      << "Per cloud and task: *task-aware (order)* = ScoreGrasps with the task in that order (kde = KDE "

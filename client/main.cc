@@ -204,6 +204,10 @@ int main(int argc, char** argv) {
   std::string ev_orders = "kde,combined";
   eval->add_option("--orders", ev_orders, "task-aware orders compared: kde, p, combined (comma-separated)")
       ->capture_default_str();
+  eval->add_option("--models", ev.models_dir,
+                   "model repository of the served models (e.g. models/zoo): also predict the held-out labelled grasps "
+                   "with their own files")
+      ->check(CLI::ExistingDirectory);
   eval->add_flag("--quiet", ev.quiet, "no progress lines");
 
   EvalDiffArgs diff_args;

@@ -52,5 +52,5 @@ else
   args=(--top 5 --trials 10 --knn-splits 100 --gp-splits 10 --seed 1 --real-cloud tests/data/krylon.pcd)
 fi
 $G --target "$addr" --timeout-ms 600000 eval --data "$data" --out "$out" \
-  --train-manifest models/zoo/pouring/1/DATA_MANIFEST.json --real-cloud tests/data/table_mug.pcd "${args[@]}"
+  --train-manifest models/zoo/pouring/1/DATA_MANIFEST.json --models models/zoo --real-cloud tests/data/table_mug.pcd "${args[@]}"
 echo "report: $out/report.md"

@@ -11,6 +11,8 @@
 // differences: pass a[i] - b[i] as the values.
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -28,6 +30,16 @@ struct MeanInterval {
   double lo = 0.0;    ///< percentile interval of the resampled means
   double hi = 0.0;
 };
+
+/// Any statistic of a set of items (e.g. an AUC), by the same resampling of groups. `statistic`
+/// gets the item indices of a resample (a group picked twice appears twice) and may return
+/// nullopt where it is undefined (an AUC of a one-class resample); those resamples are left out
+/// of the percentiles. mean = statistic(every item).
+/// @return INVALID_ARGUMENT for no items, bad options, a statistic undefined on every item or
+///         on every resample.
+absl::StatusOr<MeanInterval> ClusterBootstrap(
+    const std::vector<int>& groups, const std::function<std::optional<double>(const std::vector<int>& items)>& statistic,
+    const BootstrapOptions& options = {});
 
 /// @param values one score per item
 /// @param groups the item's group (any integers; same size as values)

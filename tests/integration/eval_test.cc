@@ -61,9 +61,10 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   const CommandResult run = Graspctl(
       Target(), "eval --data " + *dir_ + "/heldout --out " + out + " --tasks handover,lift_up --top 2 --trials 2 "
                 "--knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5 --quiet --train-manifest " + Zoo() +
-                "/handover/1/DATA_MANIFEST.json --real-cloud " + GRASPD_TEST_DATA_DIR + "/table_mug.pcd");
+                "/handover/1/DATA_MANIFEST.json --real-cloud " + GRASPD_TEST_DATA_DIR + "/table_mug.pcd --models " + Zoo());
   ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
   EXPECT_THAT(run.out, HasSubstr("## Targets (issue 5)"));
+  EXPECT_THAT(run.out, HasSubstr("## 2b. The served models on the held-out labelled grasps"));
   for (const char* f : {"report.json", "report.md", "knn.png", "gp_roc.png", "shake_top1.png", "satisfaction_top1.png"}) {
     EXPECT_GT(std::filesystem::file_size(out + "/" + f), 100u) << f;
   }
@@ -73,6 +74,28 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   EXPECT_EQ(r["held_out"]["objects"], 4);
   const std::vector<std::string> methods = r["config"]["methods"];
   EXPECT_EQ(methods, (std::vector<std::string>{"task:kde", "task:combined", "geometric", "random"}));
+  // Section 2b: the shipped files on the held-out labelled grasps (every served task; the test
+  // server serves models/zoo, so the data hashes match).
+  ASSERT_TRUE(r.contains("served"));
+  EXPECT_EQ(r["served"].size(), 5u);
+  for (const auto& [task, s] : r["served"].items()) {
+    ASSERT_FALSE(s.contains("error")) << task << ": " << s["error"];
+    EXPECT_EQ(s["version"], "1") << task;
+    ASSERT_TRUE(s.contains("gp_auc")) << task;
+    EXPECT_LE(s["gp_auc"]["lo"].get<double>(), s["gp_auc"]["mean"].get<double>()) << task;
+    EXPECT_LE(s["gp_auc"]["mean"].get<double>(), s["gp_auc"]["hi"].get<double>()) << task;
+    EXPECT_GT(s["gp_auc"]["mean"].get<double>(), 0.0) << task;
+    EXPECT_LE(s["gp_auc"]["hi"].get<double>(), 1.0) << task;
+    if (s["rows"].get<int>() > 0) {
+      EXPECT_LE(s["accepted"].get<int>(), s["rows"].get<int>()) << task;
+      EXPECT_GE(s["filter_accuracy"].get<double>(), 0.0) << task;
+      EXPECT_LE(s["filter_accuracy"].get<double>(), 1.0) << task;
+    }
+  }
+  // Every task's GP was fitted on the same rows (gen-data's success.csv), so they agree.
+  EXPECT_DOUBLE_EQ(r["served"]["handover"]["gp_auc"]["mean"].get<double>(),
+                   r["served"]["lift_up"]["gp_auc"]["mean"].get<double>());
+
 
   // Item 1: LMNN vs Euclidean on object splits, both tasks.
   for (const char* task : {"handover", "lift_up"}) {

@@ -72,6 +72,36 @@ TEST(ClusterBootstrapTest, MeanIsOverItemsAndSeedsReproduce) {
   EXPECT_EQ(a->hi, b->hi);
 }
 
+// A statistic undefined on some resamples (as an AUC is on one class): with two groups, one
+// all 0 and one all 1, and "the mean, if both groups are in the resample", only the resamples
+// that pick both count, and each of them has mean 1/2 exactly.
+TEST(ClusterBootstrapTest, UndefinedResamplesAreLeftOut) {
+  const std::vector<double> v = {0, 0, 1, 1};
+  const std::vector<int> g = {0, 0, 1, 1};
+  auto ci = ClusterBootstrap(g, [&](const std::vector<int>& items) -> std::optional<double> {
+    bool zero = false, one = false;
+    double sum = 0;
+    for (int i : items) {
+      zero = zero || v[i] == 0;
+      one = one || v[i] == 1;
+      sum += v[i];
+    }
+    if (!zero || !one) return std::nullopt;
+    return sum / items.size();
+  });
+  ASSERT_TRUE(ci.ok()) << ci.status();
+  EXPECT_DOUBLE_EQ(ci->mean, 0.5);
+  EXPECT_DOUBLE_EQ(ci->lo, 0.5);
+  EXPECT_DOUBLE_EQ(ci->hi, 0.5);
+  int calls = 0;  // defined on the first call (every item) only
+  auto never = ClusterBootstrap(g, [&](const std::vector<int>&) -> std::optional<double> {
+    return calls++ == 0 ? std::optional<double>(1.0) : std::nullopt;
+  });
+  EXPECT_THAT(never.status().message(), HasSubstr("undefined on every resample"));
+  auto undefined = ClusterBootstrap(g, [](const std::vector<int>&) -> std::optional<double> { return std::nullopt; });
+  EXPECT_THAT(undefined.status().message(), HasSubstr("undefined on the items"));
+}
+
 TEST(ClusterBootstrapTest, BadInputNamesTheProblem) {
   EXPECT_THAT(ClusterBootstrapMean({}, {}).status().message(), HasSubstr("no values"));
   EXPECT_THAT(ClusterBootstrapMean({1.0}, {0, 1}).status().message(), HasSubstr("1 values but 2 group ids"));
