@@ -477,7 +477,7 @@ void AddPooledIntervals(const std::map<std::string, Tally>& pooled, std::uint64_
     if (method == "random" || method == "geometric") continue;  // differences of the task-aware methods only
     for (const char* baseline : {"random", "geometric"}) {
       const auto b = pooled.find(baseline);
-      if ( b == pooled.end() || b->second.pair_object != tally.pair_object) continue;
+      if (b == pooled.end() || b->second.pair_object != tally.pair_object) continue;
       for (const auto& [name, member] : rates) {
         const std::vector<double>& mine = tally.*member;
         const std::vector<double>& theirs = b->second.*member;
@@ -710,7 +710,9 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
     if (!args.quiet) err << "eval: GP AUC variants on held-out objects, " << args.gp_splits << " splits\n";
     report["gp"] = GpHeldOut(*data, args, served_models);
   }
-  if (!args.models_dir.empty()) report["served"] = ServedModelsOnHeldOut(*data, served_models, args.models_dir, Mix(args.seed, 9, 0));
+  if (!args.models_dir.empty()) {
+    report["served"] = ServedModelsOnHeldOut(*data, served_models, args.models_dir, Mix(args.seed, 9, 0));
+  }
 
   // Item 3: the service on DIR's clouds, simulated on the true meshes, judged by the teacher.
   std::map<std::string, std::map<std::string, Tally>> tallies;  // task -> method -> tally

@@ -267,8 +267,8 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
         scene.table = grasp::Plane{Eigen::Vector3d::UnitZ(), 0.0};
         absl::StatusOr<grasp::PlanResult> plan = grasp::PlanGrasps(cloud, scene, options.gripper, plan_options);
         if (!plan.ok() && absl::IsInvalidArgument(plan.status())) {
-          // A view graspd would refuse (e.g. the camera saw only the table: nothing is left
-          // after plane removal) has nothing to label. It is skipped and listed, not fatal:
+          // A view graspd would refuse (e.g. an object thinner than the table band: nothing is
+          // left after plane removal) has nothing to label. It is skipped and listed, not fatal:
           // the other views do not depend on it (their seeds are keyed by object and view).
           ++summary.views_skipped;
           object_json["skipped_views"].push_back(
