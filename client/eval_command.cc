@@ -85,6 +85,7 @@ Json KnnHeldOut(const EvalDataset& data, const std::string& task, const EvalArgs
   j["objects"] = objects.size();
   models::HeldOutKnnOptions options;
   options.splits.num_splits = args.knn_splits;
+  options.threads = args.threads;
   options.splits.seed = Mix(args.seed, 1, Fnv1a(task));
   options.lmnn.seed = args.seed;
   options.histogram_mask = t.histogram_mask;

@@ -48,6 +48,7 @@ struct EvalArgs {
   int max_clouds = 0;                   ///< clouds of DIR used for items 3 (0 = all)
   int knn_splits = 100;                 ///< item 1
   int gp_splits = 10;                   ///< item 2 (0 = skip)
+  int threads = 0;                      ///< item 1's splits fitted at once (0 = one per core)
   std::vector<std::string> real_clouds; ///< item 4
   std::string reconstruction = "hull";  ///< hull | pieces | spheres
   /// Task-aware orders compared (ScoreGrasps order: kde, p, combined = the server default);

@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/commands.h"
+#include "client/eval_report.h"
 #include "models/eval/bootstrap.h"
 
 namespace graspd::client {
@@ -111,10 +112,8 @@ Json Compare(const std::vector<std::string>& keys, const std::map<std::string, T
 }
 
 std::string Cells(const Json& m) {
-  const Json& d = m["b_minus_a"];
-  return absl::StrFormat("%.1f %% | %.1f %% | %+.1f (%+.1f to %+.1f)", 100.0 * m["a"].get<double>(),
-                         100.0 * m["b"].get<double>(), 100.0 * d["mean"].get<double>(), 100.0 * d["lo"].get<double>(),
-                         100.0 * d["hi"].get<double>());
+  return absl::StrFormat("%.1f %% | %.1f %% | ", 100.0 * m["a"].get<double>(), 100.0 * m["b"].get<double>()) +
+         PointsWithInterval(m["b_minus_a"]);
 }
 
 }  // namespace

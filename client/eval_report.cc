@@ -1,5 +1,6 @@
 #include "client/eval_report.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <initializer_list>
@@ -38,13 +39,6 @@ std::string Interval(const Json& j, const char* group, const char* key) {
   if (!j.contains(group) || !j[group].contains(key) || !j[group][key].is_object()) return "";
   const Json& ci = j[group][key];
   return absl::StrFormat(" (%.1f to %.1f)", 100.0 * ci["lo"].get<double>(), 100.0 * ci["hi"].get<double>());
-}
-
-// Signed percentage points with the interval: "+2.3 (-4.1 to +8.0)".
-std::string PointsWithInterval(const Json& ci) {
-  if (!ci.is_object()) return "—";
-  return absl::StrFormat("%+.1f (%+.1f to %+.1f)", 100.0 * ci["mean"].get<double>(), 100.0 * ci["lo"].get<double>(),
-                         100.0 * ci["hi"].get<double>());
 }
 
 // Each task-aware method's pooled top-1 rates minus the baselines' on the same pairs.
@@ -257,10 +251,18 @@ void Targets(const Json& report, std::ostream& md) {
     }
   }
   if (report.contains("served")) {
+    // Served models that carry the same GP score the same AUC: one row names all their tasks.
+    std::vector<std::pair<double, std::vector<std::string>>> by_auc;
     for (const auto& [task, j] : report["served"].items()) {
       if (!j.contains("gp_auc")) continue;
       const double auc = j["gp_auc"]["mean"].get<double>();
-      row("GP AUC >= 0.90 (the served model file, on the held-out labelled grasps)", task, auc, auc >= kAucTarget, false);
+      auto same = std::find_if(by_auc.begin(), by_auc.end(), [&](const auto& e) { return e.first == auc; });
+      if (same == by_auc.end()) same = by_auc.insert(by_auc.end(), {auc, {}});
+      same->second.push_back(task);
+    }
+    for (const auto& [auc, tasks] : by_auc) {
+      row("GP AUC >= 0.90 (the served model file, on the held-out labelled grasps)", absl::StrJoin(tasks, ", "), auc,
+          auc >= kAucTarget, false);
     }
   }
   md << "\n";
@@ -502,6 +504,12 @@ absl::Status WriteEvalReport(const Json& report, const std::string& dir) {
     if (!md) return absl::InternalError(absl::StrCat("cannot write ", (root / "report.md").string()));
   }
   return Plots(report, root);
+}
+
+std::string PointsWithInterval(const Json& ci) {
+  if (!ci.is_object()) return "—";
+  return absl::StrFormat("%+.1f (%+.1f to %+.1f)", 100.0 * ci["mean"].get<double>(), 100.0 * ci["lo"].get<double>(),
+                         100.0 * ci["hi"].get<double>());
 }
 
 }  // namespace graspd::client

@@ -13,6 +13,10 @@
 
 namespace graspd::client {
 
+/// Signed percentage points of a {mean, lo, hi} interval of fractions, e.g. "+2.3 (-4.1 to +8.0)";
+/// "—" when `ci` is not an object (no interval was measured).
+std::string PointsWithInterval(const nlohmann::json& ci);
+
 /// The markdown tables of a report (what report.md holds).
 std::string EvalSummaryMarkdown(const nlohmann::json& report);
 

@@ -195,6 +195,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   eval->add_option("--knn-splits", ev.knn_splits, "LMNN vs Euclidean splits by object")->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  eval->add_option("--threads", ev.threads, "k-NN splits fitted at once (0 = one per core; same result for any)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   eval->add_option("--gp-splits", ev.gp_splits, "GP AUC splits by object (0 = skip)")->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   eval->add_option("--real-cloud", ev.real_clouds, "real sensor cloud (repeatable)")->check(CLI::ExistingFile);

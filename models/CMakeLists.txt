@@ -6,4 +6,5 @@ add_library(models STATIC ${MODELS_SOURCES})
 target_include_directories(models PUBLIC ${GRASPD_ROOT})
 # LBFGS++ (Debian liblbfgspp-dev) is header-only in /usr/include: nothing to link.
 target_link_libraries(models
-  PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings absl::time)
+  PUBLIC Eigen3::Eigen absl::status absl::statusor absl::strings absl::time
+  PRIVATE Threads::Threads)

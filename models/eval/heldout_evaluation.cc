@@ -123,7 +123,7 @@ absl::StatusOr<KnnComparison> CompareKnnHeldOut(const Eigen::MatrixXd& X, const 
   if (!splits.ok()) return splits.status();
   // 002 §3.2 per split, on objects unseen in training.
   return CompareKnnOnSplits(X, labels, *splits, options.lmnn, options.k, options.histogram_mask, options.lmnn_shrinkage,
-                            options.lmnn_cross_group ? groups : Eigen::VectorXi());
+                            options.lmnn_cross_group ? groups : Eigen::VectorXi(), options.threads);
 }
 
 absl::Status HeldOutGpOptions::Validate() const {

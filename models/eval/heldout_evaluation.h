@@ -54,6 +54,7 @@ struct HeldOutKnnOptions {
   /// LMNN on cross-object pairs only (lmnn.h; the groups are the object ids), as a model trained
   /// with TrainOptions::lmnn_cross_group. false = the paper's LMNN.
   bool lmnn_cross_group = false;
+  int threads = 0;  ///< splits fitted at once (CompareKnnOnSplits), 0 = one per core
 };
 
 /// @param X raw feature rows (n x D), @param labels n task labels, @param groups n object ids.

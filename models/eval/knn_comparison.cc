@@ -1,11 +1,67 @@
 #include "models/eval/knn_comparison.h"
 
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <thread>
+
 #include "absl/strings/str_cat.h"
 #include "models/eval/split_rows.h"
 #include "models/metric/knn_classifier.h"
 #include "models/metric/standardizer.h"
 
 namespace graspd::models {
+namespace {
+
+// What one split contributes; filled by whichever worker ran it, read in split order.
+struct SplitOutcome {
+  absl::Status status;
+  Eigen::VectorXd diagonal;
+  Eigen::VectorXi truth, lmnn, euclidean;
+  double shrunk_accuracy = 0.0;
+};
+
+double FractionCorrect(const Eigen::VectorXi& predicted, const Eigen::VectorXi& truth) {
+  return static_cast<double>((predicted.array() == truth.array()).count()) / truth.size();
+}
+
+// The per-split procedure of the header comment (002 §3.2) for split `s`.
+SplitOutcome RunSplit(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels, const TrainTestSplit& split,
+                      std::size_t s, const LmnnOptions& lmnn, int k, const std::vector<bool>& histogram_mask,
+                      double shrinkage, const Eigen::VectorXi& lmnn_groups) {
+  SplitOutcome out;
+  const Eigen::MatrixXd Xtr_raw = SelectRows(X, split.train);
+  const Eigen::VectorXi ytr = SelectEntries(labels, split.train);
+  out.truth = SelectEntries(labels, split.test);
+  // Standardizer on the training part only (§3.2: non-histogram features to unit variance).
+  absl::StatusOr<Standardizer> standardizer = Standardizer::Fit(Xtr_raw, histogram_mask);
+  if (!standardizer.ok()) return out.status = standardizer.status(), out;
+  const Eigen::MatrixXd Xtr = standardizer->Transform(Xtr_raw);
+  const Eigen::MatrixXd Xte = standardizer->Transform(SelectRows(X, split.test));
+  LmnnOptions lmnn_options = lmnn;
+  lmnn_options.seed = lmnn.seed + s;
+  const Eigen::VectorXi gtr = lmnn_groups.size() != 0 ? SelectEntries(lmnn_groups, split.train) : Eigen::VectorXi();
+  absl::StatusOr<LmnnResult> fit = FitLmnnDiagonal(Xtr, ytr, lmnn_options, gtr);
+  if (!fit.ok()) return out.status = fit.status(), out;
+  out.diagonal = fit->diagonal;
+  const int D = static_cast<int>(X.cols());
+  absl::StatusOr<KnnClassifier> learned = KnnClassifier::Create(Xtr, ytr, fit->diagonal, k);
+  if (!learned.ok()) return out.status = learned.status(), out;
+  absl::StatusOr<KnnClassifier> euclid = KnnClassifier::Create(Xtr, ytr, Eigen::VectorXd::Ones(D), k);
+  if (!euclid.ok()) return out.status = euclid.status(), out;
+  out.lmnn = learned->Predict(Xte).labels;
+  out.euclidean = euclid->Predict(Xte).labels;
+  out.shrunk_accuracy = FractionCorrect(out.lmnn, out.truth);
+  if (shrinkage > 0.0) {
+    absl::StatusOr<KnnClassifier> shrunk =
+        KnnClassifier::Create(Xtr, ytr, ShrinkTowardEuclidean(fit->diagonal, Xtr, shrinkage), k);
+    if (!shrunk.ok()) return out.status = shrunk.status(), out;
+    out.shrunk_accuracy = FractionCorrect(shrunk->Predict(Xte).labels, out.truth);
+  }
+  return out;
+}
+
+}  // namespace
 
 absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd& X,
                                                           const Eigen::VectorXi& labels,
@@ -16,16 +72,20 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
   }
   absl::StatusOr<std::vector<TrainTestSplit>> splits = RepeatedRandomSplits(labels, options.splits);
   if (!splits.ok()) return splits.status();
-  return CompareKnnOnSplits(X, labels, *splits, options.lmnn, options.k, options.histogram_mask);
+  return CompareKnnOnSplits(X, labels, *splits, options.lmnn, options.k, options.histogram_mask, 0.0,
+                            Eigen::VectorXi(), options.threads);
 }
 
 absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
                                                  const std::vector<TrainTestSplit>& splits,
                                                  const LmnnOptions& lmnn, int k,
                                                  const std::vector<bool>& histogram_mask, double shrinkage,
-                                                 const Eigen::VectorXi& lmnn_groups) {
+                                                 const Eigen::VectorXi& lmnn_groups, int threads) {
   if (!(shrinkage >= 0.0 && shrinkage <= 1.0)) {
     return absl::InvalidArgumentError(absl::StrCat("CompareKnnOnSplits: shrinkage = ", shrinkage, ", need [0, 1]"));
+  }
+  if (threads < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("CompareKnnOnSplits: threads = ", threads, ", need >= 0"));
   }
   if (labels.size() != X.rows()) {
     return absl::InvalidArgumentError(
@@ -37,44 +97,55 @@ absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const
   }
   if (absl::Status s = ValidateSplits(splits, static_cast<int>(X.rows())); !s.ok()) return s;
   const int D = static_cast<int>(X.cols());
-  KnnComparison out;
-  Eigen::MatrixXd weights(D, static_cast<int>(splits.size()));
-  std::vector<int> pooled_truth, pooled_lmnn, pooled_euclidean;
-  for (std::size_t s = 0; s < splits.size(); ++s) {
-    const TrainTestSplit& split = splits[s];
-    const Eigen::MatrixXd Xtr_raw = SelectRows(X, split.train);
-    const Eigen::VectorXi ytr = SelectEntries(labels, split.train);
-    const Eigen::VectorXi yte = SelectEntries(labels, split.test);
-    // Standardizer on the training part only (§3.2: non-histogram features to unit variance).
-    absl::StatusOr<Standardizer> standardizer = Standardizer::Fit(Xtr_raw, histogram_mask);
-    if (!standardizer.ok()) return standardizer.status();
-    const Eigen::MatrixXd Xtr = standardizer->Transform(Xtr_raw);
-    const Eigen::MatrixXd Xte = standardizer->Transform(SelectRows(X, split.test));
-    LmnnOptions lmnn_options = lmnn;
-    lmnn_options.seed = lmnn.seed + s;
-    const Eigen::VectorXi gtr = lmnn_groups.size() != 0 ? SelectEntries(lmnn_groups, split.train) : Eigen::VectorXi();
-    absl::StatusOr<LmnnResult> fit = FitLmnnDiagonal(Xtr, ytr, lmnn_options, gtr);
-    if (!fit.ok()) return fit.status();
-    weights.col(static_cast<int>(s)) = fit->diagonal;
-    absl::StatusOr<KnnClassifier> learned = KnnClassifier::Create(Xtr, ytr, fit->diagonal, k);
-    absl::StatusOr<KnnClassifier> euclid = KnnClassifier::Create(Xtr, ytr, Eigen::VectorXd::Ones(D), k);
-    if (!learned.ok()) return learned.status();
-    if (!euclid.ok()) return euclid.status();
-    if (shrinkage > 0.0) {
-      absl::StatusOr<KnnClassifier> shrunk =
-          KnnClassifier::Create(Xtr, ytr, ShrinkTowardEuclidean(fit->diagonal, Xtr, shrinkage), k);
-      if (!shrunk.ok()) return shrunk.status();
-      const Eigen::VectorXi ps = shrunk->Predict(Xte).labels;
-      out.shrunk_accuracy.push_back(static_cast<double>((ps.array() == yte.array()).count()) / yte.size());
+  const std::size_t num_splits = splits.size();
+  if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), num_splits));
+
+  // Splits are independent (split s always fits with seed lmnn.seed + s), so workers take them
+  // in any order and the result is read back in split order: identical for every thread count.
+  std::vector<SplitOutcome> outcomes(num_splits);
+  if (threads <= 1) {
+    for (std::size_t s = 0; s < num_splits; ++s) {
+      outcomes[s] = RunSplit(X, labels, splits[s], s, lmnn, k, histogram_mask, shrinkage, lmnn_groups);
+      if (!outcomes[s].status.ok()) return outcomes[s].status;
     }
-    const Eigen::VectorXi pl = learned->Predict(Xte).labels;
-    const Eigen::VectorXi pe = euclid->Predict(Xte).labels;
-    pooled_truth.insert(pooled_truth.end(), yte.data(), yte.data() + yte.size());
-    pooled_lmnn.insert(pooled_lmnn.end(), pl.data(), pl.data() + pl.size());
-    pooled_euclidean.insert(pooled_euclidean.end(), pe.data(), pe.data() + pe.size());
-    out.lmnn_accuracy.push_back(static_cast<double>((pl.array() == yte.array()).count()) / yte.size());
-    out.euclidean_accuracy.push_back(static_cast<double>((pe.array() == yte.array()).count()) / yte.size());
-    if (shrinkage == 0.0) out.shrunk_accuracy.push_back(out.lmnn_accuracy.back());
+  } else {
+    // With workers, a split reports progress once, when it is done (LmnnOptions::progress is
+    // not called concurrently and its count of finished fits stays right).
+    LmnnOptions quiet = lmnn;
+    quiet.progress = nullptr;
+    std::atomic<std::size_t> next{0};
+    std::mutex progress_mutex;
+    const auto work = [&] {
+      for (std::size_t s = next++; s < num_splits; s = next++) {
+        outcomes[s] = RunSplit(X, labels, splits[s], s, quiet, k, histogram_mask, shrinkage, lmnn_groups);
+        if (lmnn.progress) {
+          const std::lock_guard<std::mutex> lock(progress_mutex);
+          lmnn.progress(1.0);
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+    for (const SplitOutcome& o : outcomes) {
+      if (!o.status.ok()) return o.status;  // the first failing split, whatever ran first
+    }
+  }
+
+  KnnComparison out;
+  Eigen::MatrixXd weights(D, static_cast<int>(num_splits));
+  std::vector<int> pooled_truth, pooled_lmnn, pooled_euclidean;
+  for (std::size_t s = 0; s < num_splits; ++s) {
+    const SplitOutcome& o = outcomes[s];
+    weights.col(static_cast<int>(s)) = o.diagonal;
+    pooled_truth.insert(pooled_truth.end(), o.truth.data(), o.truth.data() + o.truth.size());
+    pooled_lmnn.insert(pooled_lmnn.end(), o.lmnn.data(), o.lmnn.data() + o.lmnn.size());
+    pooled_euclidean.insert(pooled_euclidean.end(), o.euclidean.data(), o.euclidean.data() + o.euclidean.size());
+    out.lmnn_accuracy.push_back(FractionCorrect(o.lmnn, o.truth));
+    out.euclidean_accuracy.push_back(FractionCorrect(o.euclidean, o.truth));
+    out.shrunk_accuracy.push_back(o.shrunk_accuracy);
   }
   out.shrinkage = shrinkage;
   const MeanSd shrunk_stats = MeanAndSd(out.shrunk_accuracy);

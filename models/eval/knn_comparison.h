@@ -25,6 +25,7 @@ struct KnnComparisonOptions {
   LmnnOptions lmnn;
   int k = 5;                         ///< k-NN neighbours (§3.2)
   std::vector<bool> histogram_mask;  ///< empty = no histogram columns
+  int threads = 0;                   ///< splits fitted at once (0 = one per core); same result for any
 };
 
 struct KnnComparison {
@@ -56,12 +57,16 @@ absl::StatusOr<KnnComparison> CompareLmnnWithEuclideanKnn(const Eigen::MatrixXd&
 /// @param shrinkage lambda in [0, 1] of the shrunk arm (KnnComparison::shrunk_*).
 /// @param lmnn_groups empty (the paper's LMNN) or n group ids: each split's LMNN pairs
 ///        training rows of different groups only (cross-group LMNN, lmnn.h).
-/// @return INVALID_ARGUMENT for size mismatch, no splits, an empty part or an index outside
-///         [0, n); LMNN / k-NN errors as is.
+/// @param threads splits fitted at once, 0 = one per core. The result does not depend on it
+///        (split s is the same fit on any thread). With more than one thread, lmnn.progress is
+///        called once per split, with 1, when the split is done, never concurrently.
+/// @return INVALID_ARGUMENT for size mismatch, no splits, an empty part, an index outside
+///         [0, n) or threads < 0; LMNN / k-NN errors as is (the lowest failing split's).
 absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
                                                  const std::vector<TrainTestSplit>& splits,
                                                  const LmnnOptions& lmnn, int k,
                                                  const std::vector<bool>& histogram_mask, double shrinkage = 0.0,
-                                                 const Eigen::VectorXi& lmnn_groups = Eigen::VectorXi());
+                                                 const Eigen::VectorXi& lmnn_groups = Eigen::VectorXi(),
+                                                 int threads = 0);
 
 }  // namespace graspd::models

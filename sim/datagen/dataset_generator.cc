@@ -273,6 +273,8 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
           ++summary.views_skipped;
           object_json["skipped_views"].push_back(
               nlohmann::json{{"view", v}, {"reason", std::string(plan.status().message())}});
+          done += static_cast<std::size_t>(options.grasps_per_view);  // the progress reaches its total
+          if (progress) progress(done, total);
           continue;
         }
         if (!plan.ok()) return plan.status();

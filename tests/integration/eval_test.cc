@@ -95,7 +95,10 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   // Every task's GP was fitted on the same rows (gen-data's success.csv), so they agree.
   EXPECT_DOUBLE_EQ(r["served"]["handover"]["gp_auc"]["mean"].get<double>(),
                    r["served"]["lift_up"]["gp_auc"]["mean"].get<double>());
-
+  // ... so the Targets table gives that GP one row naming every task, not five equal rows.
+  const std::string served_row = "| GP AUC >= 0.90 (the served model file, on the held-out labelled grasps) | ";
+  EXPECT_THAT(run.out, HasSubstr(served_row + "cap, handover, lift_up, pouring, tool_use | "));
+  EXPECT_EQ(run.out.find(served_row), run.out.rfind(served_row));
 
   // Item 1: LMNN vs Euclidean on object splits, both tasks.
   for (const char* task : {"handover", "lift_up"}) {

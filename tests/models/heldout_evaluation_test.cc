@@ -100,6 +100,41 @@ TEST(HeldOutKnnTest, DeterministicAndSameAsKnnOnGroupSplits) {
   EXPECT_EQ(a->euclidean_accuracy, direct->euclidean_accuracy);
 }
 
+// Workers take splits in any order; the result is read back in split order, so it must not
+// depend on the thread count, and a progress callback hears each split finish exactly once.
+TEST(HeldOutKnnTest, ThreadCountDoesNotChangeTheResult) {
+  const GroupedData d = NuisanceGroups(12, 10, 5);
+  HeldOutKnnOptions options;
+  options.splits.num_splits = 7;
+  options.splits.seed = 3;
+  options.lmnn_shrinkage = 0.4;
+  options.lmnn_cross_group = true;
+  options.threads = 1;
+  int serial_calls = 0;
+  options.lmnn.progress = [&](double) { ++serial_calls; };
+  auto serial = CompareKnnHeldOut(d.X, d.labels, d.groups, options);
+  ASSERT_TRUE(serial.ok()) << serial.status();
+  EXPECT_GT(serial_calls, 7);  // per descent step
+  for (int threads : {2, 3, 16}) {
+    options.threads = threads;
+    std::vector<double> heard;
+    options.lmnn.progress = [&](double f) { heard.push_back(f); };
+    auto parallel = CompareKnnHeldOut(d.X, d.labels, d.groups, options);
+    ASSERT_TRUE(parallel.ok()) << parallel.status();
+    EXPECT_EQ(parallel->lmnn_accuracy, serial->lmnn_accuracy) << threads << " threads";
+    EXPECT_EQ(parallel->euclidean_accuracy, serial->euclidean_accuracy) << threads << " threads";
+    EXPECT_EQ(parallel->shrunk_accuracy, serial->shrunk_accuracy) << threads << " threads";
+    EXPECT_EQ(parallel->weight_mean, serial->weight_mean) << threads << " threads";
+    EXPECT_EQ(parallel->weight_sd, serial->weight_sd) << threads << " threads";
+    EXPECT_EQ(parallel->lmnn_confusion.counts, serial->lmnn_confusion.counts) << threads << " threads";
+    EXPECT_EQ(heard, std::vector<double>(7, 1.0)) << threads << " threads";
+  }
+  options.threads = -1;
+  auto negative = CompareKnnHeldOut(d.X, d.labels, d.groups, options);
+  EXPECT_EQ(negative.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(negative.status().message()), HasSubstr("threads = -1"));
+}
+
 TEST(HeldOutKnnTest, BadInputIsInvalidArgumentNamingTheValue) {
   const GroupedData d = NuisanceGroups(6, 10, 2);
   auto mismatch = CompareKnnHeldOut(d.X, d.labels, d.groups.head(50), {});

@@ -123,8 +123,14 @@ TEST(DatasetGeneratorTest, ViewsTheRequestPathRefusesAreSkippedAndListed) {
   o.candidates_per_view = 100;
   o.grasps_per_view = 2;
   o.shake_trials = 1;
-  absl::StatusOr<DatasetSummary> s = GenerateDataset(o, dir);
+  std::vector<std::pair<std::size_t, std::size_t>> progress;
+  absl::StatusOr<DatasetSummary> s =
+      GenerateDataset(o, dir, [&](std::size_t done, std::size_t total) { progress.emplace_back(done, total); });
   ASSERT_TRUE(s.ok()) << s.status();
+  // The skipped view counts as done: the progress ends at its total (2 views x 2 grasps).
+  ASSERT_EQ(progress.size(), 2u);
+  EXPECT_EQ(progress[0], std::make_pair(std::size_t{2}, std::size_t{4}));
+  EXPECT_EQ(progress[1], std::make_pair(std::size_t{4}, std::size_t{4}));
   EXPECT_EQ(s->views_skipped, 1);
   EXPECT_EQ(s->views, 1);
   EXPECT_GT(s->labelled, 0u);
