@@ -232,16 +232,22 @@ void Targets(const Json& report, std::ostream& md) {
         task, diff, diff >= 0.0, false);
   }
   if (report.contains("gp")) {
-    bool per_task = false;
+    // One row per GP variant the served models use, naming the tasks that use it.
+    std::vector<std::pair<const Json*, std::vector<std::string>>> by_variant;
     if (report.contains("models")) {
       for (const auto& [task, m] : report["models"].items()) {
         if (!m.contains("gp_num_selected")) continue;
         const Json* v = GpVariantOf(report["gp"], m["gp_num_selected"].get<int>(), m["gp_num_components"].get<int>());
         if (v == nullptr) continue;
-        per_task = true;
-        row(absl::StrCat("GP AUC >= 0.90 (", VariantName(*v), ", as shipped)"), task, (*v)["auc_mean"].get<double>(),
-            (*v)["auc_mean"].get<double>() >= kAucTarget, false);
+        auto same = std::find_if(by_variant.begin(), by_variant.end(), [&](const auto& e) { return e.first == v; });
+        if (same == by_variant.end()) same = by_variant.insert(by_variant.end(), {v, {}});
+        same->second.push_back(task);
       }
+    }
+    const bool per_task = !by_variant.empty();
+    for (const auto& [v, tasks] : by_variant) {
+      row(absl::StrCat("GP AUC >= 0.90 (", VariantName(*v), ", as shipped)"), absl::StrJoin(tasks, ", "),
+          (*v)["auc_mean"].get<double>(), (*v)["auc_mean"].get<double>() >= kAucTarget, false);
     }
     if (!per_task) {
       if (const Json* v = ShippedGpVariant(report["gp"]); v != nullptr) {

@@ -99,6 +99,10 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   const std::string served_row = "| GP AUC >= 0.90 (the served model file, on the held-out labelled grasps) | ";
   EXPECT_THAT(run.out, HasSubstr(served_row + "cap, handover, lift_up, pouring, tool_use | "));
   EXPECT_EQ(run.out.find(served_row), run.out.rfind(served_row));
+  // Likewise the refitted GP of the served variant: every zoo model ships the same inputs.
+  const std::size_t shipped_row = run.out.find(", as shipped) | cap, handover, lift_up, pouring, tool_use | ");
+  EXPECT_NE(shipped_row, std::string::npos);
+  EXPECT_EQ(run.out.find(", as shipped) |"), run.out.rfind(", as shipped) |"));
 
   // Item 1: LMNN vs Euclidean on object splits, both tasks.
   for (const char* task : {"handover", "lift_up"}) {
