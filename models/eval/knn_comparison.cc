@@ -18,12 +18,8 @@ struct SplitOutcome {
   absl::Status status;
   Eigen::VectorXd diagonal;
   Eigen::VectorXi truth, lmnn, euclidean;
-  double shrunk_accuracy = 0.0;
+  double lmnn_accuracy = 0.0, euclidean_accuracy = 0.0, shrunk_accuracy = 0.0;
 };
-
-double FractionCorrect(const Eigen::VectorXi& predicted, const Eigen::VectorXi& truth) {
-  return static_cast<double>((predicted.array() == truth.array()).count()) / truth.size();
-}
 
 // The per-split procedure of the header comment (002 §3.2) for split `s`.
 SplitOutcome RunSplit(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels, const TrainTestSplit& split,
@@ -51,12 +47,19 @@ SplitOutcome RunSplit(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels, c
   if (!euclid.ok()) return out.status = euclid.status(), out;
   out.lmnn = learned->Predict(Xte).labels;
   out.euclidean = euclid->Predict(Xte).labels;
-  out.shrunk_accuracy = FractionCorrect(out.lmnn, out.truth);
+  absl::StatusOr<double> lmnn_accuracy = Accuracy(out.truth, out.lmnn);
+  if (!lmnn_accuracy.ok()) return out.status = lmnn_accuracy.status(), out;
+  absl::StatusOr<double> euclidean_accuracy = Accuracy(out.truth, out.euclidean);
+  if (!euclidean_accuracy.ok()) return out.status = euclidean_accuracy.status(), out;
+  out.lmnn_accuracy = out.shrunk_accuracy = *lmnn_accuracy;
+  out.euclidean_accuracy = *euclidean_accuracy;
   if (shrinkage > 0.0) {
     absl::StatusOr<KnnClassifier> shrunk =
         KnnClassifier::Create(Xtr, ytr, ShrinkTowardEuclidean(fit->diagonal, Xtr, shrinkage), k);
     if (!shrunk.ok()) return out.status = shrunk.status(), out;
-    out.shrunk_accuracy = FractionCorrect(shrunk->Predict(Xte).labels, out.truth);
+    absl::StatusOr<double> shrunk_accuracy = Accuracy(out.truth, shrunk->Predict(Xte).labels);
+    if (!shrunk_accuracy.ok()) return out.status = shrunk_accuracy.status(), out;
+    out.shrunk_accuracy = *shrunk_accuracy;
   }
   return out;
 }
@@ -143,8 +146,8 @@ absl::StatusOr<KnnComparison> CompareKnnOnSplits(const Eigen::MatrixXd& X, const
     pooled_truth.insert(pooled_truth.end(), o.truth.data(), o.truth.data() + o.truth.size());
     pooled_lmnn.insert(pooled_lmnn.end(), o.lmnn.data(), o.lmnn.data() + o.lmnn.size());
     pooled_euclidean.insert(pooled_euclidean.end(), o.euclidean.data(), o.euclidean.data() + o.euclidean.size());
-    out.lmnn_accuracy.push_back(FractionCorrect(o.lmnn, o.truth));
-    out.euclidean_accuracy.push_back(FractionCorrect(o.euclidean, o.truth));
+    out.lmnn_accuracy.push_back(o.lmnn_accuracy);
+    out.euclidean_accuracy.push_back(o.euclidean_accuracy);
     out.shrunk_accuracy.push_back(o.shrunk_accuracy);
   }
   out.shrinkage = shrinkage;

@@ -10,7 +10,7 @@ for p in d:
     s = p['served']
     base = top1(s, lambda g: g['rank'])
     rr = top1(s, lambda g: (-g['hull'], g['rank']))
-    # rerank only among grasps the hull sim holds at all, else keep served order
+    # the best any order of the 5 could do ('hull' holds the reconstruction's rate, whatever model)
     oracle = max(g['true'] >= thr for g in s)
     by_obj[p['object']].append((base, rr, oracle, p['class'], p['task']))
 pairs = [x for v in by_obj.values() for x in v]
