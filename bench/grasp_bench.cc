@@ -7,6 +7,8 @@
 //       scene's table, levelling off (0) or on (1);
 //   BM_ScoreGraspsRpc/<cloud>/<candidates>        the same through a real in-process graspd on
 //       127.0.0.1 and a generated stub (adds encode, transport, decode, validation, queueing);
+//   BM_ScoreGraspsValidated/<top_k>/<trials>  ScoreGraspsRequest.validation on the real mug
+//       through graspd (the cost of shake-testing the answer's best grasps);
 //   BM_KeepDistinct/<cloud>/<candidates>          PlanGrasps' duplicate check alone (duplicates.h);
 //   BM_PlanGraspsDescribeAll/<cloud>/<dedup>      every collision-free candidate described (as for a
 //       task model), duplicate check off (0) or on (1).
@@ -280,6 +282,21 @@ RpcFixture& Server() {
   return *kFixture;
 }
 
+// One ScoreGrasps call on the fixture's server; its wall time [ms] is appended to `totals`.
+// False (and the benchmark skipped with the status) when the call fails.
+bool TimedScore(benchmark::State& state, const grasp::v1::ScoreGraspsRequest& request,
+                grasp::v1::ScoreGraspsResponse* response, std::vector<double>* totals) {
+  const auto start = std::chrono::steady_clock::now();
+  grpc::ClientContext context;
+  const grpc::Status status = Server().stub->ScoreGrasps(&context, request, response);
+  if (!status.ok()) {
+    state.SkipWithError(status.error_message().c_str());
+    return false;
+  }
+  totals->push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  return true;
+}
+
 void BM_ScoreGraspsRpc(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
   grasp::v1::ScoreGraspsRequest request;
@@ -290,19 +307,11 @@ void BM_ScoreGraspsRpc(benchmark::State& state) {
   request.set_return_features(true);
   request.set_return_metrics(true);
   if (RemovePlane(which)) request.mutable_preprocessing()->set_remove_table_plane(true);
-  RpcFixture& f = Server();
   std::vector<double> totals;
   int grasps = 0;
   for (auto _ : state) {
-    const auto start = std::chrono::steady_clock::now();
-    grpc::ClientContext context;
     grasp::v1::ScoreGraspsResponse response;
-    const grpc::Status status = f.stub->ScoreGrasps(&context, request, &response);
-    if (!status.ok()) {
-      state.SkipWithError(status.error_message().c_str());
-      return;
-    }
-    totals.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    if (!TimedScore(state, request, &response, &totals)) return;
     grasps = response.grasps_size();
   }
   state.counters["grasps"] = grasps;
@@ -316,6 +325,44 @@ BENCHMARK(BM_ScoreGraspsRpc)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);
+
+// ScoreGraspsRequest.validation through graspd: the task-agnostic answer of 5 grasps on the
+// real mug (table removed; 500 candidates) with its best <top_k> grasps shake-tested <trials>
+// times each on the cloud's convex pieces (top_k 0 = no validation, the baseline).
+// Counters: validation_ms = the response's timings.validation_ms (mean), trial_ms = that per
+// trial; the seed changes per iteration so the grasps (and their trials) vary as in real use.
+void BM_ScoreGraspsValidated(benchmark::State& state) {
+  constexpr int kMug = 1;
+  grasp::v1::ScoreGraspsRequest request;
+  graspd::client::EncodePacked(Cloud(kMug), request.mutable_cloud());
+  request.set_max_grasps(5);
+  request.mutable_preprocessing()->set_remove_table_plane(true);
+  request.mutable_validation()->set_top_k(static_cast<int>(state.range(0)));
+  request.mutable_validation()->set_num_trials(static_cast<int>(state.range(1)));
+  std::vector<double> totals;
+  double validation_ms = 0.0;
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    request.set_seed(++seed);
+    grasp::v1::ScoreGraspsResponse response;
+    if (!TimedScore(state, request, &response, &totals)) return;
+    validation_ms += response.timings().validation_ms();
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(1, totals.size()));
+  state.counters["validation_ms"] = validation_ms / n;
+  state.counters["trial_ms"] =
+      state.range(0) > 0 ? validation_ms / n / static_cast<double>(state.range(0) * state.range(1)) : 0.0;
+  ReportPercentiles(state, std::move(totals));
+  state.SetLabel(kCloudNames[kMug]);
+}
+BENCHMARK(BM_ScoreGraspsValidated)
+    ->ArgNames({"top_k", "trials"})
+    ->Args({0, 10})
+    ->Args({5, 10})
+    ->Args({10, 10})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(5.0);
 
 }  // namespace
 

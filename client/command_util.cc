@@ -80,4 +80,11 @@ std::optional<grasp::v1::ScoreGraspsResponse> ReadGraspsFile(const std::string& 
   return parsed;
 }
 
+grasp::v1::CloudModel CloudModelFromName(const std::string& name) {
+  if (name == "hull") return grasp::v1::CONVEX_HULL;
+  if (name == "pieces") return grasp::v1::CONVEX_PIECES;
+  if (name == "spheres") return grasp::v1::VOXEL_SPHERES;
+  return grasp::v1::CLOUD_MODEL_UNSPECIFIED;
+}
+
 }  // namespace graspd::client

@@ -24,6 +24,10 @@ int PrintJson(const google::protobuf::Message& message, std::ostream& out, std::
 void FillPreprocessing(bool remove_plane, const std::optional<double>& voxel_m, grasp::v1::PreprocessingOptions* out,
                        bool plane_as_table = false);
 /// Reads a cloud file (reporting dropped non-finite points on `err`); nullopt after printing why.
+/// "hull", "pieces", "spheres" as a grasp.v1.CloudModel; anything else (e.g. "") is
+/// CLOUD_MODEL_UNSPECIFIED, the server's default for the field it is set on.
+grasp::v1::CloudModel CloudModelFromName(const std::string& name);
+
 std::optional<LoadedCloud> LoadCloud(const std::string& path, const std::string& frame_id, std::ostream& err);
 /// Reads grasps from JSON: {"grasps": [...]} (e.g. `graspctl score --json` output; other keys
 /// are ignored) or a bare array [...] of grasp.v1.Grasp; nullopt after printing why.

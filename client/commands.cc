@@ -81,6 +81,9 @@ int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& 
   if (args.order == "p") request.set_order(grasp::v1::GRASP_ORDER_P_SUCCESS);
   if (args.order == "combined") request.set_order(grasp::v1::GRASP_ORDER_COMBINED);
   request.set_explain_features(args.explain);
+  request.mutable_validation()->set_top_k(args.validate);
+  request.mutable_validation()->set_num_trials(args.validate_trials);
+  request.mutable_validation()->set_cloud_model(CloudModelFromName(args.validate_model));
 
   auto stub = grasp::v1::GraspPlanner::NewStub(MakeChannel(options));
   grpc::ClientContext context;

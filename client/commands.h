@@ -49,6 +49,9 @@ struct ScoreArgs {
   bool json = false;
   std::string order;             ///< "", kde, p, combined (task-aware answers)
   int explain = 0;               ///< explain_features (needs a task)
+  int validate = 0;              ///< validation.top_k: shake-test the best K on the cloud (0 = off)
+  int validate_trials = 0;       ///< validation.num_trials (0 = server default 10)
+  std::string validate_model;    ///< "", hull, pieces, spheres (validation.cloud_model)
 };
 int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& out, std::ostream& err);
 

@@ -15,9 +15,11 @@
 #include <grpcpp/grpcpp.h>
 #include <nlohmann/json.hpp>
 
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/string_view.h"
 #include "client/command_util.h"
 #include "client/eval_data.h"
 #include "client/eval_report.h"
@@ -201,11 +203,18 @@ class EvalClient {
     return planner_->ListTasks(&context, grasp::v1::ListTasksRequest(), out);
   }
 
+  // `validate_top` > 0: ScoreGrasps shake-tests its best validate_top grasps, validate_trials
+  // trials each, on the cloud's convex pieces (grasp.v1.ValidationOptions) and reorders them.
   grpc::Status Score(const grasp::v1::PointCloud& cloud, const std::string& task, int max_grasps, int candidates,
                      std::uint64_t seed, bool world_table, grasp::v1::ScoreGraspsResponse* out,
-                     grasp::v1::GraspOrder order = grasp::v1::GRASP_ORDER_DEFAULT) {
+                     grasp::v1::GraspOrder order = grasp::v1::GRASP_ORDER_DEFAULT, int validate_top = 0,
+                     int validate_trials = 0) {
     grasp::v1::ScoreGraspsRequest request;
     request.set_order(order);
+    if (validate_top > 0) {
+      request.mutable_validation()->set_top_k(validate_top);
+      request.mutable_validation()->set_num_trials(validate_trials);
+    }
     *request.mutable_cloud() = cloud;
     request.set_task(task);
     request.set_max_grasps(max_grasps);
@@ -249,9 +258,25 @@ class EvalClient {
   std::unique_ptr<grasp::v1::GripperSim::Stub> sim_;
 };
 
-grasp::v1::GraspOrder OrderFromName(const std::string& name) {
-  if (name == "p") return grasp::v1::GRASP_ORDER_P_SUCCESS;
-  if (name == "combined") return grasp::v1::GRASP_ORDER_COMBINED;
+// An --orders entry: "kde", "p" or "combined", optionally with "+validated" (the server
+// reorders the answer's top grasps by shake tests on the cloud, grasp.v1.ValidationOptions).
+constexpr absl::string_view kValidatedSuffix = "+validated";
+
+bool IsValidated(absl::string_view name) { return absl::EndsWith(name, kValidatedSuffix); }
+
+absl::string_view BaseOrder(absl::string_view name) {
+  return IsValidated(name) ? name.substr(0, name.size() - kValidatedSuffix.size()) : name;
+}
+
+bool IsOrderName(absl::string_view name) {
+  const absl::string_view base = BaseOrder(name);
+  return base == "kde" || base == "p" || base == "combined";
+}
+
+grasp::v1::GraspOrder OrderFromName(absl::string_view name) {
+  const absl::string_view base = BaseOrder(name);
+  if (base == "p") return grasp::v1::GRASP_ORDER_P_SUCCESS;
+  if (base == "combined") return grasp::v1::GRASP_ORDER_COMBINED;
   return grasp::v1::GRASP_ORDER_KDE;
 }
 
@@ -304,7 +329,9 @@ int Answer(EvalClient& client, const grasp::v1::PointCloud& cloud, const std::ve
   for (const std::string& task : tasks) {
     for (const std::string& order : args.orders) {
       grasp::v1::ScoreGraspsResponse response;
-      status = client.Score(cloud, task, args.top, args.candidates, seed, world_table, &response, OrderFromName(order));
+      status = client.Score(cloud, task, args.top, args.candidates, seed, world_table, &response, OrderFromName(order),
+                            IsValidated(order) ? (args.validate_top > 0 ? args.validate_top : args.top) : 0,
+                            args.validate_trials);
       if (!status.ok()) return RpcFailed("eval (ScoreGrasps)", status, client.options(), err);
       out->task[task]["task:" + order].assign(response.grasps().begin(), response.grasps().end());
       if (response.grasps_size() == 0) out->task_empty_reason[task] = response.empty_reason();
@@ -476,7 +503,9 @@ void AddPooledIntervals(const std::map<std::string, Tally>& pooled, std::uint64_
     Json& j = (*out)[method];
     for (const auto& [name, member] : rates) j["ci95"][name] = interval(tally.*member, tally.pair_object);
     if (method == "random" || method == "geometric") continue;  // differences of the task-aware methods only
-    for (const char* baseline : {"random", "geometric"}) {
+    std::vector<std::string> baselines = {"random", "geometric"};
+    if (IsValidated(method)) baselines.emplace_back(std::string(BaseOrder(method)));  // "task:combined+validated" - "task:combined"
+    for (const std::string& baseline : baselines) {
       const auto b = pooled.find(baseline);
       if (b == pooled.end() || b->second.pair_object != tally.pair_object) continue;
       for (const auto& [name, member] : rates) {
@@ -484,7 +513,7 @@ void AddPooledIntervals(const std::map<std::string, Tally>& pooled, std::uint64_
         const std::vector<double>& theirs = b->second.*member;
         std::vector<double> difference(mine.size());
         for (std::size_t i = 0; i < mine.size(); ++i) difference[i] = mine[i] - theirs[i];
-        j["minus_" + std::string(baseline)][name] = interval(difference, tally.pair_object);
+        j["minus_" + baseline][name] = interval(difference, tally.pair_object);
       }
     }
   }
@@ -633,8 +662,8 @@ std::vector<std::string> ServedTasks(EvalClient& client, const EvalArgs& args, J
 int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& out, std::ostream& err) {
   const auto start = std::chrono::steady_clock::now();
   for (const std::string& o : args.orders) {
-    if (o != "kde" && o != "p" && o != "combined") {
-      err << "graspctl eval: --orders '" << o << "': want kde, p or combined\n";
+    if (!IsOrderName(o)) {
+      err << "graspctl eval: --orders '" << o << "': want kde, p or combined, each optionally with +validated\n";
       return kLocalError;
     }
   }
@@ -642,8 +671,10 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
     err << "graspctl eval: --orders needs at least one of kde, p, combined\n";
     return kLocalError;
   }
-  if (args.top < 1 || args.trials < 1 || args.knn_splits < 0 || args.gp_splits < 0 || args.max_clouds < 0) {
-    err << "graspctl eval: --top and --trials must be >= 1, splits and --max-clouds >= 0\n";
+  if (args.top < 1 || args.trials < 1 || args.validate_trials < 1 || args.validate_top < 0 || args.knn_splits < 0 ||
+      args.gp_splits < 0 || args.max_clouds < 0) {
+    err << "graspctl eval: --top, --trials and --validate-trials must be >= 1, splits, --validate-top and "
+           "--max-clouds >= 0\n";
     return kLocalError;
   }
   absl::StatusOr<EvalDataset> data = ReadEvalDataset(args.data_dir);
@@ -657,6 +688,8 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
                       {"seed", args.seed},       {"max_clouds", args.max_clouds}, {"knn_splits", args.knn_splits},
                       {"gp_splits", args.gp_splits}, {"reconstruction", args.reconstruction},
                       {"methods", Methods(args)},
+                      {"validate_top", args.validate_top > 0 ? args.validate_top : args.top},
+                      {"validate_trials", args.validate_trials},
                       {"success_threshold", data->success_threshold}};
   // Held out by instance: no object seed of DIR may be among the training data's.
   Json held_out = {{"objects", data->objects.size()}, {"grasps", data->grasps.features.rows()}};

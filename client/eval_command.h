@@ -53,7 +53,12 @@ struct EvalArgs {
   std::string reconstruction = "hull";  ///< hull | pieces | spheres
   /// Task-aware orders compared (ScoreGrasps order: kde, p, combined = the server default);
   /// each is a method "task:<order>" next to "geometric" and "random".
+  /// An order with "+validated" (e.g. "combined+validated") asks ScoreGrasps to shake-test its
+  /// top validate_top grasps on the cloud's convex pieces, validate_trials trials each, and reorder them
+  /// (grasp.v1.ValidationOptions); the method is "task:combined+validated".
   std::vector<std::string> orders = {"kde", "combined"};
+  int validate_trials = 10;
+  int validate_top = 0;                 ///< grasps a +validated order shake-tests (0 = `top`)
   /// Non-empty: the served models' files are read from DIR/<task>/<version>/model.pb and
   /// predicted on the held-out labelled grasps (client/eval_served.h; report "served").
   std::string models_dir;

@@ -123,11 +123,12 @@ int RunEvalDiff(const EvalDiffArgs& args, std::ostream& out, std::ostream& err) 
   if (!a) return kLocalError;
   const std::optional<Json> b = ReadReport(args.b, err);
   if (!b) return kLocalError;
+  const std::string& method_b = args.method_b.empty() ? args.method : args.method_b;
   std::map<std::string, Pair> pairs;
   const std::map<std::string, Top1> top_a = Top1Of(*a, args.method, &pairs);
-  const std::map<std::string, Top1> top_b = Top1Of(*b, args.method, &pairs);
+  const std::map<std::string, Top1> top_b = Top1Of(*b, method_b, &pairs);
   if (top_a.empty() || top_b.empty()) {
-    err << "graspctl eval-diff: method '" << args.method << "' has no answers in "
+    err << "graspctl eval-diff: method '" << (top_a.empty() ? args.method : method_b) << "' has no answers in "
         << (top_a.empty() ? args.a : args.b) << " (see its config.methods)\n";
     return kLocalError;
   }
@@ -152,15 +153,15 @@ int RunEvalDiff(const EvalDiffArgs& args, std::ostream& out, std::ostream& err) 
     by_task[pairs.at(key).task].push_back(key);
     all.push_back(key);
   }
-  Json result = {{"method", args.method}, {"a", args.a}, {"b", args.b}, {"bootstrap_resamples", options.num_resamples},
-                 {"seed", args.seed}};
+  Json result = {{"method", args.method}, {"method_b", method_b}, {"a", args.a}, {"b", args.b},
+                 {"bootstrap_resamples", options.num_resamples}, {"seed", args.seed}};
   for (const auto& [task, keys] : by_task) result["tasks"][task] = Compare(keys, top_a, top_b, pairs, options);
   result["pooled"] = Compare(all, top_a, top_b, pairs, options);
   if (args.json) {
     out << result.dump(2) << "\n";
     return kOk;
   }
-  out << "eval-diff: B - A for " << args.method << " over " << all.size() << " (cloud, task) pairs on "
+  out << "eval-diff: B - A for " << (method_b == args.method ? args.method : absl::StrCat(method_b, " (B) - ", args.method, " (A)")) << " over " << all.size() << " (cloud, task) pairs on "
       << result["pooled"]["objects"] << " objects\n  A: " << args.a << "\n  B: " << args.b
       << "\nIn brackets: 95 % interval of the cluster bootstrap over objects (" << options.num_resamples
       << " resamples); an interval that contains 0 is no measured difference.\n\n"

@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -41,13 +42,14 @@ std::string Interval(const Json& j, const char* group, const char* key) {
   return absl::StrFormat(" (%.1f to %.1f)", 100.0 * ci["lo"].get<double>(), 100.0 * ci["hi"].get<double>());
 }
 
-// Each task-aware method's pooled top-1 rates minus the baselines' on the same pairs.
+// Each task-aware method's pooled top-1 rates minus the baselines' on the same pairs (random,
+// geometric, and for a validated order the same order unvalidated).
 void PairedDifferences(const Json& report, std::ostream& md) {
   bool header = false;
   for (const auto& [method, t] : report["shake_pooled"].items()) {
-    for (const char* baseline : {"random", "geometric"}) {
-      const std::string key = std::string("minus_") + baseline;
-      if (!t.contains(key) || method == "random" || method == "geometric") continue;
+    for (const auto& [key, d] : t.items()) {
+      if (!absl::StartsWith(key, "minus_") || method == "random" || method == "geometric") continue;
+      const std::string baseline = MethodLabel(key.substr(6));
       if (!header) {
         md << "\nPaired differences in percentage points (task-aware minus baseline on the same (cloud, task) "
               "pairs; empty answers count as failures). In brackets: 95 % interval of the cluster bootstrap over "
@@ -56,7 +58,6 @@ void PairedDifferences(const Json& report, std::ostream& md) {
            << "| method | baseline | top-1 success | top-1 satisfied | top-1 held and satisfied |\n|---|---|---|---|---|\n";
         header = true;
       }
-      const Json& d = t[key];
       md << "| " << MethodLabel(method) << " | " << baseline << " | "
          << PointsWithInterval(d.value("top1_success", Json())) << " | "
          << PointsWithInterval(d.value("top1_satisfied", Json())) << " | "

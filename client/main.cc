@@ -65,6 +65,15 @@ int main(int argc, char** argv) {
   score->add_option("--explain", score_args.explain,
                     "with --task: list the N features that separate each grasp from its nearest demonstration")
       ->check(CLI::NonNegativeNumber);
+  score->add_option("--validate", score_args.validate,
+                    "shake-test the best K grasps on a reconstruction of the cloud and reorder them by how often they "
+                    "held (use with --remove-plane; ~35 ms per trial)")
+      ->check(CLI::NonNegativeNumber);
+  score->add_option("--validate-trials", score_args.validate_trials, "with --validate: trials per grasp (0 = 10)")
+      ->check(CLI::NonNegativeNumber);
+  score->add_option("--validate-model", score_args.validate_model,
+                    "with --validate: the reconstruction (default pieces: convex hulls of slabs)")
+      ->check(CLI::IsMember({"hull", "pieces", "spheres"}));
 
   EvaluateArgs eval_args;
   double eval_voxel = -1;
@@ -205,8 +214,17 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"hull", "pieces", "spheres"}))
       ->capture_default_str();
   std::string ev_orders = "kde,combined";
-  eval->add_option("--orders", ev_orders, "task-aware orders compared: kde, p, combined (comma-separated)")
+  eval->add_option("--orders", ev_orders,
+                   "task-aware orders compared: kde, p, combined, each optionally +validated (the server reorders its "
+                   "top grasps by shake tests on the cloud's reconstruction), comma-separated")
       ->capture_default_str();
+  eval->add_option("--validate-trials", ev.validate_trials, "trials per grasp of a +validated order's server-side shake test")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  eval->add_option("--validate-top", ev.validate_top,
+                   "grasps a +validated order shake-tests before the answer's --top are chosen (0 = --top)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   eval->add_option("--models", ev.models_dir,
                    "model repository of the served models (e.g. models/zoo): also predict the held-out labelled grasps "
                    "with their own files")
@@ -221,6 +239,9 @@ int main(int argc, char** argv) {
   eval_diff->add_option("--b", diff_args.b, "report B (same data and tasks)")->required()->check(CLI::ExistingPath);
   eval_diff->add_option("--method", diff_args.method, "method compared (task:combined, task:kde, geometric, random)")
       ->capture_default_str();
+  eval_diff->add_option("--method-b", diff_args.method_b,
+                        "B's method when it differs (e.g. task:combined+validated against --method task:combined; B "
+                        "may be the same report as A)");
   eval_diff->add_option("--seed", diff_args.seed, "bootstrap seed")->capture_default_str();
   eval_diff->add_flag("--json", diff_args.json, "print JSON instead of a markdown table");
 

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_join.h"
 
 namespace graspd::client {
@@ -55,23 +56,24 @@ void PrintIgnoredGroups(const Response& r, std::ostream& out) {
 void PrintTimings(const grasp::v1::StageTimings& t, std::ostream& out) {
   out << absl::StrFormat(
       "timings [ms]: queue %.1f, decode %.1f, preprocess %.1f, synthesis %.1f, collision %.1f, features %.1f, "
-      "metrics %.1f, task %.1f, total %.1f\n",
+      "metrics %.1f, task %.1f, validation %.1f, total %.1f\n",
       t.queue_ms(), t.decode_ms(), t.preprocess_ms(), t.synthesis_ms(), t.collision_ms(), t.features_ms(),
-      t.metrics_ms(), t.task_scoring_ms(), t.total_ms());
+      t.metrics_ms(), t.task_scoring_ms(), t.validation_ms(), t.total_ms());
 }
 
 void PrintGraspHeader(std::ostream& out, const char* first) {
-  out << absl::StrFormat("%-6s %6s %6s %8s  %-30s %-24s %6s %8s %6s\n", first, "id", "geom", "width_m",
-                         "position_m (x, y, z)", "approach (x, y, z)", "knn", "kde", "p_succ");
+  out << absl::StrFormat("%-6s %6s %6s %8s  %-30s %-24s %6s %8s %6s %6s\n", first, "id", "geom", "width_m",
+                         "position_m (x, y, z)", "approach (x, y, z)", "knn", "kde", "p_succ", "held");
 }
 
 void PrintGraspRow(const std::string& first, const grasp::v1::Grasp& g, std::ostream& out) {
   const grasp::v1::GraspScores& s = g.scores();
-  out << absl::StrFormat("%-6s %6d %6.3f %8.4f  %-30s %-24s %6s %8s %6s\n", first, g.id(), s.geometric_score(),
+  out << absl::StrFormat("%-6s %6d %6.3f %8.4f  %-30s %-24s %6s %8s %6s %6s\n", first, g.id(), s.geometric_score(),
                          g.width_m(), Vec(g.position(), 4), Vec(g.approach(), 2),
                          Optional(s.has_knn_vote(), s.knn_vote(), "%.2f"),
                          Optional(s.has_kde_log_likelihood(), s.kde_log_likelihood(), "%.2f"),
-                         Optional(s.has_p_success(), s.p_success(), "%.3f"));
+                         Optional(s.has_p_success(), s.p_success(), "%.3f"),
+                         Optional(s.has_validated_success_rate(), s.validated_success_rate(), "%.2f"));
 }
 
 }  // namespace
@@ -115,6 +117,17 @@ void PrintScoreTable(const grasp::v1::ScoreGraspsResponse& r, std::ostream& out)
   PrintTimings(r.timings(), out);
   PrintAbsent(r, out);
   PrintIgnoredGroups(r, out);
+  if (r.has_validation()) {
+    const grasp::v1::ValidationSummary& v = r.validation();
+    if (!v.skipped_reason().empty()) {
+      out << "validation skipped: " << v.skipped_reason() << "\n";
+    } else {
+      out << absl::StrFormat("validated: the best %d grasps, %d shake trials each on the cloud's %s (guessed mass %.3f kg); "
+                             "'held' = fraction held, and they are reordered by it\n",
+                             v.grasps_validated(), v.trials_per_grasp(),
+                             absl::AsciiStrToLower(grasp::v1::CloudModel_Name(v.cloud_model())), v.object_mass_kg());
+    }
+  }
   if (r.grasps_size() == 0) {
     out << "no grasps: " << r.empty_reason() << "\n";
     return;

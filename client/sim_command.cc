@@ -98,13 +98,7 @@ bool SimObjectFromCloudFile(const std::string& path, bool remove_plane, const st
   points.points = (*prepared)->cloud.points;
   points.frame_id = "cloud";
   EncodePacked(points, object->mutable_cloud());
-  if (cloud_model == "pieces") {
-    object->set_cloud_model(grasp::v1::CONVEX_PIECES);
-  } else if (cloud_model == "spheres") {
-    object->set_cloud_model(grasp::v1::VOXEL_SPHERES);
-  } else {
-    object->set_cloud_model(grasp::v1::CONVEX_HULL);
-  }
+  object->set_cloud_model(CloudModelFromName(cloud_model));  // "" / unknown = the hull, SimObject's default
   return true;
 }
 

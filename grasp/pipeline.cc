@@ -291,7 +291,8 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   Clock::time_point t = Clock::now();
   absl::StatusOr<std::unique_ptr<PreparedCloud>> prepared = Preprocess(cloud, options.preprocess);
   if (!prepared.ok()) return prepared.status();
-  const PreparedCloud& pc = **prepared;
+  result.prepared = std::move(*prepared);
+  const PreparedCloud& pc = *result.prepared;
   result.preprocess = pc.stats;
   result.object_frame = pc.frame;
   result.timings.preprocess_ms = MsSince(t);

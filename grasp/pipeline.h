@@ -3,6 +3,7 @@
 // collide, describe. The task models (models/) consume PlanResult's feature/metric matrices.
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,9 @@ struct PlanResult {
   PreprocessStats preprocess;
   ObjectFrame object_frame;
   StageTimings timings;
+  /// The cloud the grasps were planned on (after preprocessing), for later stages that need the
+  /// points themselves (e.g. a shake test on its reconstruction). Shared, read-only.
+  std::shared_ptr<const PreparedCloud> prepared;
 };
 
 /// Synthesizes, filters and describes grasps on `cloud`. Keeps all collision-free candidates

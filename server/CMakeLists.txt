@@ -7,6 +7,7 @@ set(GRASPD_SERVER_SOURCES
   gripper_sim_service.cc
   logging.cc
   model_repository.cc
+  answer_validation.cc
   planner_calls.cc
   server_config.cc
   server_main.cc

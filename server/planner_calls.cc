@@ -168,6 +168,54 @@ absl::Status Explain(const TaskModel& model, const Eigen::MatrixXd& features, co
   return absl::OkStatus();
 }
 
+grasp::v1::CloudModel CloudModelToProto(sim::CloudModel model) {
+  switch (model) {
+    case sim::CloudModel::kConvexHull: return grasp::v1::CONVEX_HULL;
+    case sim::CloudModel::kConvexPieces: return grasp::v1::CONVEX_PIECES;
+    case sim::CloudModel::kVoxelSpheres: return grasp::v1::VOXEL_SPHERES;
+  }
+  return grasp::v1::CLOUD_MODEL_UNSPECIFIED;
+}
+
+// ScoreGraspsRequest.validation: shake-tests the grasps order[0..top_k) on the plan's prepared
+// cloud, reorders them by held fraction (server/answer_validation.h) and records each rate in
+// validated[grasp index] and the summary in the response. A reconstruction the simulator refuses
+// leaves the order as it was, with the summary's skipped_reason.
+absl::Status Validate(const grasp::PlanResult& plan, const ValidatedScoreRequest& v, const grasp::StopCheck& stop,
+                      std::vector<std::size_t>* order, std::vector<std::optional<double>>* validated,
+                      grasp::v1::ScoreGraspsResponse* response) {
+  const Clock::time_point start = Clock::now();
+  const std::size_t k = std::min(order->size(), static_cast<std::size_t>(v.validation.top_k));
+  grasp::v1::ValidationSummary* summary = response->mutable_validation();
+  summary->set_trials_per_grasp(v.validation.shake.num_trials);
+  summary->set_cloud_model(CloudModelToProto(v.validation.cloud_model));
+  if (k == 0 || !plan.prepared) {
+    response->mutable_timings()->set_validation_ms(MsSince(start));
+    return absl::OkStatus();
+  }
+  std::vector<grasp::Grasp> grasps;
+  for (std::size_t r = 0; r < k; ++r) grasps.push_back(plan.grasps[(*order)[r]].grasp);
+  const auto cancelled = [&stop] { return !stop().ok(); };
+  absl::StatusOr<AnswerValidation> result = ValidateAnswer(*plan.prepared, grasps, v.gripper, v.validation, cancelled);
+  if (!result.ok()) {
+    if (absl::Status s = stop(); !s.ok()) return s;  // DEADLINE_EXCEEDED / CANCELLED, as the stop says
+    return result.status();
+  }
+  if (!result->skipped_reason.empty()) {
+    summary->set_skipped_reason(result->skipped_reason);
+  } else {
+    const std::vector<std::size_t> first(order->begin(), order->begin() + static_cast<std::ptrdiff_t>(k));
+    for (std::size_t r = 0; r < k; ++r) {
+      (*order)[r] = first[result->order[r]];
+      (*validated)[first[r]] = result->success_rates[r];
+    }
+    summary->set_grasps_validated(static_cast<std::int32_t>(k));
+    summary->set_object_mass_kg(result->object_mass_kg);
+  }
+  response->mutable_timings()->set_validation_ms(MsSince(start));
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const ValidatedScoreRequest& v,
@@ -218,6 +266,12 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
     order.resize(plan->grasps.size());
     std::iota(order.begin(), order.end(), std::size_t{0});  // already by geometric score
   }
+  // Opt-in validation: reorder the first top_k by their shake tests on the prepared cloud.
+  std::vector<std::optional<double>> validated(plan->grasps.size());
+  if (v.validation.top_k > 0) {
+    if (absl::Status s = stop(); !s.ok()) return s;
+    if (absl::Status s = Validate(*plan, v, stop, &order, &validated, response); !s.ok()) return s;
+  }
   if (order.size() > static_cast<std::size_t>(v.max_grasps)) order.resize(v.max_grasps);
 
   std::vector<const TaskScores*> returned_scores;
@@ -228,6 +282,7 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
     const TaskScores* ts = model != nullptr ? &task_scores[i] : nullptr;
     if (ts != nullptr) returned_scores.push_back(ts);
     ScoresToProto(planned.geometric_score, ts, g->mutable_scores());
+    if (validated[i]) g->mutable_scores()->set_validated_success_rate(*validated[i]);
     if (request.return_features()) CopyRow(plan->features, planned.row, g->mutable_features());
     if (request.return_metrics()) CopyRow(plan->metrics, planned.row, g->mutable_metrics());
   }

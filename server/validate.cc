@@ -305,6 +305,42 @@ absl::StatusOr<int> CheckExplainFeatures(std::int32_t explain_features, const st
   return static_cast<int>(explain_features);
 }
 
+// request.validation: top_k and num_trials >= 0, their product within max_sim_trials, a known
+// cloud model; the shake options as GripperSim.ShakeTest's defaults, seeded with `seed`.
+absl::StatusOr<AnswerValidationOptions> CheckValidation(const grasp::v1::ValidationOptions& v, std::uint64_t seed,
+                                                        const ServerOptions& options) {
+  AnswerValidationOptions out;
+  if (v.top_k() < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("validation.top_k must be >= 0 (0 = no validation), got ", v.top_k()));
+  }
+  if (v.num_trials() < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("validation.num_trials must be >= 0 (0 = 10), got ", v.num_trials()));
+  }
+  out.top_k = v.top_k();
+  if (out.top_k == 0) return out;
+  const int trials = v.num_trials() == 0 ? 10 : v.num_trials();
+  const std::int64_t work = static_cast<std::int64_t>(trials) * out.top_k;
+  if (work > options.limits.max_sim_trials) {
+    return absl::ResourceExhaustedError(absl::StrCat("validation.top_k ", out.top_k, " x num_trials ", trials, " = ",
+                                                     work, " trials, over the server cap max_sim_trials ",
+                                                     options.limits.max_sim_trials));
+  }
+  switch (v.cloud_model()) {
+    case grasp::v1::CLOUD_MODEL_UNSPECIFIED:
+    case grasp::v1::CONVEX_PIECES: out.cloud_model = sim::CloudModel::kConvexPieces; break;
+    case grasp::v1::CONVEX_HULL: out.cloud_model = sim::CloudModel::kConvexHull; break;
+    case grasp::v1::VOXEL_SPHERES: out.cloud_model = sim::CloudModel::kVoxelSpheres; break;
+    default:
+      return absl::InvalidArgumentError(absl::StrCat("validation.cloud_model ", static_cast<int>(v.cloud_model()),
+                                                     " is not a grasp.v1.CloudModel value"));
+  }
+  out.shake.num_trials = trials;
+  out.shake.max_trials = std::max(trials, out.shake.max_trials);
+  out.shake.seed = seed;
+  out.shake.limits.max_cloud_points = static_cast<std::size_t>(options.limits.max_sim_cloud_points);
+  return out;
+}
+
 }  // namespace
 
 absl::StatusOr<grasp::GripperSpec> ResolveGripper(const std::string& name, const ServerOptions& options) {
@@ -380,6 +416,9 @@ absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::Scor
   auto explain = CheckExplainFeatures(request.explain_features(), request.task());
   if (!explain.ok()) return explain.status();
   out.explain_features = *explain;
+  auto validation = CheckValidation(request.validation(), request.seed(), options);
+  if (!validation.ok()) return validation.status();
+  out.validation = *std::move(validation);
 
   if (absl::Status s = CheckWorkspace(request.workspace(), request.has_workspace(), &out.plan.preprocess.workspace);
       !s.ok()) {
@@ -405,7 +444,7 @@ absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::Scor
     out.plan.compute_features = true;
     out.plan.compute_metrics = true;
   } else {
-    out.plan.max_grasps = out.max_grasps;
+    out.plan.max_grasps = std::max(out.max_grasps, out.validation.top_k);  // validation picks from the top_k
     out.plan.compute_features = request.return_features();
     out.plan.compute_metrics = request.return_metrics();
   }

@@ -16,6 +16,7 @@
 #include "grasp/pipeline.h"
 #include "grasp/types.h"
 #include "grasp/v1/grasp_planner.pb.h"
+#include "server/answer_validation.h"
 #include "server/model_registry.h"
 #include "server/server_options.h"
 
@@ -53,6 +54,7 @@ struct ValidatedScoreRequest {
   std::shared_ptr<const TaskModel> model;   ///< null for a task-agnostic request
   int max_grasps = 0;                       ///< grasps to return (>= 1)
   int explain_features = 0;                 ///< > 0: explain each returned grasp (needs a model)
+  AnswerValidationOptions validation;       ///< top_k 0 = not asked for
 };
 
 absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::ScoreGraspsRequest& request,

@@ -240,6 +240,48 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   EXPECT_FALSE(real_geometric.contains("top1_satisfied"));
 }
 
+// "combined+validated": the server shake-tests the answer's top grasps on the cloud's
+// reconstruction (ScoreGraspsRequest.validation) and reorders them. Same seed and candidates as
+// "combined", so it returns the same grasps, in its own order; the report pairs the two.
+TEST_F(EvalTest, AValidatedOrderReordersTheSameGraspsAndIsPairedWithItsBase) {
+  const std::string out = *dir_ + "/validated";
+  const CommandResult run = Graspctl(
+      Target(), "eval --data " + *dir_ + "/heldout --out " + out + " --tasks handover,lift_up --top 2 --trials 2 "
+                "--orders combined,combined+validated --validate-trials 2 --knn-splits 0 --gp-splits 0 "
+                "--max-clouds 2 --seed 5 --quiet");
+  ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
+  const Json r = Json::parse(ReadFile(out + "/report.json"));
+  const std::vector<std::string> methods = r["config"]["methods"];
+  EXPECT_EQ(methods, (std::vector<std::string>{"task:combined", "task:combined+validated", "geometric", "random"}));
+  int answered = 0;
+  for (const Json& cloud : r["clouds"]) {
+    for (const auto& [task, per_method] : cloud["tasks"].items()) {
+      std::map<int, double> base, validated;
+      for (const Json& g : per_method["task:combined"]) base[g["id"].get<int>()] = g["success_rate"].get<double>();
+      for (const Json& g : per_method["task:combined+validated"]) {
+        validated[g["id"].get<int>()] = g["success_rate"].get<double>();
+      }
+      EXPECT_EQ(validated, base) << cloud["cloud"] << " " << task;
+      answered += !base.empty();
+    }
+  }
+  EXPECT_GT(answered, 0);
+  const Json& p = r["shake_pooled"]["task:combined+validated"];
+  const Json& d = p["minus_task:combined"]["top1_success"];
+  ASSERT_TRUE(d.is_object()) << p.dump();
+  EXPECT_NEAR(d["mean"].get<double>(),
+              p["top1_success"].get<double>() - r["shake_pooled"]["task:combined"]["top1_success"].get<double>(), 1e-12);
+  EXPECT_THAT(run.out, HasSubstr("| task-aware (combined+validated) | task-aware (combined) | "));
+
+  // eval-diff pairs the two methods of one report the same way.
+  const CommandResult diff = Graspctl(Target(), "eval-diff --a " + out + " --b " + out +
+                                                    " --method task:combined --method-b task:combined+validated --json");
+  ASSERT_EQ(diff.exit_code, 0) << diff.err;
+  const Json dj = Json::parse(diff.out);
+  EXPECT_NEAR(dj["pooled"]["top1_success"]["b_minus_a"]["mean"].get<double>(), d["mean"].get<double>(), 1e-12);
+  EXPECT_EQ(dj["method_b"], "task:combined+validated");
+}
+
 TEST_F(EvalTest, RefusesSharedInstancesAndBadOptions) {
   // The set's own manifest as "training data": every instance is shared.
   const CommandResult shared = Graspctl(Target(), "eval --data " + *dir_ + "/heldout --out " + *dir_ +
@@ -251,6 +293,10 @@ TEST_F(EvalTest, RefusesSharedInstancesAndBadOptions) {
                                                      "/r3 --orders kde,best");
   EXPECT_EQ(order.exit_code, 2);
   EXPECT_THAT(order.err, HasSubstr("--orders 'best'"));
+  const CommandResult validated_order = Graspctl(Target(), "eval --data " + *dir_ + "/heldout --out " + *dir_ +
+                                                               "/r5 --orders combined+checked");
+  EXPECT_EQ(validated_order.exit_code, 2);
+  EXPECT_THAT(validated_order.err, HasSubstr("--orders 'combined+checked'"));
   const CommandResult task = Graspctl(Target(), "eval --data " + *dir_ + "/heldout --out " + *dir_ +
                                                     "/r4 --tasks juggling --knn-splits 0 --gp-splits 0");
   EXPECT_EQ(task.exit_code, 2);

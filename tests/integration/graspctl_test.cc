@@ -146,6 +146,23 @@ TEST(GraspctlDrainingTest, HealthNotServingExitsThree) {
   EXPECT_EQ(run.out, "NOT_SERVING\n");
 }
 
+TEST_F(GraspctlTest, ScoreValidateShakeTestsTheBestGraspsAndSaysSo) {
+  const CommandResult run = Graspctl(Target(), "score --cloud " + DataPath("table_mug.pcd") +
+                                                   " --remove-plane --top 2 --seed 2 --validate 3 --validate-trials 2");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, HasSubstr("validated: the best 3 grasps, 2 shake trials each on the cloud's convex_pieces"));
+  EXPECT_THAT(run.out, HasSubstr(" held\n"));  // the column of validated_success_rate
+  const CommandResult hull = Graspctl(Target(), "score --cloud " + DataPath("table_mug.pcd") +
+                                                    " --remove-plane --top 1 --seed 2 --validate 1 --validate-model hull --json");
+  ASSERT_EQ(hull.exit_code, 0) << hull.err;
+  grasp::v1::ScoreGraspsResponse response;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(hull.out, &response).ok()) << hull.out;
+  EXPECT_EQ(response.validation().cloud_model(), grasp::v1::CONVEX_HULL);
+  EXPECT_EQ(response.validation().trials_per_grasp(), 10);  // the server's default
+  ASSERT_EQ(response.grasps_size(), 1);
+  EXPECT_TRUE(response.grasps(0).scores().has_validated_success_rate());
+}
+
 TEST_F(GraspctlTest, SimFromScoreSimulatesTheTopGraspsOnTheCloud) {
   const CommandResult run = Graspctl(
       Target(), "sim --cloud " + DataPath("krylon.pcd") + " --from-score --top 2 --candidates 200 --trials 2 --seed 4 --json");
