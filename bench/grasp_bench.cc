@@ -7,7 +7,7 @@
 //       scene's table, levelling off (0) or on (1);
 //   BM_ScoreGraspsRpc/<cloud>/<candidates>        the same through a real in-process graspd on
 //       127.0.0.1 and a generated stub (adds encode, transport, decode, validation, queueing);
-//   BM_ScoreGraspsValidated/<top_k>/<trials>  ScoreGraspsRequest.validation on the real mug
+//   BM_ScoreGraspsValidated/<top_k>/<trials>/<threads>  ScoreGraspsRequest.validation on the real mug
 //       through graspd (the cost of shake-testing the answer's best grasps);
 //   BM_KeepDistinct/<cloud>/<candidates>          PlanGrasps' duplicate check alone (duplicates.h);
 //   BM_PlanGraspsDescribeAll/<cloud>/<dedup>      every collision-free candidate described (as for a
@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -256,12 +257,17 @@ struct RpcFixture {
   std::unique_ptr<grasp::v1::GraspPlanner::Stub> stub;
 };
 
-RpcFixture& Server() {
-  static RpcFixture* const kFixture = [] {
+// A graspd with default options (validation_threads = 0: one per core) or with the given
+// validation_threads; one per value, started on first use.
+RpcFixture& Server(int validation_threads = 0) {
+  static std::map<int, RpcFixture*>* const kFixtures = new std::map<int, RpcFixture*>;
+  RpcFixture*& fixture = (*kFixtures)[validation_threads];
+  if (fixture == nullptr) fixture = [validation_threads] {
     auto* f = new RpcFixture;
     graspd::server::ServerOptions options;
     options.listen = "127.0.0.1:0";
     options.log_level = "warn";
+    options.validation_threads = validation_threads;
     // graspd's stderr logger (as the binary sets it up): stdout carries only the benchmark JSON.
     if (absl::Status s = graspd::server::ConfigureLogging("text", options.log_level); !s.ok()) {
       std::fprintf(stderr, "logging: %s\n", s.ToString().c_str());
@@ -279,16 +285,16 @@ RpcFixture& Server() {
         grpc::CreateCustomChannel(f->server->address(), grpc::InsecureChannelCredentials(), args));
     return f;
   }();
-  return *kFixture;
+  return *fixture;
 }
 
 // One ScoreGrasps call on the fixture's server; its wall time [ms] is appended to `totals`.
 // False (and the benchmark skipped with the status) when the call fails.
 bool TimedScore(benchmark::State& state, const grasp::v1::ScoreGraspsRequest& request,
-                grasp::v1::ScoreGraspsResponse* response, std::vector<double>* totals) {
+                grasp::v1::ScoreGraspsResponse* response, std::vector<double>* totals, RpcFixture& server = Server()) {
   const auto start = std::chrono::steady_clock::now();
   grpc::ClientContext context;
-  const grpc::Status status = Server().stub->ScoreGrasps(&context, request, response);
+  const grpc::Status status = server.stub->ScoreGrasps(&context, request, response);
   if (!status.ok()) {
     state.SkipWithError(status.error_message().c_str());
     return false;
@@ -328,7 +334,8 @@ BENCHMARK(BM_ScoreGraspsRpc)
 
 // ScoreGraspsRequest.validation through graspd: the task-agnostic answer of 5 grasps on the
 // real mug (table removed; 500 candidates) with its best <top_k> grasps shake-tested <trials>
-// times each on the cloud's convex pieces (top_k 0 = no validation, the baseline).
+// times each on the cloud's convex pieces (top_k 0 = no validation, the baseline), the trials
+// spread over <threads> threads (ServerOptions::validation_threads).
 // Counters: validation_ms = the response's timings.validation_ms (mean), trial_ms = that per
 // trial; the seed changes per iteration so the grasps (and their trials) vary as in real use.
 void BM_ScoreGraspsValidated(benchmark::State& state) {
@@ -345,7 +352,7 @@ void BM_ScoreGraspsValidated(benchmark::State& state) {
   for (auto _ : state) {
     request.set_seed(++seed);
     grasp::v1::ScoreGraspsResponse response;
-    if (!TimedScore(state, request, &response, &totals)) return;
+    if (!TimedScore(state, request, &response, &totals, Server(static_cast<int>(state.range(2))))) return;
     validation_ms += response.timings().validation_ms();
   }
   const double n = static_cast<double>(std::max<std::size_t>(1, totals.size()));
@@ -356,10 +363,12 @@ void BM_ScoreGraspsValidated(benchmark::State& state) {
   state.SetLabel(kCloudNames[kMug]);
 }
 BENCHMARK(BM_ScoreGraspsValidated)
-    ->ArgNames({"top_k", "trials"})
-    ->Args({0, 10})
-    ->Args({5, 10})
-    ->Args({10, 10})
+    ->ArgNames({"top_k", "trials", "threads"})
+    ->Args({0, 10, 1})
+    ->Args({5, 10, 1})
+    ->Args({5, 10, 2})
+    ->Args({10, 10, 1})
+    ->Args({10, 10, 2})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->MinTime(5.0);

@@ -5,8 +5,9 @@
 #   2. graspd on models/zoo at $GRASPD_EVAL_ADDR (default 127.0.0.1:50061);
 #   3. graspctl eval -> bench/results/eval/{report.md, report.json, *.png}.
 # Usage: scripts/run-eval.sh [--small | --reduced] [DATA_DIR] [OUT_DIR]
-#   full  (default): 21 objects x 2 views, 100 k-NN splits, 10 GP splits, top 5, 10 trials
-#                    (~40 min on 2 cores)
+#   full  (default): 21 objects x 2 views, 100 k-NN splits, 10 GP splits, top 5, 10 trials,
+#                    orders kde, combined and combined+validated (ScoreGraspsRequest.validation
+#                    of the top 5, 10 trials each) (~45 min on 2 cores)
 #   --reduced:       the same data, 20 k-NN splits, 5 GP splits, 5 trials (~11 min;
 #                    bench/results/eval/)
 #   --small:         the CI configuration of tests/integration/eval_test.cc (~1 min)
@@ -47,9 +48,11 @@ done
 if [ $small = 1 ]; then
   args=(--tasks handover,lift_up --top 2 --trials 2 --knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5)
 elif [ $reduced = 1 ]; then
-  args=(--top 5 --trials 5 --knn-splits 20 --gp-splits 5 --seed 1 --real-cloud tests/data/krylon.pcd)
+  args=(--top 5 --trials 5 --knn-splits 20 --gp-splits 5 --seed 1 --real-cloud tests/data/krylon.pcd
+        --orders kde,combined,combined+validated)
 else
-  args=(--top 5 --trials 10 --knn-splits 100 --gp-splits 10 --seed 1 --real-cloud tests/data/krylon.pcd)
+  args=(--top 5 --trials 10 --knn-splits 100 --gp-splits 10 --seed 1 --real-cloud tests/data/krylon.pcd
+        --orders kde,combined,combined+validated)
 fi
 $G --target "$addr" --timeout-ms 600000 eval --data "$data" --out "$out" \
   --train-manifest models/zoo/pouring/1/DATA_MANIFEST.json --models models/zoo --real-cloud tests/data/table_mug.pcd "${args[@]}"

@@ -3,10 +3,12 @@
 // shake-tested (sim/shake_simulator.h) on a reconstruction of the cloud they were planned on and
 // reordered by how often they held. Core types only: planner_calls.cc converts at the edge.
 //
-// Why: on 42 held-out objects the order of the task model's top 5 by 10 trials on a convex-pieces
-// reconstruction beat the served order's top-1 shake-test success on the true meshes by 3.0
-// percentage points (bench/README "Reranking the top 5"); the reconstruction's rate alone
-// separates holding from slipping grasps with AUC 0.65-0.70, so it reorders, it does not filter.
+// Why: on 42 held-out objects, reordering the task model's top 5 by 10 trials each on a
+// convex-pieces reconstruction raised top-1 shake-test success on the true meshes by 2.2
+// percentage points (-0.0 to +4.3) and "held and satisfied" by 4.9 (+0.8 to +9.2) (bench/README
+// "Validating the top grasps in ScoreGrasps"). The reconstruction's rate alone separates holding
+// from slipping grasps with AUC 0.65-0.70 only, so it reorders the task model's best; it does not
+// filter, and validating deeper into the ranking (top 10 for an answer of 5) gained nothing.
 
 #include <functional>
 #include <string>
@@ -24,6 +26,9 @@ struct AnswerValidationOptions {
   int top_k = 0;                        ///< grasps to shake-test (the first top_k given)
   sim::CloudModel cloud_model = sim::CloudModel::kConvexPieces;
   sim::ShakeOptions shake;              ///< num_trials, seed, protocol, limits
+  /// Threads the trials are spread over (the caller's included); the result does not depend on
+  /// it, since trial i of a grasp is a pure function of (object, grasp, options, i).
+  int threads = 1;
 };
 
 struct AnswerValidation {
@@ -41,7 +46,7 @@ struct AnswerValidation {
 /// Shake-tests the first min(top_k, grasps.size()) of `grasps` on `cloud`'s points as the
 /// collision model options.cloud_model. A cloud or grasp the simulator refuses is not an error
 /// of the request: it gives skipped_reason. Returns CANCELLED when `cancelled` says so (checked
-/// every 100 simulated steps).
+/// every 100 simulated steps). `cancelled` may be called from options.threads threads at once.
 absl::StatusOr<AnswerValidation> ValidateAnswer(const grasp::PreparedCloud& cloud,
                                                 const std::vector<grasp::Grasp>& grasps,
                                                 const grasp::GripperSpec& spec,

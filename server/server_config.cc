@@ -55,7 +55,7 @@ absl::Status ApplyGripper(const json& g, grasp::GripperSpec* spec) {
 
 absl::Status Apply(const json& root, ServerOptions* o) {
   if (absl::Status s = CheckKeys(root, "config",
-                                 {"listen", "models_dir", "gp_max_scored", "worker_threads", "queue_capacity",
+                                 {"listen", "models_dir", "gp_max_scored", "worker_threads", "validation_threads", "queue_capacity",
                                   "max_receive_message_bytes", "drain_timeout_s", "enable_reflection",
                                   "default_gripper", "limits", "defaults", "log", "grippers"});
       !s.ok()) {
@@ -65,6 +65,7 @@ absl::Status Apply(const json& root, ServerOptions* o) {
   Read(root, "models_dir", &o->models_dir);
   Read(root, "gp_max_scored", &o->gp_max_scored);
   Read(root, "worker_threads", &o->worker_threads);
+  Read(root, "validation_threads", &o->validation_threads);
   Read(root, "queue_capacity", &o->queue_capacity);
   Read(root, "max_receive_message_bytes", &o->max_receive_message_bytes);
   Read(root, "drain_timeout_s", &o->drain_timeout_s);

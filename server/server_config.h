@@ -1,6 +1,6 @@
 #pragma once
 // JSON config file → ServerOptions. Keys mirror ServerOptions (see deploy/example-config.json):
-//   listen, models_dir, worker_threads, queue_capacity, max_receive_message_bytes,
+//   listen, models_dir, worker_threads, validation_threads, queue_capacity, max_receive_message_bytes,
 //   drain_timeout_s, enable_reflection, default_gripper,
 //   limits {max_points, max_candidates, max_grasps},
 //   defaults {num_candidates, max_grasps, voxel_size_m},

@@ -28,7 +28,7 @@ int RunServerMain(int argc, char** argv, ServerKind kind) {
   CLI::App app{sim_only ? "gripper-simd: the ODE shake test of parallel-jaw grasps over gRPC (grasp.v1.GripperSim)"
                         : "graspd: grasp synthesis, scoring and shake tests over gRPC (grasp.v1.GraspPlanner, grasp.v1.GripperSim)"};
   std::string listen, models, config, log_format, log_level;
-  int workers = -1, queue = -1, gp_max_scored = -1;
+  int workers = -1, queue = -1, gp_max_scored = -1, validation_threads = -1;
   double drain_timeout_s = -1;
   app.add_option("--listen", listen, "HOST:PORT to listen on (port 0 = any free port)");
   if (!sim_only) app.add_option("--models", models, "task model directory (models/zoo/<task>/<version>/)");
@@ -36,6 +36,8 @@ int RunServerMain(int argc, char** argv, ServerKind kind) {
     app.add_option("--gp-max-scored", gp_max_scored,
                    "task models: the GP scores at most this many accepted grasps a request, the best by KDE "
                    "(0 = all)");
+    app.add_option("--validation-threads", validation_threads,
+                   "threads one ScoreGrasps validation spreads its shake trials over (0 = one per core)");
   }
   app.add_option("--config", config, "JSON config file (see deploy/example-config.json)")->check(CLI::ExistingFile);
   app.add_option("--log-format", log_format, "text or json")->check(CLI::IsMember({"text", "json"}));
@@ -59,6 +61,7 @@ int RunServerMain(int argc, char** argv, ServerKind kind) {
   if (!log_level.empty()) options.log_level = log_level;
   if (gp_max_scored >= 0) options.gp_max_scored = gp_max_scored;
   if (workers >= 0) options.worker_threads = workers;
+  if (validation_threads >= 0) options.validation_threads = validation_threads;
   if (queue >= 0) options.queue_capacity = queue;
   if (drain_timeout_s >= 0) options.drain_timeout_s = drain_timeout_s;
   if (absl::Status s = options.Validate(); !s.ok()) {

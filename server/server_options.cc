@@ -21,6 +21,10 @@ absl::Status ServerOptions::Validate() const {
   if (worker_threads < 0 || worker_threads > 1024) {
     return absl::InvalidArgumentError(absl::StrCat("worker_threads must be in [0, 1024], got ", worker_threads));
   }
+  if (validation_threads < 0 || validation_threads > 1024) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("validation_threads must be in [0, 1024], got ", validation_threads));
+  }
   if (gp_max_scored < 0) {
     return absl::InvalidArgumentError(absl::StrCat("gp_max_scored must be >= 0, got ", gp_max_scored));
   }
@@ -87,10 +91,16 @@ absl::Status ServerOptions::Validate() const {
   return absl::OkStatus();
 }
 
-int ServerOptions::ResolvedWorkerThreads() const {
-  if (worker_threads > 0) return worker_threads;
+namespace {
+int CoresIfZero(int threads) {
+  if (threads > 0) return threads;
   const unsigned n = std::thread::hardware_concurrency();
   return n == 0 ? 1 : static_cast<int>(n);
 }
+}  // namespace
+
+int ServerOptions::ResolvedWorkerThreads() const { return CoresIfZero(worker_threads); }
+
+int ServerOptions::ResolvedValidationThreads() const { return CoresIfZero(validation_threads); }
 
 }  // namespace graspd::server

@@ -42,6 +42,9 @@ struct ServerOptions {
   /// a grasp); the rest carry no p_success and rank after them. 0 = every accepted grasp.
   int gp_max_scored = 0;
   int worker_threads = 0;                     ///< 0 = std::thread::hardware_concurrency()
+  /// Threads one ScoreGrasps validation (ScoreGraspsRequest.validation) spreads its shake
+  /// trials over, the worker's own included; 0 = one per core. The answer does not depend on it.
+  int validation_threads = 0;
   int queue_capacity = 64;                    ///< requests waiting for a worker, beyond that RESOURCE_EXHAUSTED
   std::int64_t max_receive_message_bytes = 128LL << 20;  ///< 128 MiB: a 1M-point cloud with normals and rgb fits
   double drain_timeout_s = 10.0;              ///< Shutdown waits this long for in-flight requests
@@ -61,6 +64,8 @@ struct ServerOptions {
   absl::Status Validate() const;
   /// worker_threads with 0 resolved to the machine's core count (at least 1).
   int ResolvedWorkerThreads() const;
+  /// validation_threads with 0 resolved the same way.
+  int ResolvedValidationThreads() const;
 };
 
 }  // namespace graspd::server

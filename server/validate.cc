@@ -338,6 +338,7 @@ absl::StatusOr<AnswerValidationOptions> CheckValidation(const grasp::v1::Validat
   out.shake.max_trials = std::max(trials, out.shake.max_trials);
   out.shake.seed = seed;
   out.shake.limits.max_cloud_points = static_cast<std::size_t>(options.limits.max_sim_cloud_points);
+  out.threads = options.ResolvedValidationThreads();
   return out;
 }
 

@@ -27,6 +27,13 @@ using ::testing::HasSubstr;
 
 constexpr int kTrials = 4;
 
+// The grasps of an answer, poses and scores, as bytes (for exact comparisons).
+std::string Serialized(const google::protobuf::RepeatedPtrField<grasp::v1::Grasp>& grasps) {
+  std::string out;
+  for (const auto& g : grasps) out += g.SerializeAsString();
+  return out;
+}
+
 class ValidationTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -274,6 +281,32 @@ TEST(ValidationSkippedTest, ACloudTheSimulatorRefusesIsReturnedInTaskOrderWithTh
     EXPECT_EQ(skipped.grasps(i).id(), plain.grasps(i).id());
     EXPECT_FALSE(skipped.grasps(i).scores().has_validated_success_rate());
   }
+}
+
+// The trials of one validation are spread over ServerOptions::validation_threads threads; the
+// answer is the same for any count (each trial is a pure function of its index).
+TEST(ValidationThreadsTest, TheAnswerDoesNotDependOnTheThreadCount) {
+  grasp::v1::ScoreGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(LoadCoreCloud("table_mug.pcd"));
+  request.set_max_grasps(4);
+  request.set_seed(8);
+  request.mutable_preprocessing()->set_remove_table_plane(true);
+  request.mutable_validation()->set_top_k(4);
+  request.mutable_validation()->set_num_trials(3);
+  std::vector<std::string> answers;
+  for (int threads : {1, 2, 5}) {
+    server::ServerOptions options = TestOptions();
+    options.validation_threads = threads;
+    TestServer t = TestServer::Start(options);
+    grasp::v1::ScoreGraspsResponse response;
+    auto context = Context();
+    ASSERT_TRUE(t.planner->ScoreGrasps(context.get(), request, &response).ok());
+    ASSERT_EQ(response.validation().grasps_validated(), 4) << threads;
+    for (const auto& g : response.grasps()) ASSERT_TRUE(g.scores().has_validated_success_rate()) << threads;
+    answers.push_back(Serialized(response.grasps()));
+  }
+  EXPECT_EQ(answers[1], answers[0]);
+  EXPECT_EQ(answers[2], answers[0]);
 }
 
 TEST(OrderByRateTest, MostHeldFirstAndTiesInTheGivenOrder) {

@@ -12,6 +12,7 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
   ServerOptions o;
   const absl::Status s = ApplyConfigJson(R"({
     "listen": "0.0.0.0:6000", "models_dir": "/models", "gp_max_scored": 20, "worker_threads": 3, "queue_capacity": 9,
+    "validation_threads": 5,
     "max_receive_message_bytes": 33554432, "drain_timeout_s": 4.5, "enable_reflection": false,
     "limits": {"max_points": 10, "max_candidates": 20, "max_grasps": 5},
     "defaults": {"num_candidates": 15, "max_grasps": 4, "voxel_size_m": 0.01, "min_collision_free": 7,
@@ -25,6 +26,8 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
   EXPECT_EQ(o.models_dir, "/models");
   EXPECT_EQ(o.gp_max_scored, 20);
   EXPECT_EQ(o.worker_threads, 3);
+  EXPECT_EQ(o.validation_threads, 5);
+  EXPECT_EQ(o.ResolvedValidationThreads(), 5);
   EXPECT_EQ(o.queue_capacity, 9);
   EXPECT_EQ(o.max_receive_message_bytes, 32 << 20);
   EXPECT_DOUBLE_EQ(o.drain_timeout_s, 4.5);
@@ -72,6 +75,8 @@ TEST(ServerOptionsTest, ValidateNamesTheOffendingField) {
   EXPECT_THAT(message([](ServerOptions* o) { o->listen = "127.0.0.1:99999"; }), HasSubstr("'127.0.0.1:99999'"));
   EXPECT_TRUE(message([](ServerOptions* o) { o->listen = "[::]:0"; }).empty());
   EXPECT_THAT(message([](ServerOptions* o) { o->queue_capacity = -1; }), HasSubstr("queue_capacity"));
+  EXPECT_THAT(message([](ServerOptions* o) { o->validation_threads = -1; }),
+              HasSubstr("validation_threads must be in [0, 1024], got -1"));
   EXPECT_THAT(message([](ServerOptions* o) { o->gp_max_scored = -2; }), HasSubstr("gp_max_scored must be >= 0, got -2"));
   EXPECT_THAT(message([](ServerOptions* o) { o->defaults.num_candidates = 6000; }),
               HasSubstr("defaults.num_candidates must be in [1, limits.max_candidates=5000], got 6000"));
