@@ -401,6 +401,9 @@ Json GraspRecord(const grasp::v1::Grasp& g, int rank, const grasp::v1::GraspShak
     j["grip_contact_depth_m"] = grip.contact_depth_m;
   }
   if (g.scores().has_p_success()) j["p_success"] = g.scores().p_success();
+  // A validated order's grasps: the held fraction on the cloud's reconstruction (the server's),
+  // next to "success_rate" on the true mesh.
+  if (g.scores().has_validated_success_rate()) j["validated_success_rate"] = g.scores().validated_success_rate();
   if (g.scores().has_kde_log_likelihood()) j["kde_log_likelihood"] = g.scores().kde_log_likelihood();
   if (shake != nullptr) {
     j["success_rate"] = shake->success_rate();

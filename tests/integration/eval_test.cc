@@ -258,9 +258,17 @@ TEST_F(EvalTest, AValidatedOrderReordersTheSameGraspsAndIsPairedWithItsBase) {
     for (const auto& [task, per_method] : cloud["tasks"].items()) {
       std::map<int, double> base, validated;
       for (const Json& g : per_method["task:combined"]) base[g["id"].get<int>()] = g["success_rate"].get<double>();
+      double previous = 1.0;
       for (const Json& g : per_method["task:combined+validated"]) {
         validated[g["id"].get<int>()] = g["success_rate"].get<double>();
+        // The server's rate on the reconstruction, most first (the validated order).
+        ASSERT_TRUE(g.contains("validated_success_rate")) << g.dump();
+        const double rate = g["validated_success_rate"].get<double>();
+        EXPECT_LE(rate, previous) << cloud["cloud"] << " " << task;
+        EXPECT_GE(rate, 0.0);
+        previous = rate;
       }
+      for (const Json& g : per_method["task:combined"]) EXPECT_FALSE(g.contains("validated_success_rate"));
       EXPECT_EQ(validated, base) << cloud["cloud"] << " " << task;
       answered += !base.empty();
     }
