@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   score->add_option("--validate", score_args.validate,
                     "shake-test the best K grasps on a reconstruction of the cloud and reorder them by how often they "
-                    "held (use with --remove-plane; ~35 ms per trial)")
+                    "held (use with --remove-plane; ~20 ms per trial on one core, 5 x 10 trials ~0.56 s on two)")
       ->check(CLI::NonNegativeNumber);
   score->add_option("--validate-trials", score_args.validate_trials, "with --validate: trials per grasp (0 = 10)")
       ->check(CLI::NonNegativeNumber);

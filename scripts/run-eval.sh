@@ -5,12 +5,16 @@
 #   2. graspd on models/zoo at $GRASPD_EVAL_ADDR (default 127.0.0.1:50061);
 #   3. graspctl eval -> bench/results/eval/{report.md, report.json, *.png}.
 # Usage: scripts/run-eval.sh [--small | --reduced] [DATA_DIR] [OUT_DIR]
-#   full  (default): 21 objects x 2 views, 100 k-NN splits, 10 GP splits, top 5, 10 trials,
-#                    orders kde, combined and combined+validated (ScoreGraspsRequest.validation
-#                    of the top 5, 10 trials each) (~45 min on 2 cores)
-#   --reduced:       the same data, 20 k-NN splits, 5 GP splits, 5 trials (~11 min;
-#                    bench/results/eval/)
+#   full  (default): 42 objects x 2 views (gen-data --objects 6, the set of
+#                    bench/results/eval-heldout42), 100 k-NN splits, 10 GP splits, top 5, 10
+#                    trials, orders kde, combined and combined+validated
+#                    (ScoreGraspsRequest.validation of the top 5, 10 trials each) (~90 min on 2 cores)
+#   --reduced:       21 objects x 2 views (--objects 3), 20 k-NN splits, 5 GP splits, 5 trials
+#                    (~11 min; bench/results/eval/)
 #   --small:         the CI configuration of tests/integration/eval_test.cc (~1 min)
+# GRASPD_EVAL_OBJECTS=N generates N objects per class instead (a new DATA_DIR only). Reports made
+# before 2026-12-22 (bench/results/eval-full) ran the full configuration on 3 objects per class:
+# GRASPD_EVAL_OBJECTS=3 scripts/run-eval.sh /tmp/heldout7d OUT reproduces them.
 # GRASPD_EVAL_BIN=DIR uses DIR/graspd and DIR/graspctl as they are (no build; default: build the
 # release preset and use build/bin).
 set -euo pipefail
@@ -19,7 +23,11 @@ small=0
 reduced=0
 if [ "${1:-}" = "--small" ]; then small=1; shift; fi
 if [ "${1:-}" = "--reduced" ]; then reduced=1; shift; fi
-data="${1:-${TMPDIR:-/tmp}/graspd-eval-data$([ $small = 1 ] && echo -small)}"
+objects=6
+suffix=42
+if [ $small = 1 ]; then suffix=-small; elif [ $reduced = 1 ]; then objects=3; suffix=21; fi
+objects="${GRASPD_EVAL_OBJECTS:-$objects}"
+data="${1:-${TMPDIR:-/tmp}/graspd-eval-data$suffix}"
 out="${2:-bench/results/eval$([ $small = 1 ] && echo -small)}"
 addr="${GRASPD_EVAL_ADDR:-127.0.0.1:50061}"
 bin="${GRASPD_EVAL_BIN:-}"
@@ -33,7 +41,7 @@ if [ ! -f "$data/manifest.json" ]; then
     $G gen-data --out "$data" --seed 99 --classes mug,glass,knife,bottle --objects 1 --views 1 --grasps 8 --trials 2 \
       --candidates 200 --quiet
   else
-    $G gen-data --out "$data" --seed 7 --objects 3 --views 2 --grasps 16 --trials 5 --quiet
+    $G gen-data --out "$data" --seed 7 --objects $objects --views 2 --grasps 16 --trials 5 --quiet
   fi
 fi
 log="$(mktemp "${TMPDIR:-/tmp}/graspd-eval.XXXXXX.log")"

@@ -278,4 +278,23 @@ void ToProto(const models::GraspExplanation& explanation, grasp::v1::GraspExplan
   }
 }
 
+std::optional<sim::CloudModel> CloudModelFromProto(grasp::v1::CloudModel model, sim::CloudModel when_unspecified) {
+  switch (model) {
+    case grasp::v1::CLOUD_MODEL_UNSPECIFIED: return when_unspecified;
+    case grasp::v1::CONVEX_HULL: return sim::CloudModel::kConvexHull;
+    case grasp::v1::CONVEX_PIECES: return sim::CloudModel::kConvexPieces;
+    case grasp::v1::VOXEL_SPHERES: return sim::CloudModel::kVoxelSpheres;
+    default: return std::nullopt;
+  }
+}
+
+grasp::v1::CloudModel ToProto(sim::CloudModel model) {
+  switch (model) {
+    case sim::CloudModel::kConvexHull: return grasp::v1::CONVEX_HULL;
+    case sim::CloudModel::kConvexPieces: return grasp::v1::CONVEX_PIECES;
+    case sim::CloudModel::kVoxelSpheres: return grasp::v1::VOXEL_SPHERES;
+  }
+  return grasp::v1::CLOUD_MODEL_UNSPECIFIED;
+}
+
 }  // namespace graspd::server

@@ -3,6 +3,7 @@
 // that see both the generated protobuf types and the core types. Functions taking proto input
 // assume it passed validate.h unless they return a status.
 
+#include <optional>
 #include <vector>
 
 #include <grpcpp/support/status.h>
@@ -13,6 +14,7 @@
 #include "grasp/v1/grasp_planner.pb.h"
 #include "server/model_registry.h"
 #include "server/validate.h"
+#include "sim/sim_object.h"
 
 namespace graspd::server {
 
@@ -52,5 +54,12 @@ void ToProto(const TaskInfo& info, grasp::v1::TaskInfo* out);
 void ToProto(const models::GraspExplanation& explanation, grasp::v1::GraspExplanation* out);
 void ScoresToProto(double geometric_score, const TaskScores* task_scores, grasp::v1::GraspScores* out);
 grasp::v1::CollisionStatus ToProto(grasp::RejectReason reason);
+
+// ---- simulation ----
+/// The reconstruction a request names; CLOUD_MODEL_UNSPECIFIED is `when_unspecified` (the
+/// callers differ: SimulateGrasp's cloud defaults to the hull, ScoreGrasps validation to convex
+/// pieces). nullopt for a number that is no grasp.v1.CloudModel value: callers name the field.
+std::optional<sim::CloudModel> CloudModelFromProto(grasp::v1::CloudModel model, sim::CloudModel when_unspecified);
+grasp::v1::CloudModel ToProto(sim::CloudModel model);
 
 }  // namespace graspd::server

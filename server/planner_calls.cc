@@ -168,15 +168,6 @@ absl::Status Explain(const TaskModel& model, const Eigen::MatrixXd& features, co
   return absl::OkStatus();
 }
 
-grasp::v1::CloudModel CloudModelToProto(sim::CloudModel model) {
-  switch (model) {
-    case sim::CloudModel::kConvexHull: return grasp::v1::CONVEX_HULL;
-    case sim::CloudModel::kConvexPieces: return grasp::v1::CONVEX_PIECES;
-    case sim::CloudModel::kVoxelSpheres: return grasp::v1::VOXEL_SPHERES;
-  }
-  return grasp::v1::CLOUD_MODEL_UNSPECIFIED;
-}
-
 // ScoreGraspsRequest.validation: shake-tests the grasps order[0..top_k) on the plan's prepared
 // cloud, reorders them by held fraction (server/answer_validation.h) and records each rate in
 // validated[grasp index] and the summary in the response. A reconstruction the simulator refuses
@@ -188,7 +179,7 @@ absl::Status Validate(const grasp::PlanResult& plan, const ValidatedScoreRequest
   const std::size_t k = std::min(order->size(), static_cast<std::size_t>(v.validation.top_k));
   grasp::v1::ValidationSummary* summary = response->mutable_validation();
   summary->set_trials_per_grasp(v.validation.shake.num_trials);
-  summary->set_cloud_model(CloudModelToProto(v.validation.cloud_model));
+  summary->set_cloud_model(ToProto(v.validation.cloud_model));
   if (k == 0 || !plan.prepared) {
     response->mutable_timings()->set_validation_ms(MsSince(start));
     return absl::OkStatus();

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "server/convert.h"
@@ -94,13 +95,9 @@ absl::StatusOr<sim::SimObject> DecodeObject(const grasp::v1::SimObject& o, const
       object.type = sim::ShapeType::kCloud;
       object.cloud.points.reserve(cloud->points.size());
       for (const Eigen::Vector3f& p : cloud->points) object.cloud.points.push_back(p.cast<double>());
-      switch (o.cloud_model()) {
-        case grasp::v1::CLOUD_MODEL_UNSPECIFIED:
-        case grasp::v1::CONVEX_HULL: object.cloud.model = sim::CloudModel::kConvexHull; break;
-        case grasp::v1::CONVEX_PIECES: object.cloud.model = sim::CloudModel::kConvexPieces; break;
-        case grasp::v1::VOXEL_SPHERES: object.cloud.model = sim::CloudModel::kVoxelSpheres; break;
-        default: return Invalid(absl::StrCat("object.cloud_model ", static_cast<int>(o.cloud_model()), " is unknown"));
-      }
+      const std::optional<sim::CloudModel> model = CloudModelFromProto(o.cloud_model(), sim::CloudModel::kConvexHull);
+      if (!model) return Invalid(absl::StrCat("object.cloud_model ", static_cast<int>(o.cloud_model()), " is unknown"));
+      object.cloud.model = *model;
       if (o.voxel_size_m() != 0) object.cloud.voxel_size_m = o.voxel_size_m();
       if (o.num_pieces() != 0) object.cloud.num_pieces = o.num_pieces();
       break;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -325,15 +326,12 @@ absl::StatusOr<AnswerValidationOptions> CheckValidation(const grasp::v1::Validat
                                                      work, " trials, over the server cap max_sim_trials ",
                                                      options.limits.max_sim_trials));
   }
-  switch (v.cloud_model()) {
-    case grasp::v1::CLOUD_MODEL_UNSPECIFIED:
-    case grasp::v1::CONVEX_PIECES: out.cloud_model = sim::CloudModel::kConvexPieces; break;
-    case grasp::v1::CONVEX_HULL: out.cloud_model = sim::CloudModel::kConvexHull; break;
-    case grasp::v1::VOXEL_SPHERES: out.cloud_model = sim::CloudModel::kVoxelSpheres; break;
-    default:
-      return absl::InvalidArgumentError(absl::StrCat("validation.cloud_model ", static_cast<int>(v.cloud_model()),
-                                                     " is not a grasp.v1.CloudModel value"));
+  const std::optional<sim::CloudModel> model = CloudModelFromProto(v.cloud_model(), sim::CloudModel::kConvexPieces);
+  if (!model) {
+    return absl::InvalidArgumentError(absl::StrCat("validation.cloud_model ", static_cast<int>(v.cloud_model()),
+                                                   " is not a grasp.v1.CloudModel value"));
   }
+  out.cloud_model = *model;
   out.shake.num_trials = trials;
   out.shake.max_trials = std::max(trials, out.shake.max_trials);
   out.shake.seed = seed;
