@@ -221,6 +221,7 @@ class EvalClient {
     request.set_num_candidates(candidates);
     request.set_seed(seed);
     request.mutable_preprocessing()->set_remove_table_plane(true);
+    if (plane_weak_quantile_ >= 0.0) request.mutable_preprocessing()->set_plane_weak_quantile(plane_weak_quantile_);
     if (world_table) {  // gen-data clouds are in the world frame, the table is z = 0
       request.mutable_scene()->mutable_table()->mutable_normal()->set_z(1.0);
     }
@@ -251,9 +252,11 @@ class EvalClient {
   }
 
   const ClientOptions& options() const { return options_; }
+  void set_plane_weak_quantile(double q) { plane_weak_quantile_ = q; }
 
  private:
   ClientOptions options_, sim_options_;
+  double plane_weak_quantile_ = -1.0;  // < 0: unset (the server's default)
   std::unique_ptr<grasp::v1::GraspPlanner::Stub> planner_;
   std::unique_ptr<grasp::v1::GripperSim::Stub> sim_;
 };
@@ -694,6 +697,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
                       {"validate_top", args.validate_top > 0 ? args.validate_top : args.top},
                       {"validate_trials", args.validate_trials},
                       {"success_threshold", data->success_threshold}};
+  if (args.plane_weak_quantile >= 0.0) report["config"]["plane_weak_quantile"] = args.plane_weak_quantile;
   // Held out by instance: no object seed of DIR may be among the training data's.
   Json held_out = {{"objects", data->objects.size()}, {"grasps", data->grasps.features.rows()}};
   if (!args.train_manifest.empty()) {
@@ -720,6 +724,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
   report["held_out"] = held_out;
 
   EvalClient client(options, args.sim_timeout_ms);
+  client.set_plane_weak_quantile(args.plane_weak_quantile);
   int code = kOk;
   Json served_models = Json::object();
   const std::vector<std::string> tasks = ServedTasks(client, args, &served_models, err, &code);
@@ -802,6 +807,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
       if (absl::StatusOr<grasp::PointCloud> raw = grasp::ReadCloudFile(view.cloud_path); raw.ok()) {
         grasp::PreprocessOptions preprocess;
         preprocess.remove_table_plane = true;
+        preprocess.plane_weak_quantile = std::max(0.0, args.plane_weak_quantile);
         preprocess.seed = seed;
         if (auto p = grasp::Preprocess(*raw, preprocess); p.ok()) {
           prepared = *std::move(p);

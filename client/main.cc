@@ -143,6 +143,9 @@ int main(int argc, char** argv) {
   gen_data->add_option("--threads", gen.threads, "threads for the shake tests")->capture_default_str()
       ->check(CLI::PositiveNumber);
   gen_data->add_option("--noise", gen.depth_noise_m, "depth noise sigma [m]")->capture_default_str();
+  gen_data->add_option("--plane-weak-quantile", gen.plane_weak_quantile,
+                       "table band of the request path: 0 = fixed, q > 0 = hysteresis (serve the models with the same)")
+      ->capture_default_str();
   gen_data->add_option("--success-threshold", gen.success_threshold, "success = success rate >= this")
       ->capture_default_str();
   bool gen_quiet = false;
@@ -218,6 +221,8 @@ int main(int argc, char** argv) {
                    "task-aware orders compared: kde, p, combined, each optionally +validated (the server reorders its "
                    "top grasps by shake tests on the cloud's reconstruction), comma-separated")
       ->capture_default_str();
+  eval->add_option("--plane-weak-quantile", ev.plane_weak_quantile,
+                   "table band of every ScoreGrasps request: 0 = fixed, q > 0 = hysteresis (unset = the server's default)");
   eval->add_option("--validate-trials", ev.validate_trials, "trials per grasp of a +validated order's server-side shake test")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

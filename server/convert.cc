@@ -209,7 +209,11 @@ void ToProto(const grasp::PreprocessStats& stats, double voxel_size_m, std::size
   out->set_outside_workspace_removed(stats.outside_workspace_removed);
   out->set_plane_removed(stats.plane_removed);
   out->set_points_used(stats.after_downsample);
-  if (stats.table_plane) ToProto(*stats.table_plane, out->mutable_removed_plane());
+  if (stats.table_plane) {
+    ToProto(*stats.table_plane, out->mutable_removed_plane());
+    out->set_plane_band_kept(stats.plane_band_grown);
+    out->set_plane_weak_threshold_m(stats.plane_weak_threshold_m);
+  }
   out->set_voxel_size_m(voxel_size_m);
 }
 

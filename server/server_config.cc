@@ -84,7 +84,7 @@ absl::Status Apply(const json& root, ServerOptions* o) {
   if (auto it = root.find("defaults"); it != root.end()) {
     if (absl::Status s = CheckKeys(*it, "defaults",
                                    {"num_candidates", "max_grasps", "voxel_size_m", "min_collision_free",
-                                    "max_synthesis_rounds"});
+                                    "max_synthesis_rounds", "plane_weak_quantile"});
         !s.ok()) {
       return s;
     }
@@ -93,6 +93,7 @@ absl::Status Apply(const json& root, ServerOptions* o) {
     Read(*it, "max_synthesis_rounds", &o->defaults.max_synthesis_rounds);
     Read(*it, "max_grasps", &o->defaults.max_grasps);
     Read(*it, "voxel_size_m", &o->defaults.voxel_size_m);
+    Read(*it, "plane_weak_quantile", &o->defaults.plane_weak_quantile);
   }
   if (auto it = root.find("log"); it != root.end()) {
     if (absl::Status s = CheckKeys(*it, "log", {"format", "level"}); !s.ok()) return s;

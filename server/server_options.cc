@@ -67,6 +67,10 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("defaults.voxel_size_m must be in [0, 1] m, got ", defaults.voxel_size_m));
   }
+  if (!(defaults.plane_weak_quantile >= 0.0 && defaults.plane_weak_quantile < 0.5)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("defaults.plane_weak_quantile must be in [0, 0.5), got ", defaults.plane_weak_quantile));
+  }
   std::set<std::string> names;
   for (const grasp::GripperSpec& g : grippers) {
     if (g.name.empty()) return absl::InvalidArgumentError("every gripper needs a non-empty name");

@@ -176,6 +176,9 @@ absl::Status DatasetOptions::Validate() const {
   if (!(success_threshold > 0 && success_threshold <= 1)) {
     return absl::InvalidArgumentError(absl::StrCat("success_threshold must be in (0, 1], got ", success_threshold));
   }
+  if (!(plane_weak_quantile >= 0.0 && plane_weak_quantile < 0.5)) {
+    return absl::InvalidArgumentError(absl::StrCat("plane_weak_quantile must be in [0, 0.5), got ", plane_weak_quantile));
+  }
   if (!(depth_noise_m >= 0 && depth_noise_m < 0.05)) {
     return absl::InvalidArgumentError(absl::StrCat("depth_noise_m must be in [0, 0.05) m, got ", depth_noise_m));
   }
@@ -254,6 +257,7 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
         // The request path graspd runs for a client that asks for table removal.
         grasp::PlanOptions plan_options;
         plan_options.preprocess.remove_table_plane = true;
+        plan_options.preprocess.plane_weak_quantile = options.plane_weak_quantile;
         plan_options.preprocess.seed = ukey(kPlan);
         plan_options.synthesis.seed = ukey(kPlan);
         plan_options.features.seed = ukey(kPlan);
@@ -429,6 +433,7 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
   // Only when there are any, so that the manifests of earlier data sets (models/zoo's
   // DATA_MANIFEST.json) regenerate unchanged.
   if (summary.views_skipped > 0) manifest["counts"]["views_skipped"] = summary.views_skipped;
+  if (options.plane_weak_quantile > 0.0) manifest["options"]["plane_weak_quantile"] = options.plane_weak_quantile;
   std::ofstream out(dir / "manifest.json");
   out << manifest.dump(2) << "\n";
   out.close();

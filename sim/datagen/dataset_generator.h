@@ -58,6 +58,11 @@ struct DatasetOptions {
   int shake_trials = 10;           ///< trials per grasp (paper 003: ten)
   double success_threshold = 0.5;  ///< success = success_rate >= threshold
   double depth_noise_m = 0.001;    ///< axial depth noise sigma of the camera
+  /// grasp::PreprocessOptions::plane_weak_quantile of the request path the candidates are
+  /// synthesized on: 0 = the fixed table band (models/zoo's data), > 0 = the hysteresis band.
+  /// Models trained on such data should be served with the same value
+  /// (PreprocessingOptions.plane_weak_quantile / graspd defaults.plane_weak_quantile).
+  double plane_weak_quantile = 0.0;
   CameraIntrinsics intrinsics;     ///< 320 x 240 Kinect-like by default
   ViewSphere views;                ///< viewpoints (distance, elevation) around the object
   grasp::GripperSpec gripper;

@@ -456,6 +456,63 @@ TEST_F(ScoreGraspsTest, RemovedPlaneAsTableKeepsTheGripperAboveIt) {
   EXPECT_THAT(bad.error_message(), HasSubstr("use_removed_plane_as_table"));
 }
 
+// A flat box (60 x 20 x 12 mm, like the procedural pens and knives) on a table with 1 mm depth
+// noise. The fixed band (the default) keeps only what lies 10 mm above the plane; with
+// plane_weak_quantile the box's sides come back, the summary says how many points the band kept
+// and at what threshold, and a server whose default is the same value answers the same. Values
+// outside [0, 0.5) are refused, naming the value.
+TEST_F(ScoreGraspsTest, PlaneWeakQuantileKeepsAFlatObjectsSides) {
+  grasp::testutil::SurfaceOptions table_o;
+  table_o.num_points = 20000;
+  table_o.seed = 4;
+  table_o.noise_stddev_m = 0.001;
+  grasp::PointCloud scene = grasp::testutil::SamplePlanePatch(0.5, table_o);
+  grasp::testutil::SurfaceOptions box_o;
+  box_o.num_points = 3000;
+  box_o.seed = 5;
+  box_o.noise_stddev_m = 0.001;
+  box_o.X_CO = Eigen::Translation3d(0, 0, 0.006);
+  grasp::testutil::AppendCloud(grasp::testutil::SampleBox({0.06, 0.02, 0.012}, box_o), &scene);
+  scene.viewpoint = {0.3f, 0.1f, 0.5f};
+  grasp::v1::ScoreGraspsRequest request;
+  *request.mutable_cloud() = PackedCloud(scene);
+  request.set_seed(3);
+  request.set_max_grasps(5);
+  request.mutable_preprocessing()->set_remove_table_plane(true);
+  const grasp::v1::ScoreGraspsResponse fixed = Score(request);
+  EXPECT_EQ(fixed.preprocess().plane_band_kept(), 0u);
+  EXPECT_DOUBLE_EQ(fixed.preprocess().plane_weak_threshold_m(), 0.01);
+
+  request.mutable_preprocessing()->set_plane_weak_quantile(0.001);
+  const grasp::v1::ScoreGraspsResponse band = Score(request);
+  EXPECT_GT(band.preprocess().plane_band_kept(), 100u);
+  EXPECT_GT(band.preprocess().plane_weak_threshold_m(), 0.002);
+  EXPECT_LT(band.preprocess().plane_weak_threshold_m(), 0.004);
+  EXPECT_GT(band.preprocess().points_used(), 2 * fixed.preprocess().points_used())
+      << band.preprocess().points_used() << " vs " << fixed.preprocess().points_used();
+
+  server::ServerOptions options = TestOptions();
+  options.defaults.plane_weak_quantile = 0.001;
+  TestServer by_default = TestServer::Start(options);
+  grasp::v1::ScoreGraspsRequest unset = request;
+  unset.mutable_preprocessing()->clear_plane_weak_quantile();
+  grasp::v1::ScoreGraspsResponse served;
+  auto context = Context();
+  ASSERT_TRUE(by_default.planner->ScoreGrasps(context.get(), unset, &served).ok());
+  EXPECT_EQ(served.preprocess().plane_band_kept(), band.preprocess().plane_band_kept());
+  EXPECT_EQ(served.preprocess().points_used(), band.preprocess().points_used());
+  EXPECT_EQ(WithoutTimings(served), WithoutTimings(band));
+
+  for (double bad : {0.5, -0.1, std::nan("")}) {
+    request.mutable_preprocessing()->set_plane_weak_quantile(bad);
+    grasp::v1::ScoreGraspsResponse ignored;
+    auto c = Context();
+    const grpc::Status s = server_->planner->ScoreGrasps(c.get(), request, &ignored);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << bad;
+    EXPECT_THAT(s.error_message(), HasSubstr(absl::StrCat("preprocessing.plane_weak_quantile must be in [0, 0.5), got ", bad)));
+  }
+}
+
 // A pen-like rod lying on the client's table: most levelled candidates repeat one another
 // (grasp/synthesis/duplicates.h). The answer holds no two duplicates, and the count says how
 // many were dropped.

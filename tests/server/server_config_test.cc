@@ -16,7 +16,7 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
     "max_receive_message_bytes": 33554432, "drain_timeout_s": 4.5, "enable_reflection": false,
     "limits": {"max_points": 10, "max_candidates": 20, "max_grasps": 5},
     "defaults": {"num_candidates": 15, "max_grasps": 4, "voxel_size_m": 0.01, "min_collision_free": 7,
-                 "max_synthesis_rounds": 2},
+                 "max_synthesis_rounds": 2, "plane_weak_quantile": 0.001},
     "log": {"format": "json", "level": "debug"},
     "default_gripper": "big",
     "grippers": [{"name": "big", "max_width_m": 0.2}, {"name": "parallel_jaw_85", "finger_length_m": 0.05}]
@@ -40,6 +40,7 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
   EXPECT_DOUBLE_EQ(o.defaults.voxel_size_m, 0.01);
   EXPECT_EQ(o.defaults.min_collision_free, 7);
   EXPECT_EQ(o.defaults.max_synthesis_rounds, 2);
+  EXPECT_DOUBLE_EQ(o.defaults.plane_weak_quantile, 0.001);
   EXPECT_EQ(o.log_format, "json");
   EXPECT_EQ(o.log_level, "debug");
   ASSERT_EQ(o.grippers.size(), 2u);  // the built-in one was replaced, "big" added
@@ -77,6 +78,8 @@ TEST(ServerOptionsTest, ValidateNamesTheOffendingField) {
   EXPECT_THAT(message([](ServerOptions* o) { o->queue_capacity = -1; }), HasSubstr("queue_capacity"));
   EXPECT_THAT(message([](ServerOptions* o) { o->validation_threads = -1; }),
               HasSubstr("validation_threads must be in [0, 1024], got -1"));
+  EXPECT_THAT(message([](ServerOptions* o) { o->defaults.plane_weak_quantile = 0.5; }),
+              HasSubstr("defaults.plane_weak_quantile must be in [0, 0.5), got 0.5"));
   EXPECT_THAT(message([](ServerOptions* o) { o->gp_max_scored = -2; }), HasSubstr("gp_max_scored must be >= 0, got -2"));
   EXPECT_THAT(message([](ServerOptions* o) { o->defaults.num_candidates = 6000; }),
               HasSubstr("defaults.num_candidates must be in [1, limits.max_candidates=5000], got 6000"));
