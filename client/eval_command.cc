@@ -807,7 +807,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
       if (absl::StatusOr<grasp::PointCloud> raw = grasp::ReadCloudFile(view.cloud_path); raw.ok()) {
         grasp::PreprocessOptions preprocess;
         preprocess.remove_table_plane = true;
-        preprocess.plane_weak_quantile = std::max(0.0, args.plane_weak_quantile);
+        if (args.plane_weak_quantile >= 0.0) preprocess.plane_weak_quantile = args.plane_weak_quantile;
         preprocess.seed = seed;
         if (auto p = grasp::Preprocess(*raw, preprocess); p.ok()) {
           prepared = *std::move(p);

@@ -64,7 +64,8 @@ struct EvalArgs {
   std::string models_dir;
   /// >= 0: every ScoreGrasps request sets PreprocessingOptions.plane_weak_quantile (0 = the fixed
   /// table band, > 0 = the hysteresis band), and so does the local preparation of the clouds for
-  /// the occluded fractions. < 0 = unset: the server's default (and the fixed band locally).
+  /// the occluded fractions. < 0 = unset: the server's default (and grasp::kDefaultPlaneWeakQuantile
+  /// locally).
   double plane_weak_quantile = -1.0;
   std::int64_t sim_timeout_ms = 600'000;
   bool quiet = false;

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the shipped task models in models/zoo/ from seeds, bit for bit on the same build:
-#   1. graspctl gen-data (procedural objects, virtual camera, teacher labels, ODE shake tests);
+#   1. graspctl gen-data (procedural objects, virtual camera, teacher labels, ODE shake tests;
+#      the request path with the default hysteresis table band, --plane-weak-quantile 0.001);
 #   2. graspctl train for each task with data (fixed seed and created time), --group object_index:
 #      the LMNN shrinkage and the GP inputs chosen by object-grouped cross-validation
 #      (models/task/trainer.h step 5); every task's GP on all labelled grasps (--gp-csv

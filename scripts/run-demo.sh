@@ -24,8 +24,9 @@ echo "== graspd (pid $pid) serving on $addr; log: $log"
 echo "== graspctl tasks"
 ./build/bin/graspctl --target "$addr" tasks
 # A task-aware answer when the shipped models are loaded: handover on the bundled mug-on-a-table
-# cloud (else the first serving task; else task-agnostic). Not pouring: the shipped pouring
-# model's filter rejects every candidate on this real mug (bench/README.md, "Levelling").
+# cloud (else the first serving task; else task-agnostic). Not pouring: since the zoo was
+# retrained on the hysteresis table band (2026-12-22) its filter accepts grasps on this real mug
+# again, but only 4 of 500 at seed 1, each at the threshold vote 0.60.
 names="$(./build/bin/graspctl --target "$addr" tasks --names 2>/dev/null || true)"
 task=""
 if echo "$names" | grep -qx handover; then task=handover; else task="$(echo "$names" | head -n1)"; fi

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "grasp/cloud/prepared_cloud.h"
 #include "grasp/types.h"
 
 namespace graspd::server {
@@ -28,9 +29,9 @@ struct RequestDefaults {
   std::int32_t max_grasps = 10;
   double voxel_size_m = 0.003;
   /// PreprocessingOptions.plane_weak_quantile when a request leaves it unset: 0 = the fixed
-  /// table band (the shipped models were trained with it), q in (0, 0.5) = the hysteresis band
-  /// (grasp/cloud/table_band.h).
-  double plane_weak_quantile = 0.0;
+  /// table band, q in (0, 0.5) = the hysteresis band (grasp/cloud/table_band.h; the shipped
+  /// models were trained with the default).
+  double plane_weak_quantile = grasp::kDefaultPlaneWeakQuantile;
   /// A cloud on which fewer than min_collision_free candidates survive the collision check gets
   /// further rounds of num_candidates (grasp::PlanOptions), up to max_synthesis_rounds in all
   /// and never more than RequestLimits::max_candidates planes. 0 / 1 = one round.

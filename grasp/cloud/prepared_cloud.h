@@ -12,15 +12,21 @@
 
 namespace grasp {
 
+/// The table band graspd, gen-data and the shipped models use (PreprocessOptions::
+/// plane_weak_quantile): the hysteresis band. Measured on 42 held-out objects with the zoo
+/// retrained on it (bench/README "The hysteresis table band, shipped"): top-1 satisfaction
+/// +7.6 pp, held and satisfied +9.1 pp over the fixed band.
+inline constexpr double kDefaultPlaneWeakQuantile = 0.001;
+
 struct PreprocessOptions {
   Workspace workspace;                    ///< crop box in C (disabled by default)
   bool remove_table_plane = false;        ///< RANSAC plane removal (largest plane)
   double plane_distance_threshold_m = 0.01;  ///< RANSAC inlier distance; points up to it are table
   /// > 0: hysteresis band (grasp/cloud/table_band.h): points in (w, threshold] are kept when they
   /// connect to a point above the threshold through steps of <= plane_grow_radius_m, with w from
-  /// this quantile of the points below the plane (e.g. 0.001). 0 = the fixed band (default; the
-  /// shipped models were trained with it).
-  double plane_weak_quantile = 0.0;
+  /// this quantile of the points below the plane. 0 = the fixed band (every point within the
+  /// threshold is table; models/zoo was trained with it until 2026-12-22).
+  double plane_weak_quantile = kDefaultPlaneWeakQuantile;
   double plane_grow_radius_m = 0.006;
   int plane_max_iterations = 200;
   double voxel_size_m = 0.003;            ///< voxel-grid leaf size; <= 0 disables downsampling

@@ -1,13 +1,14 @@
 #pragma once
 // Which points above a fitted table plane preprocessing keeps (Preprocess step 3).
 //
-// Fixed band (PreprocessOptions::plane_weak_quantile = 0, the default): keep d > threshold, with
+// Fixed band (PreprocessOptions::plane_weak_quantile = 0): keep d > threshold, with
 // d the signed distance to the plane (positive on the viewpoint's side) and threshold the RANSAC
 // inlier distance (plane_distance_threshold_m, 10 mm). A flat object lying on the table (a pen
 // 11 mm tall, a knife 11-16 mm) lies mostly inside that band: on rendered clouds with 1 mm depth
 // noise it kept 9-70 % of such objects' points (bench/README.md "Not done: the table-plane band").
 //
-// Hysteresis band (plane_weak_quantile = q > 0), as in Canny's edge thresholds:
+// Hysteresis band (plane_weak_quantile = q > 0; the default, kDefaultPlaneWeakQuantile = 0.001),
+// as in Canny's edge thresholds:
 //   seeds  = points with d > threshold                                (surely not table)
 //   weak   = points with w < d <= threshold,  w = clamp(-Q_q(d | -threshold <= d < 0), floor, threshold)
 //            (Q_q = the q-quantile: only the table lies below its own plane, so the spread of

@@ -433,7 +433,7 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
   // Only when there are any, so that the manifests of earlier data sets (models/zoo's
   // DATA_MANIFEST.json) regenerate unchanged.
   if (summary.views_skipped > 0) manifest["counts"]["views_skipped"] = summary.views_skipped;
-  if (options.plane_weak_quantile > 0.0) manifest["options"]["plane_weak_quantile"] = options.plane_weak_quantile;
+  manifest["options"]["plane_weak_quantile"] = options.plane_weak_quantile;
   std::ofstream out(dir / "manifest.json");
   out << manifest.dump(2) << "\n";
   out.close();

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "grasp/cloud/prepared_cloud.h"
 #include "grasp/types.h"
 #include "sim/camera/depth_camera.h"
 #include "sim/objects/part_label.h"
@@ -59,10 +60,10 @@ struct DatasetOptions {
   double success_threshold = 0.5;  ///< success = success_rate >= threshold
   double depth_noise_m = 0.001;    ///< axial depth noise sigma of the camera
   /// grasp::PreprocessOptions::plane_weak_quantile of the request path the candidates are
-  /// synthesized on: 0 = the fixed table band (models/zoo's data), > 0 = the hysteresis band.
-  /// Models trained on such data should be served with the same value
+  /// synthesized on: 0 = the fixed table band, > 0 = the hysteresis band (the default, as
+  /// models/zoo's data). Models trained on such data should be served with the same value
   /// (PreprocessingOptions.plane_weak_quantile / graspd defaults.plane_weak_quantile).
-  double plane_weak_quantile = 0.0;
+  double plane_weak_quantile = grasp::kDefaultPlaneWeakQuantile;
   CameraIntrinsics intrinsics;     ///< 320 x 240 Kinect-like by default
   ViewSphere views;                ///< viewpoints (distance, elevation) around the object
   grasp::GripperSpec gripper;

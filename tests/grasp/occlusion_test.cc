@@ -229,9 +229,11 @@ TEST(OcclusionPlanTest, RealMugKeepsASubsetWithNoGraspFromBehind) {
   for (const PlannedGrasp& g : with->grasps) EXPECT_TRUE(kept.count(g.grasp.id)) << "grasp " << g.grasp.id;
   EXPECT_LT(with->grasps.size(), without->grasps.size());
   EXPECT_GT(with->grasps.size(), 0u);
-  // Rejections are reported as cloud collisions; the counts still add up.
-  EXPECT_EQ(with->rejected_cloud_collision - without->rejected_cloud_collision,
-            without->grasps.size() - with->grasps.size());
+  // Rejections are reported as cloud collisions; the counts still add up. A grasp the rule
+  // rejects can leave a candidate that repeated it (grasp/synthesis/duplicates.h) in the answer.
+  EXPECT_EQ(with->rejected_cloud_collision + with->rejected_duplicate + with->grasps.size(),
+            without->rejected_cloud_collision + without->rejected_duplicate + without->grasps.size());
+  EXPECT_GT(with->rejected_cloud_collision, without->rejected_cloud_collision);
   const Eigen::Vector3d viewpoint = cloud->viewpoint.cast<double>();
   EXPECT_GT(FromBehind(*without, viewpoint), 0.0);
   EXPECT_EQ(FromBehind(*with, viewpoint), 0.0);

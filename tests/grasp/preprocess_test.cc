@@ -287,6 +287,7 @@ TEST(PreprocessTest, HysteresisBandKeepsAFlatObjectOnANoisyTable) {
   scene.viewpoint = {0.3f, 0.1f, 0.5f};
   PreprocessOptions fixed;
   fixed.remove_table_plane = true;
+  fixed.plane_weak_quantile = 0.0;
   fixed.voxel_size_m = 0.0;
   fixed.seed = 3;
   PreprocessOptions hyst = fixed;
@@ -331,8 +332,10 @@ TEST(PreprocessTest, HysteresisBandStillRemovesTheRealTable) {
   ASSERT_TRUE(scene.ok()) << scene.status();
   PreprocessOptions o;
   o.remove_table_plane = true;
+  o.plane_weak_quantile = 0.0;
   PreprocessOptions h = o;
   h.plane_weak_quantile = 0.001;
+  EXPECT_EQ(PreprocessOptions{}.plane_weak_quantile, h.plane_weak_quantile);  // the default
   const auto fixed = Preprocess(*scene, o);
   const auto r = Preprocess(*scene, h);
   ASSERT_TRUE(fixed.ok() && r.ok());
@@ -348,11 +351,13 @@ TEST(PreprocessTest, HysteresisBandStillRemovesTheRealTable) {
   EXPECT_GE((*r)->cloud.size(), (*fixed)->cloud.size());
 }
 
+// The fixed band (plane_weak_quantile = 0): every kept point lies above the inlier distance.
 TEST(PreprocessTest, RemovesTableFromTableMugScene) {
   const auto scene = ReadCloudFile(std::string(GRASPD_TEST_DATA_DIR) + "/table_mug.pcd");
   ASSERT_TRUE(scene.ok()) << scene.status();
   PreprocessOptions o;
   o.remove_table_plane = true;
+  o.plane_weak_quantile = 0.0;
   const auto r = Preprocess(*scene, o);
   ASSERT_TRUE(r.ok()) << r.status();
   const PreprocessStats& s = (*r)->stats;

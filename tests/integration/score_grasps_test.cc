@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "client/cloud_convert.h"
+#include "grasp/cloud/prepared_cloud.h"
 #include "grasp/features/feature_extractor.h"
 #include "grasp/gripper.h"
 #include "grasp/metrics/quality_metrics.h"
@@ -457,10 +458,10 @@ TEST_F(ScoreGraspsTest, RemovedPlaneAsTableKeepsTheGripperAboveIt) {
 }
 
 // A flat box (60 x 20 x 12 mm, like the procedural pens and knives) on a table with 1 mm depth
-// noise. The fixed band (the default) keeps only what lies 10 mm above the plane; with
-// plane_weak_quantile the box's sides come back, the summary says how many points the band kept
-// and at what threshold, and a server whose default is the same value answers the same. Values
-// outside [0, 0.5) are refused, naming the value.
+// noise. The fixed band (plane_weak_quantile 0) keeps only what lies 10 mm above the plane; with
+// the default hysteresis band the box's sides come back, and the summary says how many points
+// the band kept and at what threshold. An unset field is the server's default: a server whose
+// default is 0 answers as the fixed band. Values outside [0, 0.5) are refused, naming the value.
 TEST_F(ScoreGraspsTest, PlaneWeakQuantileKeepsAFlatObjectsSides) {
   grasp::testutil::SurfaceOptions table_o;
   table_o.num_points = 20000;
@@ -479,29 +480,31 @@ TEST_F(ScoreGraspsTest, PlaneWeakQuantileKeepsAFlatObjectsSides) {
   request.set_seed(3);
   request.set_max_grasps(5);
   request.mutable_preprocessing()->set_remove_table_plane(true);
+  request.mutable_preprocessing()->set_plane_weak_quantile(0.0);
   const grasp::v1::ScoreGraspsResponse fixed = Score(request);
   EXPECT_EQ(fixed.preprocess().plane_band_kept(), 0u);
   EXPECT_DOUBLE_EQ(fixed.preprocess().plane_weak_threshold_m(), 0.01);
 
-  request.mutable_preprocessing()->set_plane_weak_quantile(0.001);
-  const grasp::v1::ScoreGraspsResponse band = Score(request);
+  grasp::v1::ScoreGraspsRequest unset = request;
+  unset.mutable_preprocessing()->clear_plane_weak_quantile();
+  const grasp::v1::ScoreGraspsResponse band = Score(unset);
   EXPECT_GT(band.preprocess().plane_band_kept(), 100u);
   EXPECT_GT(band.preprocess().plane_weak_threshold_m(), 0.002);
   EXPECT_LT(band.preprocess().plane_weak_threshold_m(), 0.004);
   EXPECT_GT(band.preprocess().points_used(), 2 * fixed.preprocess().points_used())
       << band.preprocess().points_used() << " vs " << fixed.preprocess().points_used();
 
+  request.mutable_preprocessing()->set_plane_weak_quantile(grasp::kDefaultPlaneWeakQuantile);
+  EXPECT_EQ(WithoutTimings(Score(request)), WithoutTimings(band));
+
   server::ServerOptions options = TestOptions();
-  options.defaults.plane_weak_quantile = 0.001;
-  TestServer by_default = TestServer::Start(options);
-  grasp::v1::ScoreGraspsRequest unset = request;
-  unset.mutable_preprocessing()->clear_plane_weak_quantile();
+  options.defaults.plane_weak_quantile = 0.0;
+  TestServer fixed_by_default = TestServer::Start(options);
   grasp::v1::ScoreGraspsResponse served;
   auto context = Context();
-  ASSERT_TRUE(by_default.planner->ScoreGrasps(context.get(), unset, &served).ok());
-  EXPECT_EQ(served.preprocess().plane_band_kept(), band.preprocess().plane_band_kept());
-  EXPECT_EQ(served.preprocess().points_used(), band.preprocess().points_used());
-  EXPECT_EQ(WithoutTimings(served), WithoutTimings(band));
+  ASSERT_TRUE(fixed_by_default.planner->ScoreGrasps(context.get(), unset, &served).ok());
+  EXPECT_EQ(served.preprocess().plane_band_kept(), 0u);
+  EXPECT_EQ(WithoutTimings(served), WithoutTimings(fixed));
 
   for (double bad : {0.5, -0.1, std::nan("")}) {
     request.mutable_preprocessing()->set_plane_weak_quantile(bad);
