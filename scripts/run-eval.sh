@@ -8,7 +8,8 @@
 #   full  (default): 42 objects x 2 views (gen-data --objects 6, the set of
 #                    bench/results/eval-heldout42), 100 k-NN splits, 10 GP splits, top 5, 10
 #                    trials, orders kde, combined and combined+validated
-#                    (ScoreGraspsRequest.validation of the top 5, 10 trials each) (~90 min on 2 cores)
+#                    (ScoreGraspsRequest.validation of the top 5, 10 trials each) (~70 min on 2 cores:
+#                    the 100 k-NN splits take 48 of them)
 #   --reduced:       21 objects x 2 views (--objects 3), 20 k-NN splits, 5 GP splits, 5 trials
 #                    (~11 min; bench/results/eval/)
 #   --small:         the CI configuration of tests/integration/eval_test.cc (~1 min)
