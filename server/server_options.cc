@@ -6,6 +6,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "grasp/cloud/table_band.h"
 #include "grasp/gripper.h"
 
 namespace graspd::server {
@@ -67,9 +68,9 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("defaults.voxel_size_m must be in [0, 1] m, got ", defaults.voxel_size_m));
   }
-  if (!(defaults.plane_weak_quantile >= 0.0 && defaults.plane_weak_quantile < 0.5)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("defaults.plane_weak_quantile must be in [0, 0.5), got ", defaults.plane_weak_quantile));
+  if (absl::Status s = grasp::ValidatePlaneWeakQuantile(defaults.plane_weak_quantile, "defaults.plane_weak_quantile");
+      !s.ok()) {
+    return s;
   }
   std::set<std::string> names;
   for (const grasp::GripperSpec& g : grippers) {

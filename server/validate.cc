@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "absl/strings/str_cat.h"
+#include "grasp/cloud/table_band.h"
 #include "absl/strings/str_join.h"
 #include "grasp/gripper.h"
 #include "server/convert.h"
@@ -258,9 +259,7 @@ absl::Status CheckPreprocessing(const grasp::v1::PreprocessingOptions& p, const 
     out->plane_distance_threshold_m = t;
   }
   const double q = p.has_plane_weak_quantile() ? p.plane_weak_quantile() : options.defaults.plane_weak_quantile;
-  if (!(q >= 0.0 && q < 0.5)) {  // also false for NaN
-    return absl::InvalidArgumentError(absl::StrCat("preprocessing.plane_weak_quantile must be in [0, 0.5), got ", q));
-  }
+  if (absl::Status s = grasp::ValidatePlaneWeakQuantile(q, "preprocessing.plane_weak_quantile"); !s.ok()) return s;
   out->plane_weak_quantile = q;
   return absl::OkStatus();
 }

@@ -54,9 +54,8 @@ absl::Status ValidateOptions(const PreprocessOptions& o) {
       return absl::InvalidArgumentError(absl::StrCat("preprocess.plane_distance_threshold_m must be > 0, got ",
                                                      o.plane_distance_threshold_m));
     }
-    if (!(o.plane_weak_quantile >= 0.0 && o.plane_weak_quantile < 0.5)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("preprocess.plane_weak_quantile must be in [0, 0.5), got ", o.plane_weak_quantile));
+    if (absl::Status s = ValidatePlaneWeakQuantile(o.plane_weak_quantile, "preprocess.plane_weak_quantile"); !s.ok()) {
+      return s;
     }
     if (o.plane_weak_quantile > 0.0 && !(o.plane_grow_radius_m > 0.0 && o.plane_grow_radius_m <= 0.1)) {
       return absl::InvalidArgumentError(

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <unordered_map>
 
+#include "absl/strings/str_cat.h"
+
 namespace grasp {
 namespace {
 
@@ -91,6 +93,11 @@ TableBand SelectAboveTable(const std::vector<Eigen::Vector3f>& points, const std
   }
   out.weak_dropped = weak - out.grown;
   return out;
+}
+
+absl::Status ValidatePlaneWeakQuantile(double q, absl::string_view field) {
+  if (q >= 0.0 && q < 0.5) return absl::OkStatus();  // false for NaN
+  return absl::InvalidArgumentError(absl::StrCat(field, " must be in [0, 0.5), got ", q));
 }
 
 }  // namespace grasp

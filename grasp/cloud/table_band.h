@@ -24,6 +24,9 @@
 
 #include <Eigen/Core>
 
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+
 namespace grasp {
 
 struct TableBandOptions {
@@ -39,6 +42,11 @@ struct TableBand {
   std::size_t grown = 0;           ///< weak points kept (connected to a seed)
   std::size_t weak_dropped = 0;    ///< weak points not connected to any seed
 };
+
+/// The range every entry point checks for a band quantile (request, server default, gen-data,
+/// Preprocess): OK for q in [0, 0.5); else INVALID_ARGUMENT "<field> must be in [0, 0.5), got q"
+/// (NaN included). At q >= 0.5 the weak threshold would be the median of the table's noise.
+absl::Status ValidatePlaneWeakQuantile(double q, absl::string_view field);
 
 /// `points` and `distance` (signed, to the plane) have one entry per point. Deterministic.
 TableBand SelectAboveTable(const std::vector<Eigen::Vector3f>& points, const std::vector<double>& distance,

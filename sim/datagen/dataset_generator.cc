@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "grasp/cloud/table_band.h"
 #include "grasp/features/feature_extractor.h"
 #include "grasp/gripper.h"
 #include "grasp/io/cloud_io.h"
@@ -176,9 +177,7 @@ absl::Status DatasetOptions::Validate() const {
   if (!(success_threshold > 0 && success_threshold <= 1)) {
     return absl::InvalidArgumentError(absl::StrCat("success_threshold must be in (0, 1], got ", success_threshold));
   }
-  if (!(plane_weak_quantile >= 0.0 && plane_weak_quantile < 0.5)) {
-    return absl::InvalidArgumentError(absl::StrCat("plane_weak_quantile must be in [0, 0.5), got ", plane_weak_quantile));
-  }
+  if (absl::Status s = grasp::ValidatePlaneWeakQuantile(plane_weak_quantile, "plane_weak_quantile"); !s.ok()) return s;
   if (!(depth_noise_m >= 0 && depth_noise_m < 0.05)) {
     return absl::InvalidArgumentError(absl::StrCat("depth_noise_m must be in [0, 0.05) m, got ", depth_noise_m));
   }

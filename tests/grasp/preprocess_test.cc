@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
+
 #include "grasp/cloud/prepared_cloud.h"
 #include "grasp/cloud/table_band.h"
 #include "grasp/io/cloud_io.h"
@@ -264,6 +266,17 @@ TEST(TableBandTest, HysteresisKeepsWeakPointsConnectedToASeed) {
   o.grow_radius_m = 0.0055;
   const TableBand short_step = SelectAboveTable(p, d, o);
   EXPECT_EQ(short_step.keep, (std::vector<char>{1, 0, 0, 0, 0, 0, 0, 0, 0}));
+}
+
+TEST(TableBandTest, QuantileRangeIsHalfOpenAndNamesTheField) {
+  EXPECT_TRUE(ValidatePlaneWeakQuantile(0.0, "q").ok());
+  EXPECT_TRUE(ValidatePlaneWeakQuantile(kDefaultPlaneWeakQuantile, "q").ok());
+  EXPECT_TRUE(ValidatePlaneWeakQuantile(0.4999, "q").ok());
+  for (double bad : {0.5, -1e-9, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    const absl::Status s = ValidatePlaneWeakQuantile(bad, "defaults.plane_weak_quantile");
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_EQ(std::string(s.message()), absl::StrCat("defaults.plane_weak_quantile must be in [0, 0.5), got ", bad));
+  }
 }
 
 // A flat object (a 60 x 20 x 10 mm box, like the procedural pens and knives) on a table with 1 mm
