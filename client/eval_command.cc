@@ -298,6 +298,7 @@ struct CloudAnswers {
   std::map<std::string, std::map<std::string, std::vector<grasp::v1::Grasp>>> task;  // task -> method
   std::map<std::string, std::string> task_empty_reason;
   std::vector<grasp::v1::Grasp> geometric, random;
+  std::vector<grasp::v1::Grasp> pool;  // every collision-free candidate (the task-agnostic answer)
   std::size_t collision_free = 0;
   grasp::v1::GripperSpec gripper;
 
@@ -320,6 +321,7 @@ int Answer(EvalClient& client, const grasp::v1::PointCloud& cloud, const std::ve
   if (!status.ok()) return RpcFailed("eval (ScoreGrasps)", status, client.options(), err);
   out->gripper = pool.gripper();
   out->collision_free = static_cast<std::size_t>(pool.grasps_size());
+  out->pool.assign(pool.grasps().begin(), pool.grasps().end());
   // Geometric baseline: the task-agnostic answer's order (geometric score, best first).
   for (int i = 0; i < std::min(args.top, pool.grasps_size()); ++i) out->geometric.push_back(pool.grasps(i));
   // Random baseline: `top` collision-free candidates drawn without replacement (seeded
@@ -428,8 +430,13 @@ void AddOutcomes(const Json& grasp, std::map<std::string, int>* counts) {
 }
 
 // Aggregates of one (task, method) over clouds; an empty answer counts as a failure.
+// A pair is *satisfiable* when the teacher judges at least one of the cloud's collision-free
+// candidates to satisfy the task: no order of those candidates can satisfy the others, so an
+// empty answer there is a right abstention and any answer there is unsatisfied.
 struct Tally {
   int clouds = 0, answered = 0;
+  int satisfiable = 0, top1_satisfied_satisfiable = 0, empty_satisfiable = 0, empty_unsatisfiable = 0;
+  bool satisfiable_known = true;
   double top1_success = 0, topk_success = 0;
   int top1_held = 0, top1_satisfied = 0, topk_satisfied_count = 0, topk_count = 0, top1_both = 0;
   double topk_satisfied_sum = 0;
@@ -439,12 +446,22 @@ struct Tally {
   // success rate, satisfied and held-and-satisfied (0 for an empty answer), and its object.
   std::vector<double> pair_success, pair_satisfied, pair_both;
   std::vector<int> pair_object;
-  void Add(const Json& grasps, double threshold, int object) {
+  /// `satisfiable_candidates`: the pair's teacher-positive collision-free candidates; < 0 = not judged.
+  void Add(const Json& grasps, double threshold, int object, int satisfiable_candidates) {
     ++clouds;
     pair_object.push_back(object);
     const bool any = !grasps.empty();
     const double first_rate = any ? grasps.front().value("success_rate", 0.0) : 0.0;
     const bool first_satisfied = any && grasps.front().value("satisfied", false);
+    if (satisfiable_candidates < 0) {
+      satisfiable_known = false;
+    } else if (satisfiable_candidates > 0) {
+      ++satisfiable;
+      top1_satisfied_satisfiable += first_satisfied;
+      empty_satisfiable += !any;
+    } else {
+      empty_unsatisfiable += !any;
+    }
     pair_success.push_back(first_rate);
     pair_satisfied.push_back(first_satisfied ? 1.0 : 0.0);
     pair_both.push_back(first_satisfied && first_rate >= threshold ? 1.0 : 0.0);
@@ -484,6 +501,12 @@ struct Tally {
       j["top1_satisfied"] = top1_satisfied / n;
       j["topk_satisfied"] = topk_satisfied_sum / n;
       j["top1_success_and_satisfied"] = top1_both / n;
+    }
+    if (judged && satisfiable_known) {
+      j["satisfiable"] = satisfiable;
+      j["top1_satisfied_satisfiable"] = top1_satisfied_satisfiable / static_cast<double>(std::max(1, satisfiable));
+      j["empty_satisfiable"] = empty_satisfiable;
+      j["empty_unsatisfiable"] = empty_unsatisfiable;
     }
     return j;
   }
@@ -700,19 +723,22 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
   if (args.plane_weak_quantile >= 0.0) report["config"]["plane_weak_quantile"] = args.plane_weak_quantile;
   // Held out by instance: no object seed of DIR may be among the training data's.
   Json held_out = {{"objects", data->objects.size()}, {"grasps", data->grasps.features.rows()}};
-  if (!args.train_manifest.empty()) {
-    absl::StatusOr<std::vector<std::uint64_t>> seeds = ReadManifestObjectSeeds(args.train_manifest);
-    if (!seeds.ok()) {
-      err << "graspctl eval: " << seeds.status().message() << "\n";
-      return kLocalError;
+  if (!args.train_manifests.empty()) {
+    std::set<std::uint64_t> training;  // every instance seed of every training manifest
+    for (const std::string& manifest : args.train_manifests) {
+      absl::StatusOr<std::vector<std::uint64_t>> seeds = ReadManifestObjectSeeds(manifest);
+      if (!seeds.ok()) {
+        err << "graspctl eval: " << seeds.status().message() << "\n";
+        return kLocalError;
+      }
+      training.insert(seeds->begin(), seeds->end());
     }
-    const std::set<std::uint64_t> training(seeds->begin(), seeds->end());
     std::vector<std::string> shared;
     for (const EvalObject& o : data->objects) {
       if (training.count(o.seed)) shared.push_back(o.name);
     }
-    held_out["training_manifest"] = args.train_manifest;
-    held_out["training_objects"] = seeds->size();
+    held_out["training_manifest"] = absl::StrJoin(args.train_manifests, ", ");
+    held_out["training_objects"] = training.size();
     held_out["shared_instances"] = shared.size();
     if (!shared.empty()) {
       err << "graspctl eval: " << shared.size() << " object instance(s) of " << args.data_dir
@@ -819,6 +845,11 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
       for (const std::string& task : applicable) {
         const sim::Task t = *sim::ParseTask(task);
         Json per_method = Json::object();
+        int satisfiable = 0;  // teacher-positive collision-free candidates of this cloud
+        for (const grasp::v1::Grasp& g : answers.pool) {
+          absl::StatusOr<sim::TeacherLabel> label = teacher->Label(server::GraspFromProto(g), spec, t);
+          satisfiable += label.ok() && label->positive;
+        }
         for (const std::string& method : Methods(args)) {
           const std::vector<grasp::v1::Grasp>& grasps = answers.Of(task, method);
           Json list = Json::array();
@@ -828,12 +859,13 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
             list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second,
                                        label.ok() ? &*label : nullptr, &viewpoint, occlusion.get(), prepared.get(), &spec));
           }
-          tallies[task][method].Add(list, data->success_threshold, object_index);
-          pooled[method].Add(list, data->success_threshold, object_index);
+          tallies[task][method].Add(list, data->success_threshold, object_index, satisfiable);
+          pooled[method].Add(list, data->success_threshold, object_index, satisfiable);
           outcome_pool.Add(cloud_index, method, list);
           per_method[method] = list;
         }
         if (answers.task_empty_reason.count(task)) per_method["task_empty_reason"] = answers.task_empty_reason[task];
+        per_method["satisfiable_candidates"] = satisfiable;
         record["tasks"][task] = per_method;
       }
       clouds.push_back(record);
@@ -883,7 +915,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
           list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second, nullptr));
         }
         Tally tally;
-        tally.Add(list, data->success_threshold, /*object=*/0);
+        tally.Add(list, data->success_threshold, /*object=*/0, /*satisfiable_candidates=*/-1);
         Json summary = tally.ToJson();
         summary["grasps"] = list;
         record["tasks"][task][method] = summary;

@@ -40,7 +40,9 @@ struct EvalArgs {
   std::string data_dir;
   std::string out_dir;
   std::vector<std::string> tasks;       ///< empty = every task the server serves
-  std::string train_manifest;           ///< a model's DATA_MANIFEST.json: refuse shared instances
+  /// gen-data manifests of the models' training data (a model's DATA_MANIFEST.json, and
+  /// GP_DATA_MANIFEST.json when its GP was fitted on other data): refuse shared instances.
+  std::vector<std::string> train_manifests;
   int top = 5;                          ///< grasps per answer that are simulated
   int trials = 10;                      ///< shake-test trials per grasp
   int candidates = 0;                   ///< ScoreGrasps num_candidates (0 = server default)

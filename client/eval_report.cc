@@ -205,6 +205,32 @@ void ServedModels(const Json& served, std::ostream& md) {
   md << "\n";
 }
 
+// How much of the satisfaction shortfall no order of the candidates could remove: a pair is
+// satisfiable when the teacher judges one of its collision-free candidates positive.
+void SatisfiablePairs(const Json& report, std::ostream& md) {
+  bool any = false;
+  for (const auto& [method, t] : report["shake_pooled"].items()) any = any || t.contains("satisfiable");
+  if (!any) return;
+  md << "\nSatisfiable pairs: the teacher judges at least one of the cloud's collision-free candidates to satisfy "
+        "the task. On the others no order can satisfy the task, and an empty answer is a right abstention.\n\n"
+     << "| task | method | pairs | satisfiable | top-1 satisfied over satisfiable | empty, satisfiable | empty, "
+        "nothing satisfies |\n|---|---|---|---|---|---|---|\n";
+  auto row = [&](const std::string& task, const std::string& m, const Json& t) {
+    if (!t.contains("satisfiable")) return;
+    md << "| " << task << " | " << MethodLabel(m) << " | " << t["clouds"] << " | " << t["satisfiable"] << " | "
+       << Pct(t, "top1_satisfied_satisfiable") << " | " << t["empty_satisfiable"] << " | " << t["empty_unsatisfiable"]
+       << " |\n";
+  };
+  for (const std::string& m : MethodsOf(report)) {
+    if (report["shake_pooled"].contains(m)) row("all", m, report["shake_pooled"][m]);
+  }
+  for (const auto& [task, per_method] : report["shake"].items()) {
+    for (const std::string& m : MethodsOf(report)) {
+      if (m.rfind("task:", 0) == 0 && per_method.contains(m)) row(task, m, per_method[m]);
+    }
+  }
+}
+
 void Targets(const Json& report, std::ostream& md) {
   md << "## Targets (issue 5)\n\n| target | task | measured | met |\n|---|---|---|---|\n";
   auto row = [&](const std::string& what, const std::string& task, double value, bool met, bool percent) {
@@ -467,6 +493,7 @@ std::string EvalSummaryMarkdown(const Json& report) {
          << Pct(t, "top1_held") << " | " << Pct(t, "top1_satisfied") << Interval(t, "ci95", "top1_satisfied") << " |\n";
     }
     PairedDifferences(report, md);
+    SatisfiablePairs(report, md);
   }
   md << "\n";
   Outcomes(report, md);

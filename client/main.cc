@@ -196,7 +196,9 @@ int main(int argc, char** argv) {
   eval->add_option("--data", ev.data_dir, "gen-data directory of held-out objects")->required()->check(CLI::ExistingDirectory);
   eval->add_option("--out", ev.out_dir, "report directory (report.json, report.md, PNGs)")->required();
   eval->add_option("--tasks", ev_tasks, "comma-separated tasks (default: every served task)");
-  eval->add_option("--train-manifest", ev.train_manifest, "training data manifest: refuse shared object instances")
+  eval->add_option("--train-manifest", ev.train_manifests,
+                   "training data manifest: refuse shared object instances (repeat for every data set the models "
+                   "saw, e.g. DATA_MANIFEST.json and GP_DATA_MANIFEST.json)")
       ->check(CLI::ExistingFile);
   eval->add_option("--top", ev.top, "grasps per answer to shake-test")->capture_default_str()->check(CLI::PositiveNumber);
   eval->add_option("--trials", ev.trials, "shake-test trials per grasp")->capture_default_str()->check(CLI::PositiveNumber);

@@ -1,6 +1,7 @@
 // graspctl eval (issue 5) in its small CI configuration: a held-out gen-data set, the shipped
 // models served by an in-process graspd, the real graspctl binary; checks the report's
 // structure, that its aggregates follow from its per-grasp records, and the refusals.
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -139,8 +140,28 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   std::map<std::string, std::pair<double, int>> pooled_answered;                 // method -> (sum, answered pairs)
   std::map<std::string, int> pooled_pairs;                                       // method -> pairs
   std::map<std::string, std::map<std::pair<std::string, int>, Json>> distinct;   // method -> (cloud, id) -> outcomes
+  // method -> (satisfiable pairs, their satisfied top-1s, empty satisfiable, empty unsatisfiable)
+  std::map<std::string, std::array<int, 4>> satisfiable;
   for (const Json& cloud : r["clouds"]) {
     for (const auto& [task, per_method] : cloud["tasks"].items()) {
+      // The teacher-positive collision-free candidates: a satisfied answer is one of them.
+      ASSERT_TRUE(per_method["satisfiable_candidates"].is_number_integer()) << per_method.dump();
+      const int positives = per_method["satisfiable_candidates"];
+      EXPECT_GE(positives, 0);
+      EXPECT_LE(positives, cloud["collision_free"].get<int>());
+      for (const std::string& m : methods) {
+        const Json& answer = per_method[m];
+        std::array<int, 4>& s = satisfiable[m];
+        const bool top1_satisfied = !answer.empty() && answer[0]["satisfied"].get<bool>();
+        if (top1_satisfied) EXPECT_GE(positives, 1) << task << " " << m;
+        if (positives > 0) {
+          ++s[0];
+          s[1] += top1_satisfied;
+          s[2] += answer.empty();
+        } else {
+          s[3] += answer.empty();
+        }
+      }
       for (const std::string& m : methods) {
         const Json& grasps = per_method[m];
         EXPECT_LE(grasps.size(), 2u);
@@ -190,6 +211,16 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
     EXPECT_NEAR(p["top1_success_answered"].get<double>(), answered > 0 ? sum / answered : 0.0, 1e-12) << m;
   }
   EXPECT_THAT(run.out, HasSubstr("| method | pairs | answered | top-1 success | top-1 success over answered |"));
+  ASSERT_FALSE(satisfiable.empty());
+  EXPECT_GT(satisfiable.begin()->second[0], 0);  // some candidate satisfies some task
+  for (const auto& [m, s] : satisfiable) {
+    const Json& p = r["shake_pooled"][m];
+    EXPECT_EQ(p["satisfiable"], s[0]) << m;
+    EXPECT_NEAR(p["top1_satisfied_satisfiable"].get<double>(), s[0] > 0 ? s[1] / double(s[0]) : 0.0, 1e-12) << m;
+    EXPECT_EQ(p["empty_satisfiable"], s[2]) << m;
+    EXPECT_EQ(p["empty_unsatisfiable"], s[3]) << m;
+  }
+  EXPECT_THAT(run.out, HasSubstr("| task | method | pairs | satisfiable | top-1 satisfied over satisfiable |"));
   // Bootstrap intervals (models/eval/bootstrap.h): around the pooled rate, inside [0, 1]; each
   // paired difference's mean is the difference of the two methods' pooled rates.
   for (const auto& [m, pairs] : pooled_pairs) {
@@ -297,6 +328,13 @@ TEST_F(EvalTest, RefusesSharedInstancesAndBadOptions) {
   EXPECT_EQ(shared.exit_code, 2);
   EXPECT_THAT(shared.err, HasSubstr("4 object instance(s)"));
   EXPECT_THAT(shared.err, HasSubstr("are in the training data"));
+  // Every manifest counts: a clean one first does not hide the shared one after it.
+  const std::string zoo_manifest = Zoo() + "/handover/1/DATA_MANIFEST.json";
+  const CommandResult second = Graspctl(Target(), "eval --data " + *dir_ + "/heldout --out " + *dir_ +
+                                                      "/r2 --train-manifest " + zoo_manifest + " --train-manifest " +
+                                                      *dir_ + "/heldout/manifest.json");
+  EXPECT_EQ(second.exit_code, 2);
+  EXPECT_THAT(second.err, HasSubstr("4 object instance(s)"));
   const CommandResult order = Graspctl(Target(), "eval --data " + *dir_ + "/heldout --out " + *dir_ +
                                                      "/r3 --orders kde,best");
   EXPECT_EQ(order.exit_code, 2);
