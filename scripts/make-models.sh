@@ -2,13 +2,18 @@
 # Regenerates the shipped task models in models/zoo/ from seeds, bit for bit on the same build:
 #   1. graspctl gen-data (procedural objects, virtual camera, teacher labels, ODE shake tests;
 #      the request path with the default hysteresis table band, --plane-weak-quantile 0.001);
-#   2. graspctl train for each task with data (fixed seed and created time), --group object_index:
+#   2. a second, larger gen-data set for the GP only (same seed, 5 objects per class, in
+#      DATA_DIR-gp): the shake-test label does not depend on the task, so every task's GP is fitted
+#      on all its labelled grasps (--gp-csv). The task filters stay on the 3-per-class set: on the
+#      42 held-out objects the 5-per-class filters lost 5.7 pp of top-1 satisfaction, while the
+#      5-per-class GP scores AUC 0.895 against 0.837 (bench/README "The GP on more objects");
+#   3. graspctl train for each task with data (fixed seed and created time), --group object_index:
 #      the LMNN shrinkage and the GP inputs chosen by object-grouped cross-validation
-#      (models/task/trainer.h step 5); every task's GP on all labelled grasps (--gp-csv
-#      train/success.csv: the shake-test label does not depend on the task); two tasks at a
-#      time (each fit is single-threaded).
-# Usage: scripts/make-models.sh [DATA_DIR]   (default /tmp/graspd-zoo-data; gen-data ~4.5 min,
-#        training ~7 min on 2 cores)
+#      (models/task/trainer.h step 5); two tasks at a time (each fit is single-threaded).
+# Each model directory gets the manifests of both sets: DATA_MANIFEST.json (filter, KDE) and
+# GP_DATA_MANIFEST.json (GP); pass both to `graspctl eval --train-manifest`.
+# Usage: scripts/make-models.sh [DATA_DIR]   (default /tmp/graspd-zoo-data; gen-data ~4.5 + ~7.5
+#        min, training ~5 min on 2 cores)
 # GRASPD_ZOO_BIN=DIR uses DIR/graspctl as it is (no build; default: build the release preset
 # and use build/bin). The build compiles the working tree, uncommitted edits included: for
 # models that match a commit, build that commit and pass its bin/ here.
@@ -23,15 +28,18 @@ if [ -z "$bin" ]; then
   bin=./build/bin
 fi
 G="$bin/graspctl"
-rm -rf "$data"
+gp_data="$data-gp"
+rm -rf "$data" "$gp_data"
 $G gen-data --out "$data" --seed "$seed" --objects 3 --views 2 --grasps 16 --trials 5
+$G gen-data --out "$gp_data" --seed "$seed" --objects 5 --views 2 --grasps 16 --trials 5
 train() {
   local task=$1
   rm -rf "models/zoo/$task"
   $G train --csv "$data/train/$task.csv" --label label --task "$task" --out models/zoo --version 1 \
-    --seed "$seed" --splits 20 --created-time "$created" --group object_index --gp-csv "$data/train/success.csv" \
+    --seed "$seed" --splits 20 --created-time "$created" --group object_index --gp-csv "$gp_data/train/success.csv" \
     --quiet > "$data/train-$task.log"
   cp "$data/manifest.json" "models/zoo/$task/1/DATA_MANIFEST.json"
+  cp "$gp_data/manifest.json" "models/zoo/$task/1/GP_DATA_MANIFEST.json"
 }
 # The biggest two first; every train is independent of the others (same files either way).
 train handover & p1=$!
