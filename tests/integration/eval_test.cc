@@ -3,6 +3,7 @@
 // structure, that its aggregates follow from its per-grasp records, and the refusals.
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -62,7 +63,8 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   const CommandResult run = Graspctl(
       Target(), "eval --data " + *dir_ + "/heldout --out " + out + " --tasks handover,lift_up --top 2 --trials 2 "
                 "--knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5 --quiet --train-manifest " + Zoo() +
-                "/handover/1/DATA_MANIFEST.json --real-cloud " + GRASPD_TEST_DATA_DIR + "/table_mug.pcd --models " + Zoo());
+                "/handover/1/DATA_MANIFEST.json --train-manifest " + Zoo() + "/handover/1/GP_DATA_MANIFEST.json" +
+                " --real-cloud " + GRASPD_TEST_DATA_DIR + "/table_mug.pcd --models " + Zoo());
   ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
   EXPECT_THAT(run.out, HasSubstr("## Targets (issue 5)"));
   EXPECT_THAT(run.out, HasSubstr("## 2b. The served models on the held-out labelled grasps"));
@@ -72,6 +74,16 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   const Json r = Json::parse(ReadFile(out + "/report.json"));
   EXPECT_EQ(r["format"], "graspd-eval/1");
   EXPECT_EQ(r["held_out"]["shared_instances"], 0);
+  // The instances of both of the zoo's data sets (the GP's set repeats the filters' 21 objects).
+  std::set<std::uint64_t> training_seeds;
+  for (const char* manifest : {"DATA_MANIFEST.json", "GP_DATA_MANIFEST.json"}) {
+    const Json m = Json::parse(ReadFile(Zoo() + "/handover/1/" + manifest));
+    for (const Json& o : m["objects"]) {
+      training_seeds.insert(o["seed"].get<std::uint64_t>());
+    }
+  }
+  EXPECT_GT(training_seeds.size(), 21u);
+  EXPECT_EQ(r["held_out"]["training_objects"], training_seeds.size());
   EXPECT_EQ(r["held_out"]["objects"], 4);
   const std::vector<std::string> methods = r["config"]["methods"];
   EXPECT_EQ(methods, (std::vector<std::string>{"task:kde", "task:combined", "geometric", "random"}));
