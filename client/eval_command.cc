@@ -21,6 +21,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
 #include "client/command_util.h"
+#include "client/eval_concordance.h"
 #include "client/eval_data.h"
 #include "client/eval_report.h"
 #include "client/eval_served.h"
@@ -886,6 +887,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
   report["shake_pooled"] = shake_pooled;
   report["outcomes"] = outcome_pool.ToJson();
   report["clouds"] = clouds;
+  report["within_cloud"] = WithinCloudConcordance(clouds);
 
   // Item 4: real clouds, simulated on a reconstruction from the cloud.
   Json real = Json::array();

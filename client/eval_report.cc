@@ -184,23 +184,26 @@ void ServedModels(const Json& served, std::ostream& md) {
      << "Sections 1 and 2 refit on splits of the held-out objects; here each served model file predicts every "
         "labelled grasp of the held-out set as it is (trained on other objects). Filter: the k-NN vote against the "
         "teacher's labels where the task applies; *accepted task-positive* = share of the accepted grasps the "
-        "teacher labels positive. GP: AUC of P(success) against the shake-test labels of every grasp, with the 95 % "
-        "interval of the cluster bootstrap over objects.\n\n"
-     << "| task | version | rows | filter accuracy | accepted | accepted task-positive | GP AUC (95 % interval) |\n"
-     << "|---|---|---|---|---|---|---|\n";
+        "teacher labels positive. GP: AUC of P(success) against the shake-test labels of every grasp; *within "
+        "objects* counts only pairs of grasps on the same object (models/eval/roc.h), the ranking one answer needs. "
+        "In brackets: the 95 % interval of the cluster bootstrap over objects.\n\n"
+     << "| task | version | rows | filter accuracy | accepted | accepted task-positive | GP AUC (95 % interval) | GP AUC "
+        "within objects |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  const auto auc = [](const Json& j, const char* key) {
+    return j.contains(key) ? absl::StrFormat("%.3f (%.3f to %.3f)", j[key]["mean"].get<double>(),
+                                             j[key]["lo"].get<double>(), j[key]["hi"].get<double>())
+                           : std::string("—");
+  };
   for (const auto& [task, j] : served.items()) {
     if (j.contains("error")) {
       md << "| " << task << " | " << j.value("version", std::string()) << " | not evaluated: "
-         << j["error"].get<std::string>() << " | | | | |\n";
+         << j["error"].get<std::string>() << " | | | | | |\n";
       continue;
     }
     md << "| " << task << " | " << j.value("version", std::string()) << " | " << j.value("rows", 0) << " | "
        << Pct(j, "filter_accuracy") << " | " << j.value("accepted", 0) << " | " << Pct(j, "accepted_positive_share")
-       << " | "
-       << (j.contains("gp_auc") ? absl::StrFormat("%.3f (%.3f to %.3f)", j["gp_auc"]["mean"].get<double>(),
-                                                  j["gp_auc"]["lo"].get<double>(), j["gp_auc"]["hi"].get<double>())
-                                : std::string("—"))
-       << " |\n";
+       << " | " << auc(j, "gp_auc") << " | " << auc(j, "gp_auc_within_object") << " |\n";
   }
   md << "\n";
 }
@@ -228,6 +231,21 @@ void SatisfiablePairs(const Json& report, std::ostream& md) {
     for (const std::string& m : MethodsOf(report)) {
       if (m.rfind("task:", 0) == 0 && per_method.contains(m)) row(task, m, per_method[m]);
     }
+  }
+}
+
+// client/eval_concordance.h: how each score orders the grasps of one cloud.
+void WithinCloud(const Json& report, std::ostream& md) {
+  if (!report.contains("within_cloud") || report["within_cloud"].empty()) return;
+  md << "\nWithin one cloud (client/eval_concordance.h): of two grasps of the same (cloud, task) pair's task-aware "
+        "answers with different shake-test success rates, the share the score ranks the better-held one higher (ties "
+        "count half; 0.5 is chance). Section 2b's AUC pools all objects; top-1 success depends on this one.\n\n"
+     << "| score | (cloud, task) pairs | grasp pairs | concordant | discordant | ties | concordance |\n"
+     << "|---|---|---|---|---|---|---|\n";
+  for (const auto& [score, c] : report["within_cloud"].items()) {
+    md << "| " << score << " | " << c["groups"] << " | " << c["pairs"] << " | " << c["concordant"] << " | "
+       << c["discordant"] << " | " << c["ties"] << " | " << absl::StrFormat("%.3f", c["concordance"].get<double>())
+       << " |\n";
   }
 }
 
@@ -494,6 +512,7 @@ std::string EvalSummaryMarkdown(const Json& report) {
     }
     PairedDifferences(report, md);
     SatisfiablePairs(report, md);
+    WithinCloud(report, md);
   }
   md << "\n";
   Outcomes(report, md);

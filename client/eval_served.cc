@@ -99,6 +99,24 @@ Json OneTask(const EvalDataset& data, const std::string& task, const Json& serve
         },
         options);
     if (auc.ok()) j["gp_auc"] = {{"mean", auc->mean}, {"lo", auc->lo}, {"hi", auc->hi}};
+    // Within objects (models/eval/roc.h): only pairs of grasps on the same object, the ranking
+    // a ScoreGrasps answer needs. Resampled objects that repeat form one stratum.
+    absl::StatusOr<models::MeanInterval> within = models::ClusterBootstrap(
+        groups,
+        [&](const std::vector<int>& items) -> std::optional<double> {
+          Eigen::VectorXd scores(static_cast<Eigen::Index>(items.size()));
+          Eigen::VectorXi y(static_cast<Eigen::Index>(items.size()));
+          std::vector<int> strata(items.size());
+          for (std::size_t k = 0; k < items.size(); ++k) {
+            scores[static_cast<Eigen::Index>(k)] = batch->p_success[items[k]];
+            y[static_cast<Eigen::Index>(k)] = t.success[items[k]];
+            strata[k] = groups[static_cast<std::size_t>(items[k])];
+          }
+          absl::StatusOr<double> a = models::StratifiedMannWhitneyAuc(scores, y, strata);
+          return a.ok() ? std::optional<double>(*a) : std::nullopt;
+        },
+        options);
+    if (within.ok()) j["gp_auc_within_object"] = {{"mean", within->mean}, {"lo", within->lo}, {"hi", within->hi}};
   }
   return j;
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
 #include <numeric>
 
 #include "absl/strings/str_cat.h"
@@ -74,6 +75,35 @@ absl::StatusOr<double> MannWhitneyAuc(const Eigen::VectorXd& scores, const Eigen
     i = j;
   }
   return (rank_sum_pos - 0.5 * pos * (pos + 1.0)) / (static_cast<double>(pos) * neg);
+}
+
+absl::StatusOr<double> StratifiedMannWhitneyAuc(const Eigen::VectorXd& scores, const Eigen::VectorXi& labels,
+                                                const std::vector<int>& strata) {
+  if (static_cast<Eigen::Index>(strata.size()) != scores.size() || scores.size() != labels.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("stratified AUC: ", scores.size(), " scores, ", labels.size(),
+                                                   " labels, ", strata.size(), " strata"));
+  }
+  if (!scores.allFinite()) return absl::InvalidArgumentError("stratified AUC: non-finite scores");
+  std::map<int, std::vector<Eigen::Index>> rows;
+  for (Eigen::Index i = 0; i < scores.size(); ++i) rows[strata[static_cast<std::size_t>(i)]].push_back(i);
+  double u = 0.0, pairs = 0.0;
+  for (const auto& [stratum, index] : rows) {
+    Eigen::VectorXd s(static_cast<Eigen::Index>(index.size()));
+    Eigen::VectorXi y(static_cast<Eigen::Index>(index.size()));
+    for (std::size_t k = 0; k < index.size(); ++k) {
+      s[static_cast<Eigen::Index>(k)] = scores[index[k]];
+      y[static_cast<Eigen::Index>(k)] = labels[index[k]];
+    }
+    const double pos = static_cast<double>((y.array() > 0).count());
+    const double neg = static_cast<double>(y.size()) - pos;
+    if (pos == 0 || neg == 0) continue;
+    absl::StatusOr<double> a = MannWhitneyAuc(s, y);
+    if (!a.ok()) return a.status();
+    u += *a * pos * neg;
+    pairs += pos * neg;
+  }
+  if (pairs == 0) return absl::InvalidArgumentError("stratified AUC: no stratum has both classes");
+  return u / pairs;
 }
 
 }  // namespace graspd::models

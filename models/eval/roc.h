@@ -31,4 +31,13 @@ double AreaUnderCurve(const std::vector<RocPoint>& curve);
 /// Mann–Whitney AUC with mid-ranks (independent of the curve code).
 absl::StatusOr<double> MannWhitneyAuc(const Eigen::VectorXd& scores, const Eigen::VectorXi& labels);
 
+/// Stratified AUC: the Mann–Whitney statistic over (positive, negative) pairs of the same
+/// stratum only, pooled: sum_s AUC_s n+_s n-_s / sum_s n+_s n-_s (a stratum without both
+/// classes adds nothing). The chance that, of a positive and a negative in one stratum (one
+/// object), the positive scores higher, ties half: a ranking within each object, without the
+/// pooled AUC's credit for telling objects apart. INVALID_ARGUMENT for mismatched sizes,
+/// non-finite scores, or no stratum with both classes.
+absl::StatusOr<double> StratifiedMannWhitneyAuc(const Eigen::VectorXd& scores, const Eigen::VectorXi& labels,
+                                                const std::vector<int>& strata);
+
 }  // namespace graspd::models

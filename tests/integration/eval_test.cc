@@ -68,6 +68,7 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
   EXPECT_THAT(run.out, HasSubstr("## Targets (issue 5)"));
   EXPECT_THAT(run.out, HasSubstr("## 2b. The served models on the held-out labelled grasps"));
+  EXPECT_THAT(run.out, HasSubstr("| GP AUC (95 % interval) | GP AUC within objects |"));
   for (const char* f : {"report.json", "report.md", "knn.png", "gp_roc.png", "shake_top1.png", "satisfaction_top1.png"}) {
     EXPECT_GT(std::filesystem::file_size(out + "/" + f), 100u) << f;
   }
@@ -99,6 +100,11 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
     EXPECT_LE(s["gp_auc"]["mean"].get<double>(), s["gp_auc"]["hi"].get<double>()) << task;
     EXPECT_GT(s["gp_auc"]["mean"].get<double>(), 0.0) << task;
     EXPECT_LE(s["gp_auc"]["hi"].get<double>(), 1.0) << task;
+    ASSERT_TRUE(s.contains("gp_auc_within_object")) << task;  // some held-out object has grasps of both outcomes
+    EXPECT_LE(s["gp_auc_within_object"]["lo"].get<double>(), s["gp_auc_within_object"]["mean"].get<double>()) << task;
+    EXPECT_LE(s["gp_auc_within_object"]["mean"].get<double>(), s["gp_auc_within_object"]["hi"].get<double>()) << task;
+    EXPECT_GE(s["gp_auc_within_object"]["lo"].get<double>(), 0.0) << task;
+    EXPECT_LE(s["gp_auc_within_object"]["hi"].get<double>(), 1.0) << task;
     if (s["rows"].get<int>() > 0) {
       EXPECT_LE(s["accepted"].get<int>(), s["rows"].get<int>()) << task;
       EXPECT_GE(s["filter_accuracy"].get<double>(), 0.0) << task;
@@ -233,6 +239,16 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
     EXPECT_EQ(p["empty_unsatisfiable"], s[3]) << m;
   }
   EXPECT_THAT(run.out, HasSubstr("| task | method | pairs | satisfiable | top-1 satisfied over satisfiable |"));
+  // Within-cloud concordance (the counting is checked in eval_concordance_test.cc): an entry per
+  // score only where some (cloud, task) pair's answers held at different rates; counts add up.
+  ASSERT_TRUE(r["within_cloud"].is_object()) << r["within_cloud"].dump();
+  for (const auto& [score, c] : r["within_cloud"].items()) {
+    EXPECT_EQ(c["pairs"], c["concordant"].get<int>() + c["discordant"].get<int>() + c["ties"].get<int>()) << score;
+    EXPECT_GE(c["concordance"].get<double>(), 0.0) << score;
+    EXPECT_LE(c["concordance"].get<double>(), 1.0) << score;
+    EXPECT_GE(c["groups"].get<int>(), 1) << score;
+  }
+  if (!r["within_cloud"].empty()) EXPECT_THAT(run.out, HasSubstr("| score | (cloud, task) pairs | grasp pairs |"));
   // Bootstrap intervals (models/eval/bootstrap.h): around the pooled rate, inside [0, 1]; each
   // paired difference's mean is the difference of the two methods' pooled rates.
   for (const auto& [m, pairs] : pooled_pairs) {

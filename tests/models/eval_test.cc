@@ -40,6 +40,30 @@ TEST(RocTest, AucMatchesMannWhitneyOnTinyExampleWithTies) {
   EXPECT_FALSE(RocCurve(s2, Eigen::VectorXi::Zero(6)).ok());
 }
 
+// Object A: positives 0.9, 0.7, negative 0.8; object B: positive 0.2, negatives 0.1, 0.3.
+// Within A one of 2 pairs is ordered right, within B one of 2: 2 / 4. Pooled, the positives
+// beat 3, 2 and 1 of the 3 negatives: 6 / 9, credit for A scoring higher than B.
+TEST(RocTest, StratifiedAucCountsPairsWithinAStratumOnly) {
+  Eigen::VectorXd s(6);
+  s << 0.9, 0.7, 0.8, 0.2, 0.1, 0.3;
+  Eigen::VectorXi y(6);
+  y << 1, 1, 0, 1, 0, 0;
+  const std::vector<int> object = {0, 0, 0, 1, 1, 1};
+  EXPECT_NEAR(*MannWhitneyAuc(s, y), 6.0 / 9.0, 1e-15);
+  absl::StatusOr<double> within = StratifiedMannWhitneyAuc(s, y, object);
+  ASSERT_TRUE(within.ok()) << within.status();
+  EXPECT_NEAR(*within, 0.5, 1e-15);
+  // One stratum: the plain AUC. A stratum of one class adds nothing; a tie counts half.
+  EXPECT_NEAR(*StratifiedMannWhitneyAuc(s, y, std::vector<int>(6, 7)), 6.0 / 9.0, 1e-15);
+  Eigen::VectorXd t(5);
+  t << 0.5, 0.5, 0.1, 0.9, 0.9;
+  Eigen::VectorXi z(5);
+  z << 1, 0, 1, 1, 1;
+  EXPECT_NEAR(*StratifiedMannWhitneyAuc(t, z, {0, 0, 1, 2, 2}), 0.5, 1e-15);
+  EXPECT_FALSE(StratifiedMannWhitneyAuc(t, z, {0, 1, 2, 3, 4}).ok());  // no stratum has both
+  EXPECT_FALSE(StratifiedMannWhitneyAuc(t, z, {0, 0}).ok());           // sizes
+}
+
 TEST(ConfusionMatrixTest, MultiClassCounts) {
   Eigen::VectorXi truth(6), pred(6);
   truth << 0, 0, 1, 2, 2, 2;
