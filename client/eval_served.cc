@@ -85,38 +85,31 @@ Json OneTask(const EvalDataset& data, const std::string& task, const Json& serve
     for (std::size_t i = 0; i < groups.size(); ++i) groups[i] = t.object[static_cast<Eigen::Index>(i)];
     models::BootstrapOptions options;
     options.seed = seed;
-    absl::StatusOr<models::MeanInterval> auc = models::ClusterBootstrap(
-        groups,
-        [&](const std::vector<int>& items) -> std::optional<double> {
-          Eigen::VectorXd scores(static_cast<Eigen::Index>(items.size()));
-          Eigen::VectorXi y(static_cast<Eigen::Index>(items.size()));
-          for (std::size_t k = 0; k < items.size(); ++k) {
-            scores[static_cast<Eigen::Index>(k)] = batch->p_success[items[k]];
-            y[static_cast<Eigen::Index>(k)] = t.success[items[k]];
-          }
-          absl::StatusOr<double> a = models::MannWhitneyAuc(scores, y);
-          return a.ok() ? std::optional<double>(*a) : std::nullopt;
-        },
-        options);
-    if (auc.ok()) j["gp_auc"] = {{"mean", auc->mean}, {"lo", auc->lo}, {"hi", auc->hi}};
-    // Within objects (models/eval/roc.h): only pairs of grasps on the same object, the ranking
-    // a ScoreGrasps answer needs. Resampled objects that repeat form one stratum.
-    absl::StatusOr<models::MeanInterval> within = models::ClusterBootstrap(
-        groups,
-        [&](const std::vector<int>& items) -> std::optional<double> {
-          Eigen::VectorXd scores(static_cast<Eigen::Index>(items.size()));
-          Eigen::VectorXi y(static_cast<Eigen::Index>(items.size()));
-          std::vector<int> strata(items.size());
-          for (std::size_t k = 0; k < items.size(); ++k) {
-            scores[static_cast<Eigen::Index>(k)] = batch->p_success[items[k]];
-            y[static_cast<Eigen::Index>(k)] = t.success[items[k]];
-            strata[k] = groups[static_cast<std::size_t>(items[k])];
-          }
-          absl::StatusOr<double> a = models::StratifiedMannWhitneyAuc(scores, y, strata);
-          return a.ok() ? std::optional<double>(*a) : std::nullopt;
-        },
-        options);
-    if (within.ok()) j["gp_auc_within_object"] = {{"mean", within->mean}, {"lo", within->lo}, {"hi", within->hi}};
+    // One AUC per resample of objects; `within`: only pairs of grasps on the same object
+    // (models/eval/roc.h), the ranking a ScoreGrasps answer needs (resampled objects that
+    // repeat form one stratum).
+    const auto interval = [&](bool within) -> Json {
+      absl::StatusOr<models::MeanInterval> auc = models::ClusterBootstrap(
+          groups,
+          [&](const std::vector<int>& items) -> std::optional<double> {
+            Eigen::VectorXd scores(static_cast<Eigen::Index>(items.size()));
+            Eigen::VectorXi y(static_cast<Eigen::Index>(items.size()));
+            std::vector<int> strata(items.size());
+            for (std::size_t k = 0; k < items.size(); ++k) {
+              scores[static_cast<Eigen::Index>(k)] = batch->p_success[items[k]];
+              y[static_cast<Eigen::Index>(k)] = t.success[items[k]];
+              strata[k] = groups[static_cast<std::size_t>(items[k])];
+            }
+            absl::StatusOr<double> a =
+                within ? models::StratifiedMannWhitneyAuc(scores, y, strata) : models::MannWhitneyAuc(scores, y);
+            return a.ok() ? std::optional<double>(*a) : std::nullopt;
+          },
+          options);
+      if (!auc.ok()) return nullptr;
+      return {{"mean", auc->mean}, {"lo", auc->lo}, {"hi", auc->hi}};
+    };
+    if (Json a = interval(false); !a.is_null()) j["gp_auc"] = a;
+    if (Json a = interval(true); !a.is_null()) j["gp_auc_within_object"] = a;
   }
   return j;
 }
