@@ -1,6 +1,7 @@
 #include "client/eval_command.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <future>
@@ -843,14 +844,18 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
       }
       Json record = {{"object", object.name}, {"class", object.object_class}, {"view", view.view},
                      {"cloud", view.cloud_path}, {"collision_free", answers.collision_free}};
+      // Teacher-positive collision-free candidates of this cloud, per task (one LabelAll each).
+      std::array<int, sim::kNumTasks> positives{};
+      for (const grasp::v1::Grasp& g : answers.pool) {
+        absl::StatusOr<std::array<sim::TeacherLabel, sim::kNumTasks>> labels =
+            teacher->LabelAll(server::GraspFromProto(g), spec);
+        if (!labels.ok()) continue;
+        for (int i = 0; i < sim::kNumTasks; ++i) positives[i] += (*labels)[i].positive;
+      }
       for (const std::string& task : applicable) {
         const sim::Task t = *sim::ParseTask(task);
         Json per_method = Json::object();
-        int satisfiable = 0;  // teacher-positive collision-free candidates of this cloud
-        for (const grasp::v1::Grasp& g : answers.pool) {
-          absl::StatusOr<sim::TeacherLabel> label = teacher->Label(server::GraspFromProto(g), spec, t);
-          satisfiable += label.ok() && label->positive;
-        }
+        const int satisfiable = positives[static_cast<int>(t)];
         for (const std::string& method : Methods(args)) {
           const std::vector<grasp::v1::Grasp>& grasps = answers.Of(task, method);
           Json list = Json::array();

@@ -6,7 +6,7 @@
 #      DATA_DIR-gp): the shake-test label does not depend on the task, so every task's GP is fitted
 #      on all its labelled grasps (--gp-csv). The task filters stay on the 3-per-class set: on the
 #      42 held-out objects the 5-per-class filters lost 5.7 pp of top-1 satisfaction, while the
-#      5-per-class GP scores AUC 0.895 against 0.837 (bench/README "The GP on more objects");
+#      5-per-class GP scores AUC 0.895 against 0.837 (bench/README "The GP on more objects, shipped");
 #   3. graspctl train for each task with data (fixed seed and created time), --group object_index:
 #      the LMNN shrinkage and the GP inputs chosen by object-grouped cross-validation
 #      (models/task/trainer.h step 5); two tasks at a time (each fit is single-threaded).

@@ -6,8 +6,8 @@
 #include <optional>
 
 #include "absl/strings/str_cat.h"
-#include "grasp/cloud/table_band.h"
 #include "absl/strings/str_join.h"
+#include "grasp/cloud/table_band.h"
 #include "grasp/gripper.h"
 #include "server/convert.h"
 
