@@ -80,6 +80,8 @@ int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& 
   if (args.order == "kde") request.set_order(grasp::v1::GRASP_ORDER_KDE);
   if (args.order == "p") request.set_order(grasp::v1::GRASP_ORDER_P_SUCCESS);
   if (args.order == "combined") request.set_order(grasp::v1::GRASP_ORDER_COMBINED);
+  if (args.order == "rank") request.set_order(grasp::v1::GRASP_ORDER_SUCCESS_RANK);
+  if (args.order == "combined-rank") request.set_order(grasp::v1::GRASP_ORDER_COMBINED_RANK);
   request.set_explain_features(args.explain);
   request.mutable_validation()->set_top_k(args.validate);
   request.mutable_validation()->set_num_trials(args.validate_trials);

@@ -263,7 +263,7 @@ class EvalClient {
   std::unique_ptr<grasp::v1::GripperSim::Stub> sim_;
 };
 
-// An --orders entry: "kde", "p" or "combined", optionally with "+validated" (the server
+// An --orders entry: "kde", "p", "combined", "rank" or "combined-rank", optionally with "+validated" (the server
 // reorders the answer's top grasps by shake tests on the cloud, grasp.v1.ValidationOptions).
 constexpr absl::string_view kValidatedSuffix = "+validated";
 
@@ -275,13 +275,15 @@ absl::string_view BaseOrder(absl::string_view name) {
 
 bool IsOrderName(absl::string_view name) {
   const absl::string_view base = BaseOrder(name);
-  return base == "kde" || base == "p" || base == "combined";
+  return base == "kde" || base == "p" || base == "combined" || base == "rank" || base == "combined-rank";
 }
 
 grasp::v1::GraspOrder OrderFromName(absl::string_view name) {
   const absl::string_view base = BaseOrder(name);
   if (base == "p") return grasp::v1::GRASP_ORDER_P_SUCCESS;
   if (base == "combined") return grasp::v1::GRASP_ORDER_COMBINED;
+  if (base == "rank") return grasp::v1::GRASP_ORDER_SUCCESS_RANK;
+  if (base == "combined-rank") return grasp::v1::GRASP_ORDER_COMBINED_RANK;
   return grasp::v1::GRASP_ORDER_KDE;
 }
 
@@ -408,6 +410,7 @@ Json GraspRecord(const grasp::v1::Grasp& g, int rank, const grasp::v1::GraspShak
     j["grip_contact_depth_m"] = grip.contact_depth_m;
   }
   if (g.scores().has_p_success()) j["p_success"] = g.scores().p_success();
+  if (g.scores().has_success_rank()) j["success_rank"] = g.scores().success_rank();
   // A validated order's grasps: the held fraction on the cloud's reconstruction (the server's),
   // next to "success_rate" on the true mesh.
   if (g.scores().has_validated_success_rate()) j["validated_success_rate"] = g.scores().validated_success_rate();
@@ -694,12 +697,12 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
   const auto start = std::chrono::steady_clock::now();
   for (const std::string& o : args.orders) {
     if (!IsOrderName(o)) {
-      err << "graspctl eval: --orders '" << o << "': want kde, p or combined, each optionally with +validated\n";
+      err << "graspctl eval: --orders '" << o << "': want kde, p, combined, rank or combined-rank, each optionally with +validated\n";
       return kLocalError;
     }
   }
   if (args.orders.empty()) {
-    err << "graspctl eval: --orders needs at least one of kde, p, combined\n";
+    err << "graspctl eval: --orders needs at least one of kde, p, combined, rank, combined-rank\n";
     return kLocalError;
   }
   if (args.top < 1 || args.trials < 1 || args.validate_trials < 1 || args.validate_top < 0 || args.knn_splits < 0 ||

@@ -15,8 +15,8 @@
 namespace graspd::client {
 
 /// Scores read from each grasp record, when present.
-inline constexpr const char* kConcordanceScores[] = {"p_success", "kde_log_likelihood", "geometric_score",
-                                                     "validated_success_rate"};
+inline constexpr const char* kConcordanceScores[] = {"p_success", "success_rank", "kde_log_likelihood",
+                                                     "geometric_score", "validated_success_rate"};
 
 /// clouds: report["clouds"]. Per score with at least one pair: {"pairs", "concordant",
 /// "discordant", "ties", "concordance", "groups"} (groups = (cloud, task) pairs that gave one).

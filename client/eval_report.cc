@@ -185,11 +185,12 @@ void ServedModels(const Json& served, std::ostream& md) {
         "labelled grasp of the held-out set as it is (trained on other objects). Filter: the k-NN vote against the "
         "teacher's labels where the task applies; *accepted task-positive* = share of the accepted grasps the "
         "teacher labels positive. GP: AUC of P(success) against the shake-test labels of every grasp; *within "
-        "objects* counts only pairs of grasps on the same object (models/eval/roc.h), the ranking one answer needs. "
-        "In brackets: the 95 % interval of the cluster bootstrap over objects.\n\n"
+        "objects* counts only pairs of grasps on the same object (models/eval/roc.h), the ranking one answer needs; "
+        "*ranker within objects* is the same for the model's within-object success ranker (success_rank, "
+        "models/stats/pairwise_ranker.h; — for a model without one). In brackets: the 95 % interval of the cluster bootstrap over objects.\n\n"
      << "| task | version | rows | filter accuracy | accepted | accepted task-positive | GP AUC (95 % interval) | GP AUC "
-        "within objects |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+        "within objects | ranker within objects |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   const auto auc = [](const Json& j, const char* key) {
     return j.contains(key) ? absl::StrFormat("%.3f (%.3f to %.3f)", j[key]["mean"].get<double>(),
                                              j[key]["lo"].get<double>(), j[key]["hi"].get<double>())
@@ -198,12 +199,13 @@ void ServedModels(const Json& served, std::ostream& md) {
   for (const auto& [task, j] : served.items()) {
     if (j.contains("error")) {
       md << "| " << task << " | " << j.value("version", std::string()) << " | not evaluated: "
-         << j["error"].get<std::string>() << " | | | | | |\n";
+         << j["error"].get<std::string>() << " | | | | | | |\n";
       continue;
     }
     md << "| " << task << " | " << j.value("version", std::string()) << " | " << j.value("rows", 0) << " | "
        << Pct(j, "filter_accuracy") << " | " << j.value("accepted", 0) << " | " << Pct(j, "accepted_positive_share")
-       << " | " << auc(j, "gp_auc") << " | " << auc(j, "gp_auc_within_object") << " |\n";
+       << " | " << auc(j, "gp_auc") << " | " << auc(j, "gp_auc_within_object") << " | "
+       << auc(j, "rank_auc_within_object") << " |\n";
   }
   md << "\n";
 }

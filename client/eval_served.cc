@@ -88,7 +88,7 @@ Json OneTask(const EvalDataset& data, const std::string& task, const Json& serve
     // One AUC per resample of objects; `within`: only pairs of grasps on the same object
     // (models/eval/roc.h), the ranking a ScoreGrasps answer needs (resampled objects that
     // repeat form one stratum).
-    const auto interval = [&](bool within) -> Json {
+    const auto interval = [&](const Eigen::VectorXd& score, bool within) -> Json {
       absl::StatusOr<models::MeanInterval> auc = models::ClusterBootstrap(
           groups,
           [&](const std::vector<int>& items) -> std::optional<double> {
@@ -96,7 +96,7 @@ Json OneTask(const EvalDataset& data, const std::string& task, const Json& serve
             Eigen::VectorXi y(static_cast<Eigen::Index>(items.size()));
             std::vector<int> strata(items.size());
             for (std::size_t k = 0; k < items.size(); ++k) {
-              scores[static_cast<Eigen::Index>(k)] = batch->p_success[items[k]];
+              scores[static_cast<Eigen::Index>(k)] = score[items[k]];
               y[static_cast<Eigen::Index>(k)] = t.success[items[k]];
               strata[k] = groups[static_cast<std::size_t>(items[k])];
             }
@@ -108,8 +108,13 @@ Json OneTask(const EvalDataset& data, const std::string& task, const Json& serve
       if (!auc.ok()) return nullptr;
       return {{"mean", auc->mean}, {"lo", auc->lo}, {"hi", auc->hi}};
     };
-    if (Json a = interval(false); !a.is_null()) j["gp_auc"] = a;
-    if (Json a = interval(true); !a.is_null()) j["gp_auc_within_object"] = a;
+    if (Json a = interval(batch->p_success, false); !a.is_null()) j["gp_auc"] = a;
+    if (Json a = interval(batch->p_success, true); !a.is_null()) j["gp_auc_within_object"] = a;
+    // The model's within-object success ranker (models/stats/pairwise_ranker.h): only its
+    // within-object AUC means anything (its score has no common scale across objects).
+    if (predictor->has_ranker()) {
+      if (Json a = interval(batch->success_rank, true); !a.is_null()) j["rank_auc_within_object"] = a;
+    }
   }
   return j;
 }

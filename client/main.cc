@@ -60,8 +60,10 @@ int main(int argc, char** argv) {
   score->add_flag("--features", score_args.features, "return the feature vector of each grasp");
   score->add_flag("--metrics", score_args.metrics, "return the 14 quality metrics of each grasp (Table 4.1 and the pad contacts)");
   score->add_flag("--json", score_args.json, "print the ScoreGraspsResponse as proto3 JSON");
-  score->add_option("--order", score_args.order, "task-aware order: combined (default: Borda count of KDE and P(success)), kde, p (P(success))")
-      ->check(CLI::IsMember({"kde", "p", "combined"}));
+  score->add_option("--order", score_args.order,
+                    "task-aware order: combined (default: Borda count of KDE and P(success)), kde, p (P(success)), rank "
+                    "(the model's within-object success ranker), combined-rank (Borda count of KDE and rank)")
+      ->check(CLI::IsMember({"kde", "p", "combined", "rank", "combined-rank"}));
   score->add_option("--explain", score_args.explain,
                     "with --task: list the N features that separate each grasp from its nearest demonstration")
       ->check(CLI::NonNegativeNumber);
@@ -220,7 +222,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   std::string ev_orders = "kde,combined";
   eval->add_option("--orders", ev_orders,
-                   "task-aware orders compared: kde, p, combined, each optionally +validated (the server reorders its "
+                   "task-aware orders compared: kde, p, combined, rank, combined-rank, each optionally +validated (the server reorders its "
                    "top grasps by shake tests on the cloud's reconstruction), comma-separated")
       ->capture_default_str();
   eval->add_option("--plane-weak-quantile", ev.plane_weak_quantile,

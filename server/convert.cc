@@ -256,6 +256,7 @@ void ScoresToProto(double geometric_score, const TaskScores* task_scores, grasp:
   if (task_scores->kde_log_likelihood) out->set_kde_log_likelihood(*task_scores->kde_log_likelihood);
   if (task_scores->p_success) out->set_p_success(*task_scores->p_success);
   if (task_scores->p_success_variance) out->set_p_success_variance(*task_scores->p_success_variance);
+  if (task_scores->success_rank) out->set_success_rank(*task_scores->success_rank);
 }
 
 grasp::v1::CollisionStatus ToProto(grasp::RejectReason reason) {

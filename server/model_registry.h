@@ -49,6 +49,7 @@ struct TaskScores {
   std::optional<double> kde_log_likelihood;
   std::optional<double> p_success;
   std::optional<double> p_success_variance;
+  std::optional<double> success_rank;  ///< within-object ranker score (models with a ranker)
   bool accepted = true;   ///< passed the task filter (k-NN vote)
   double rank_key = 0.0;  ///< order of the answer among accepted grasps, higher first
 };

@@ -152,6 +152,7 @@ absl::StatusOr<std::vector<TaskScores>> RepositoryTaskModel::ScoreRows(const Eig
     if (batch->has_gp && !std::isnan(batch->p_success[r])) {
       s.p_success = batch->p_success[r];
       s.p_success_variance = batch->latent_variance[r];
+      if (!std::isnan(batch->success_rank[r])) s.success_rank = batch->success_rank[r];
     }
   }
   return out;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <numeric>
 #include <optional>
 
@@ -18,23 +19,25 @@ double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-constexpr const char* kTaskScoreNames[] = {"knn_vote", "kde_log_likelihood", "p_success", "p_success_variance"};
+constexpr const char* kTaskScoreNames[] = {"knn_vote", "kde_log_likelihood", "p_success", "p_success_variance",
+                                           "success_rank"};
+constexpr int kNumTaskScores = sizeof(kTaskScoreNames) / sizeof(kTaskScoreNames[0]);
 
 // absent_scores: every task-aware score that no returned grasp carries, with the reason.
 template <typename Response>
 void FillAbsentScores(const std::shared_ptr<const TaskModel>& model, bool registry_empty,
                       const std::vector<const TaskScores*>& returned, Response* response) {
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < kNumTaskScores; ++k) {
     std::string reason;
     if (!model) {
       reason = registry_empty ? kNoTaskModelsReason
                               : "task-agnostic request (empty task): task-aware scores (knn_vote, "
-                                "kde_log_likelihood, p_success) are absent";
+                                "kde_log_likelihood, p_success, success_rank) are absent";
     } else {
       bool any = false;
       for (const TaskScores* s : returned) {
         const std::optional<double>* fields[] = {&s->knn_vote, &s->kde_log_likelihood, &s->p_success,
-                                                 &s->p_success_variance};
+                                                 &s->p_success_variance, &s->success_rank};
         any = any || fields[k]->has_value();
       }
       if (any || returned.empty()) continue;
@@ -128,6 +131,24 @@ std::string EmptyReason(const grasp::PlanResult& plan, std::size_t rejected_by_t
 }
 
 double PSuccessOrLowest(const TaskScores& s) { return s.p_success ? *s.p_success : -1.0; }
+double SuccessRankOrLowest(const TaskScores& s) {
+  return s.success_rank ? *s.success_rank : -std::numeric_limits<double>::infinity();
+}
+
+// The Borda count of two orders of `order`: the mean of a grasp's two ranks, lowest first, ties
+// by `tie` (grasp.v1.GRASP_ORDER_COMBINED).
+template <typename First, typename Second, typename Tie>
+void BordaOrder(First first, Second second, Tie tie, std::size_t num_scores, std::vector<std::size_t>* order) {
+  std::vector<std::size_t> a = *order, b = *order;
+  std::stable_sort(a.begin(), a.end(), first);
+  std::stable_sort(b.begin(), b.end(), second);
+  std::vector<double> borda(num_scores, 0.0);
+  for (std::size_t r = 0; r < a.size(); ++r) borda[a[r]] += 0.5 * static_cast<double>(r);
+  for (std::size_t r = 0; r < b.size(); ++r) borda[b[r]] += 0.5 * static_cast<double>(r);
+  std::stable_sort(order->begin(), order->end(), [&](std::size_t x, std::size_t y) {
+    return borda[x] != borda[y] ? borda[x] < borda[y] : tie(x, y);
+  });
+}
 
 // Sorts `order` (indices of accepted grasps) as grasp.v1.GraspOrder says (see its comments).
 void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& scores, std::vector<std::size_t>* order) {
@@ -136,21 +157,16 @@ void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& sco
     const double pa = PSuccessOrLowest(scores[a]), pb = PSuccessOrLowest(scores[b]);
     return pa != pb ? pa > pb : by_kde(a, b);
   };
+  auto by_rank = [&](std::size_t a, std::size_t b) {
+    const double ra = SuccessRankOrLowest(scores[a]), rb = SuccessRankOrLowest(scores[b]);
+    return ra != rb ? ra > rb : by_p(a, b);
+  };
   switch (how) {
     case grasp::v1::GRASP_ORDER_P_SUCCESS: std::stable_sort(order->begin(), order->end(), by_p); return;
+    case grasp::v1::GRASP_ORDER_SUCCESS_RANK: std::stable_sort(order->begin(), order->end(), by_rank); return;
+    case grasp::v1::GRASP_ORDER_COMBINED_RANK: BordaOrder(by_kde, by_rank, by_kde, scores.size(), order); return;
     case grasp::v1::GRASP_ORDER_DEFAULT:
-    case grasp::v1::GRASP_ORDER_COMBINED: {
-      std::vector<std::size_t> kde = *order, p = *order;
-      std::stable_sort(kde.begin(), kde.end(), by_kde);
-      std::stable_sort(p.begin(), p.end(), by_p);
-      std::vector<double> borda(scores.size(), 0.0);
-      for (std::size_t r = 0; r < kde.size(); ++r) borda[kde[r]] += 0.5 * static_cast<double>(r);
-      for (std::size_t r = 0; r < p.size(); ++r) borda[p[r]] += 0.5 * static_cast<double>(r);
-      std::stable_sort(order->begin(), order->end(), [&](std::size_t a, std::size_t b) {
-        return borda[a] != borda[b] ? borda[a] < borda[b] : by_kde(a, b);
-      });
-      return;
-    }
+    case grasp::v1::GRASP_ORDER_COMBINED: BordaOrder(by_kde, by_p, by_kde, scores.size(), order); return;
     default: std::stable_sort(order->begin(), order->end(), by_kde); return;  // GRASP_ORDER_KDE
   }
 }

@@ -106,6 +106,11 @@ grasp::v1::TaskModel TaskModelToProto(const models::TrainedTaskModel& m) {
     // Metric names are kept even without a GP (they document the metric columns).
     for (const std::string& name : m.metric_names) p.mutable_gp()->add_metric_names(name);
   }
+  if (m.has_ranker()) {
+    ToProto(m.rank_mean, p.mutable_ranker()->mutable_mean());
+    ToProto(m.rank_scale, p.mutable_ranker()->mutable_scale());
+    ToProto(m.rank_weights, p.mutable_ranker()->mutable_weights());
+  }
   return p;
 }
 
@@ -183,6 +188,10 @@ absl::StatusOr<models::TrainedTaskModel> TaskModelFromProto(const grasp::v1::Tas
       for (Eigen::Index c = 0; c <= r; ++c) m.gp_cholesky(r, c) = g.cholesky().data(k++);
     }
   }
+  // Sizes are checked against metric_names by TaskPredictor::Create.
+  m.rank_mean = FromProto(p.ranker().mean());
+  m.rank_scale = FromProto(p.ranker().scale());
+  m.rank_weights = FromProto(p.ranker().weights());
   return m;
 }
 

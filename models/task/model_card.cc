@@ -130,6 +130,21 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
                                           static_cast<int>(rep.gp_auc.size()), rep.gp_auc_mean, rep.gp_auc_sd),
                     ConfusionTable(rep.gp_confusion));
   }
+  absl::StrAppend(&out, "\n## Within-object success ranker (our addition, trainer step 5d)\n\n");
+  if (!m.has_ranker()) return out + "No ranker (needs the objects of the metric rows: --group).\n";
+  const auto within_gp = m.training_metrics.find("grouped_cv_gp_auc_within_object");
+  absl::StrAppend(&out, absl::StrFormat(
+                            "Pairwise logistic ranking on %lld (held, dropped) pairs of grasps of the same object, over "
+                            "%d objects (models/stats/pairwise_ranker.h). Out-of-fold AUC within objects on the "
+                            "grouped-CV folds: ranker %s, chosen GP %s.\n\n| metric | weight (per within-object sd) |\n|---|---|\n",
+                            rep.ranker.pairs, rep.ranker.groups_used,
+                            std::isfinite(rep.ranker_cv_within_auc) ? absl::StrFormat("%.3f", rep.ranker_cv_within_auc)
+                                                                    : std::string("-"),
+                            within_gp != m.training_metrics.end() ? absl::StrFormat("%.3f", within_gp->second)
+                                                                  : std::string("-")));
+  for (Eigen::Index j = 0; j < m.rank_weights.size() && j < static_cast<Eigen::Index>(m.metric_names.size()); ++j) {
+    absl::StrAppend(&out, absl::StrFormat("| %s | %.3f |\n", m.metric_names[static_cast<std::size_t>(j)], m.rank_weights[j]));
+  }
   return out;
 }
 

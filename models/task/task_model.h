@@ -14,6 +14,10 @@
 //   metrics    q (12) -> q_sel = q[selected_metrics] (Welch t-test selection, 003 §V.C)
 //                     -> u = PCA scores ((q_sel - pca_mean) / pca_scale) V (003 §II)
 //   GP score           Laplace GP classifier on u (003 §IV.B) -> P(success), latent variance
+//   success rank       r(q) = rank_weights . ((q - rank_mean) / rank_scale): a linear ranking
+//                      of one object's grasps, fitted on its (held, dropped) pairs
+//                      (models/stats/pairwise_ranker.h; our addition). Only differences
+//                      between grasps of one cloud mean anything.
 //
 // Copyable value type. Validation lives in TaskPredictor::Create.
 
@@ -71,7 +75,11 @@ struct TrainedTaskModel {
   Eigen::VectorXd gp_sqrt_w;                 ///< g, W^1/2 at f-hat
   Eigen::MatrixXd gp_cholesky;               ///< g x g lower factor of I + W^1/2 K W^1/2
 
+  // ---- within-object success ranker (absent when rank_weights is empty; needs the GP's metrics) ----
+  Eigen::VectorXd rank_mean, rank_scale, rank_weights;  ///< metric_names.size() each
+
   bool has_gp() const { return gp_inputs.rows() > 0; }
+  bool has_ranker() const { return rank_weights.size() > 0; }
 };
 
 }  // namespace graspd::models

@@ -130,6 +130,25 @@ absl::Status CheckPosteriorConsistency(const TrainedTaskModel& m, const ArdSeKer
   return absl::OkStatus();
 }
 
+// The ranker (optional) is indexed like metric_names and needs the GP, whose rows it scores.
+absl::Status CheckRanker(const TrainedTaskModel& m) {
+  if (!m.has_ranker()) {
+    if (m.rank_mean.size() > 0 || m.rank_scale.size() > 0) return Invalid("ranker mean / scale without weights");
+    return absl::OkStatus();
+  }
+  if (!m.has_gp()) return Invalid("a success ranker needs the GP's metrics, and the model has no GP");
+  const Eigen::Index M = static_cast<Eigen::Index>(m.metric_names.size());
+  if (absl::Status s = CheckSize("rank_weights", m.rank_weights.size(), M); !s.ok()) return s;
+  if (absl::Status s = CheckSize("rank_mean", m.rank_mean.size(), M); !s.ok()) return s;
+  if (absl::Status s = CheckSize("rank_scale", m.rank_scale.size(), M); !s.ok()) return s;
+  if (!m.rank_weights.allFinite() || !m.rank_mean.allFinite()) return Invalid("ranker has non-finite entries");
+  for (Eigen::Index j = 0; j < M; ++j) {
+    if (!(m.rank_scale[j] > 0.0) || !std::isfinite(m.rank_scale[j])) {
+      return Invalid(absl::StrCat("rank_scale[", j, "] = ", m.rank_scale[j], " (need finite and > 0)"));
+    }
+  }
+  return absl::OkStatus();
+}
 
 }  // namespace
 
@@ -200,6 +219,7 @@ absl::StatusOr<TaskPredictor> TaskPredictor::Create(const TrainedTaskModel& mode
     if (absl::Status s = CheckPosteriorConsistency(model, *kernel); !s.ok()) return s;
     p.gp_ = *std::move(gp);
   }
+  if (absl::Status s = CheckRanker(model); !s.ok()) return s;
   return p;
 }
 
@@ -243,7 +263,7 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
     out.knn_label.resize(0);
     out.knn_vote.resize(0);
     out.kde_log_likelihood.resize(0);
-    out.p_success = out.latent_mean = out.latent_variance = Eigen::VectorXd(0);
+    out.p_success = out.latent_mean = out.latent_variance = out.success_rank = Eigen::VectorXd(0);
     out.has_gp = use_metrics;
     return out;
   }
@@ -296,7 +316,7 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
   out.kde_log_likelihood = kde_.LogLikelihoodFromRows(Zq, knn_.index().embedded_references(), positive_rows);
   // Step 8: GP on PCA(selected metrics).
   out.has_gp = use_metrics;
-  out.p_success = out.latent_mean = out.latent_variance = Eigen::VectorXd::Constant(m, nan);
+  out.p_success = out.latent_mean = out.latent_variance = out.success_rank = Eigen::VectorXd::Constant(m, nan);
   if (use_metrics) {
     const std::vector<int> rows = GpRows(out, options);
     for (int r : rows) {
@@ -312,10 +332,19 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
     for (std::size_t r = 0; r < rows.size(); ++r) selected.row(static_cast<Eigen::Index>(r)) = metrics.row(rows[r]);
     const Eigen::MatrixXd U = pca_.Transform(SelectColumns(selected, model_.selected_metrics));
     const GpPrediction gp = gp_.Predict(U);
+    Eigen::VectorXd rank;
+    if (has_ranker()) {
+      rank = ((selected.rowwise() - model_.rank_mean.transpose()).array().rowwise() /
+              model_.rank_scale.transpose().array())
+                 .matrix() *
+             model_.rank_weights;
+    }
     for (std::size_t r = 0; r < rows.size(); ++r) {
-      out.p_success[rows[r]] = gp.probability[static_cast<Eigen::Index>(r)];
-      out.latent_mean[rows[r]] = gp.latent_mean[static_cast<Eigen::Index>(r)];
-      out.latent_variance[rows[r]] = gp.latent_variance[static_cast<Eigen::Index>(r)];
+      const Eigen::Index i = static_cast<Eigen::Index>(r);
+      out.p_success[rows[r]] = gp.probability[i];
+      out.latent_mean[rows[r]] = gp.latent_mean[i];
+      out.latent_variance[rows[r]] = gp.latent_variance[i];
+      if (has_ranker()) out.success_rank[rows[r]] = rank[i];
     }
   }
   return out;

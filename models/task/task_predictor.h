@@ -10,6 +10,8 @@
 //   7. rank:   log p(z(q) | X_t), Eq. 1, over the kde_k nearest positive demonstrations
 //   8. score:  P(success) = integral sigma(f) N(f; f*, V*) df on the PCA projection of the
 //              t-test-selected metrics (paper 003 §IV.B, §V.C)
+//      rank:   success_rank = rank_weights . ((q - rank_mean) / rank_scale) on the same rows
+//              (models with a ranker; models/stats/pairwise_ranker.h)
 // All candidates go through each stage as one batch (matrix products, no per-row loops over
 // demonstrations).
 //
@@ -53,6 +55,9 @@ struct TaskPredictionBatch {
   Eigen::VectorXd p_success;           ///< P(success) (NaN where not scored)
   Eigen::VectorXd latent_mean;         ///< f* (NaN where not scored)
   Eigen::VectorXd latent_variance;     ///< V* (NaN where not scored)
+  /// Within-object ranking score (NaN where not scored or the model has no ranker); only
+  /// differences between rows of one cloud mean anything.
+  Eigen::VectorXd success_rank;
 };
 
 class TaskPredictor {
@@ -82,6 +87,7 @@ class TaskPredictor {
   int feature_dimension() const { return standardizer_.dimension(); }
   int metric_dimension() const { return static_cast<int>(model_.metric_names.size()); }
   bool has_gp() const { return model_.has_gp(); }
+  bool has_ranker() const { return model_.has_ranker(); }
   const TrainedTaskModel& model() const { return model_; }
 
  private:

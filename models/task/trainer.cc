@@ -309,6 +309,7 @@ absl::Status SelectGpVariant(const Eigen::MatrixXd& metrics, const Eigen::Vector
     if (!seen) report->gp_variants.push_back(v);
   }
   report->gp_variant_cv_auc.assign(report->gp_variants.size(), std::numeric_limits<double>::quiet_NaN());
+  report->gp_variant_cv_within_auc = report->gp_variant_cv_auc;
   absl::StatusOr<std::vector<TrainTestSplit>> folds =
       GroupKFolds(groups, options.selection_folds, options.seed + kGpFoldStream);
   if (!folds.ok()) return folds.status();
@@ -323,7 +324,7 @@ absl::Status SelectGpVariant(const Eigen::MatrixXd& metrics, const Eigen::Vector
     o.num_selected_metrics = report->gp_variants[v].num_selected_metrics;
     o.num_components = report->gp_variants[v].num_components;
     std::vector<double> scores;
-    std::vector<int> truth;
+    std::vector<int> truth, strata;
     bool failed = false;
     for (std::size_t f = 0; f < folds->size(); ++f) {
       if (!usable[f] || failed) {
@@ -342,8 +343,13 @@ absl::Status SelectGpVariant(const Eigen::MatrixXd& metrics, const Eigen::Vector
       const Eigen::VectorXi y = SelectEntries(success, fold.test);
       scores.insert(scores.end(), p.data(), p.data() + p.size());
       truth.insert(truth.end(), y.data(), y.data() + y.size());
+      for (int r : fold.test) strata.push_back(groups[r]);
     }
     if (failed || scores.empty()) continue;
+    absl::StatusOr<double> within = StratifiedMannWhitneyAuc(
+        Eigen::Map<const Eigen::VectorXd>(scores.data(), static_cast<Eigen::Index>(scores.size())),
+        Eigen::Map<const Eigen::VectorXi>(truth.data(), static_cast<Eigen::Index>(truth.size())), strata);
+    if (within.ok()) report->gp_variant_cv_within_auc[v] = *within;
     absl::StatusOr<double> auc =
         MannWhitneyAuc(Eigen::Map<const Eigen::VectorXd>(scores.data(), static_cast<Eigen::Index>(scores.size())),
                        Eigen::Map<const Eigen::VectorXi>(truth.data(), static_cast<Eigen::Index>(truth.size())));
@@ -357,6 +363,40 @@ absl::Status SelectGpVariant(const Eigen::MatrixXd& metrics, const Eigen::Vector
   if (report->gp_variant_chosen >= 0) {
     report->gp_variant = report->gp_variants[static_cast<std::size_t>(report->gp_variant_chosen)];
   }
+  return absl::OkStatus();
+}
+
+// Step 5d: the within-object success ranker, its out-of-fold within-object AUC on the folds of
+// step 5b (same seed stream, so the same objects are held out), then the fit on all rows.
+absl::Status FitSuccessRanker(const Eigen::MatrixXd& metrics, const Eigen::VectorXi& success,
+                              const Eigen::VectorXi& groups, const TrainOptions& options, TrainingReport* report) {
+  absl::StatusOr<std::vector<TrainTestSplit>> folds =
+      GroupKFolds(groups, options.selection_folds, options.seed + kGpFoldStream);
+  if (!folds.ok()) return folds.status();
+  std::vector<double> scores;
+  std::vector<int> truth, strata;
+  for (const TrainTestSplit& fold : *folds) {
+    absl::StatusOr<PairwiseRanker> fit = FitPairwiseRanker(
+        SelectRows(metrics, fold.train), SelectEntries(success, fold.train), SelectEntries(groups, fold.train),
+        options.ranker);
+    if (!fit.ok()) continue;  // a training part with no mixed object: the fold adds nothing
+    const Eigen::VectorXd r = fit->Score(SelectRows(metrics, fold.test));
+    scores.insert(scores.end(), r.data(), r.data() + r.size());
+    for (int i : fold.test) {
+      truth.push_back(success[i]);
+      strata.push_back(groups[i]);
+    }
+  }
+  if (!scores.empty()) {
+    absl::StatusOr<double> within = StratifiedMannWhitneyAuc(
+        Eigen::Map<const Eigen::VectorXd>(scores.data(), static_cast<Eigen::Index>(scores.size())),
+        Eigen::Map<const Eigen::VectorXi>(truth.data(), static_cast<Eigen::Index>(truth.size())), strata);
+    if (within.ok()) report->ranker_cv_within_auc = *within;
+  }
+  absl::StatusOr<PairwiseRanker> fit = FitPairwiseRanker(metrics, success, groups, options.ranker);
+  if (!fit.ok()) return fit.status();
+  report->ranker = *std::move(fit);
+  report->has_ranker = true;
   return absl::OkStatus();
 }
 
@@ -668,6 +708,16 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     model.gp_grad_log_lik = post.grad_log_lik;
     model.gp_sqrt_w = post.sqrt_w;
     model.gp_cholesky = post.L.triangularView<Eigen::Lower>();
+    // 5d. The within-object success ranker (our addition; needs the objects of the metric rows).
+    if (group_gp && options.fit_success_ranker) {
+      if (absl::Status s = FitSuccessRanker(data.metrics, data.success_labels, data.metric_groups, options, &report);
+          !s.ok()) {
+        return s;
+      }
+      model.rank_mean = report.ranker.mean;
+      model.rank_scale = report.ranker.scale;
+      model.rank_weights = report.ranker.weights;
+    }
   }
 
   // Metadata: options and metrics as flat maps (model card / ListTasks).
@@ -703,6 +753,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   opt["gp_restarts"] = absl::StrCat(options.gp.restarts);
   opt["gp_max_points"] = absl::StrCat(options.gp_max_points);
   opt["gp_evaluation_splits"] = absl::StrCat(options.gp_evaluation_splits);
+  if (report.has_ranker) opt["ranker_l2"] = absl::StrCat(options.ranker.l2);
   auto& met = model.training_metrics;
   met["num_demonstrations"] = static_cast<double>(n);
   met["num_positive_demonstrations"] = static_cast<double>(positive_rows.size());
@@ -725,6 +776,16 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
       met[absl::StrCat("grouped_cv_gp_auc/", report.gp_variants[v].num_selected_metrics, "x",
                        report.gp_variants[v].num_components)] = report.gp_variant_cv_auc[v];
     }
+    if (report.gp_variant_chosen >= 0 &&
+        std::isfinite(report.gp_variant_cv_within_auc[static_cast<std::size_t>(report.gp_variant_chosen)])) {
+      met["grouped_cv_gp_auc_within_object"] =
+          report.gp_variant_cv_within_auc[static_cast<std::size_t>(report.gp_variant_chosen)];
+    }
+  }
+  if (report.has_ranker) {
+    met["ranker_pairs"] = static_cast<double>(report.ranker.pairs);
+    met["ranker_objects"] = report.ranker.groups_used;
+    if (std::isfinite(report.ranker_cv_within_auc)) met["grouped_cv_ranker_auc_within_object"] = report.ranker_cv_within_auc;
   }
   if (options.evaluation_splits > 0) {
     met["lmnn_knn_accuracy_mean"] = report.knn.lmnn_mean;

@@ -48,6 +48,12 @@
 //           t is reported but not a candidate: on the zoo data the CV preferred 5 of 5 for
 //           handover by 2 of 21 training objects, and on the held-out objects it emptied 5 more
 //           of 42 answers (top-1 success 72.6 -> 64.3 %, bench/README "Evaluation").
+//        d. Success ranker (fit_success_ranker, needs metric_groups): a linear ranking of one
+//           object's grasps fitted on pairs of a held and a dropped grasp of the same object
+//           (models/stats/pairwise_ranker.h), after the GP. Reported: its pooled out-of-fold
+//           within-object AUC on 5b's folds (grouped_cv_ranker_auc_within_object), next to the
+//           chosen GP variant's (grouped_cv_gp_auc_within_object); the model keeps the fit on
+//           all metric rows.
 //      A fold whose training part lacks a class is skipped (for every candidate alike). Without
 //      groups: lambda = lmnn_shrinkage, the majority vote, and the GP uses
 //      num_selected_metrics x num_components.
@@ -55,6 +61,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -68,6 +75,7 @@
 #include "models/gp/gp_classifier.h"
 #include "models/metric/kde_ranker.h"
 #include "models/metric/lmnn.h"
+#include "models/stats/pairwise_ranker.h"
 #include "models/stats/welch_t_test.h"
 #include "models/task/task_model.h"
 
@@ -124,6 +132,8 @@ struct TrainOptions {
                                                  {14, 5},  {14, 6},  {14, 7},  {14, 8},  {14, 9},
                                                  {14, 10}, {14, 11}, {14, 12}, {14, 13}, {14, 14}};
   int selection_folds = 5;          ///< grouped CV folds (<= number of groups)
+  bool fit_success_ranker = true;   ///< step 5d (only with TrainingSet::metric_groups)
+  PairwiseRankerOptions ranker;
   int gp_max_points = 1000;         ///< final GP training-set cap (0 = all rows)
   int gp_evaluation_splits = 5;     ///< random 80/20 splits for AUC / ROC (0 = skip)
   double gp_train_fraction = 0.8;
@@ -166,9 +176,14 @@ struct TrainingReport {
   int knn_min_positive = 0;                    ///< chosen threshold; 0 = majority rule (5c off)
   std::vector<GpInputVariant> gp_variants;     ///< candidates (clamped to M)
   std::vector<double> gp_variant_cv_auc;       ///< pooled out-of-fold AUC per candidate (NaN: a fit failed)
+  std::vector<double> gp_variant_cv_within_auc;  ///< the same predictions' within-object AUC (StratifiedMannWhitneyAuc)
   int gp_variant_chosen = -1;                  ///< index into gp_variants, -1 = none chosen
   int gp_selection_folds_used = 0;
   GpInputVariant gp_variant;                   ///< what the final GP uses
+  // Step 5d.
+  bool has_ranker = false;
+  PairwiseRanker ranker;                       ///< the fit on all metric rows
+  double ranker_cv_within_auc = std::numeric_limits<double>::quiet_NaN();  ///< out-of-fold, 5b's folds
 };
 
 struct TrainResult {

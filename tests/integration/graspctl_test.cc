@@ -1,9 +1,11 @@
 // graspctl as a child process against an in-process server: health, tasks --json, score
 // --json (parsed back with JsonStringToMessage), the table, evaluate, and error exit codes.
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -63,7 +65,7 @@ TEST_F(GraspctlTest, ScoreJsonParsesBackAndFeedsEvaluate) {
   EXPECT_EQ(response.frame_id(), "cloud");
   EXPECT_EQ(response.seed(), 3u);
   EXPECT_EQ(response.gripper().name(), "parallel_jaw_85");
-  EXPECT_EQ(response.absent_scores_size(), 4);
+  EXPECT_EQ(response.absent_scores_size(), 5);
   // Absent scores stay absent in JSON (not printed as 0).
   EXPECT_THAT(run.out, HasSubstr("geometricScore"));
   EXPECT_THAT(run.out, ::testing::Not(HasSubstr("pSuccess\"")));
@@ -377,6 +379,34 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   // The default order (unset) is the combined one: same grasps in the same order.
   ASSERT_EQ(combined.grasps_size(), response.grasps_size());
   for (int i = 0; i < combined.grasps_size(); ++i) EXPECT_EQ(combined.grasps(i).id(), response.grasps(i).id()) << i;
+  // The grouped training gave the model a within-object ranker: every scored grasp carries
+  // success_rank. SUCCESS_RANK orders by it; COMBINED_RANK is the Borda count of the KDE order and
+  // the success_rank order over every accepted grasp (all returned here: max_grasps 1000).
+  request.set_max_grasps(1000);
+  request.set_order(grasp::v1::GRASP_ORDER_SUCCESS_RANK);
+  grasp::v1::ScoreGraspsResponse by_rank;
+  auto context_rank = Context();
+  ASSERT_TRUE(t.planner->ScoreGrasps(context_rank.get(), request, &by_rank).ok());
+  ASSERT_GT(by_rank.grasps_size(), 2);
+  for (int i = 0; i < by_rank.grasps_size(); ++i) {
+    ASSERT_TRUE(by_rank.grasps(i).scores().has_success_rank()) << i;
+    if (i > 0) EXPECT_GE(by_rank.grasps(i - 1).scores().success_rank(), by_rank.grasps(i).scores().success_rank());
+  }
+  request.set_order(grasp::v1::GRASP_ORDER_COMBINED_RANK);
+  grasp::v1::ScoreGraspsResponse combined_rank;
+  auto context_cr = Context();
+  ASSERT_TRUE(t.planner->ScoreGrasps(context_cr.get(), request, &combined_rank).ok());
+  ASSERT_EQ(combined_rank.grasps_size(), by_rank.grasps_size());
+  std::map<std::uint32_t, double> borda;
+  for (int i = 0; i < by_rank.grasps_size(); ++i) borda[by_rank.grasps(i).id()] += 0.5 * i;
+  std::vector<std::pair<double, std::uint32_t>> kde;
+  for (const auto& g : by_rank.grasps()) kde.emplace_back(-g.scores().kde_log_likelihood(), g.id());
+  std::stable_sort(kde.begin(), kde.end());
+  for (std::size_t i = 0; i < kde.size(); ++i) borda[kde[i].second] += 0.5 * static_cast<double>(i);
+  for (int i = 1; i < combined_rank.grasps_size(); ++i) {
+    EXPECT_LE(borda.at(combined_rank.grasps(i - 1).id()), borda.at(combined_rank.grasps(i).id())) << i;
+  }
+  request.set_max_grasps(5);
   request.set_order(static_cast<grasp::v1::GraspOrder>(17));
   grasp::v1::ScoreGraspsResponse bad;
   auto context4 = Context();

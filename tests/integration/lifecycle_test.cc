@@ -294,7 +294,7 @@ TEST(LifecycleTest, TaskModelScoresFilterAndOrderTheAnswer) {
     absent.insert(a.score());
     EXPECT_THAT(a.reason(), HasSubstr("task model 'pouring' version 3 does not compute"));
   }
-  EXPECT_EQ(absent, (std::set<std::string>{"kde_log_likelihood", "p_success_variance"}));
+  EXPECT_EQ(absent, (std::set<std::string>{"kde_log_likelihood", "p_success_variance", "success_rank"}));
   const std::uint32_t collision_free = r.counts().returned() + r.counts().rejected_by_task();
   EXPECT_EQ(r.counts().rejected_by_task(), collision_free / 2);
   for (int i = 0; i + 1 < r.grasps_size(); ++i) {

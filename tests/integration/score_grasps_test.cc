@@ -118,13 +118,14 @@ TEST_F(ScoreGraspsTest, KrylonGivesWellFormedCollisionFreeGrasps) {
   EXPECT_EQ(used.max_grip_force_n, expected.max_grip_force_n);
 
   // Task-aware scores are absent, each with the documented reason; none is set to zero.
-  ASSERT_EQ(r.absent_scores_size(), 4);
+  ASSERT_EQ(r.absent_scores_size(), 5);
   std::set<std::string> absent;
   for (const auto& a : r.absent_scores()) {
     absent.insert(a.score());
     EXPECT_EQ(a.reason(), server::kNoTaskModelsReason);
   }
-  EXPECT_EQ(absent, (std::set<std::string>{"knn_vote", "kde_log_likelihood", "p_success", "p_success_variance"}));
+  EXPECT_EQ(absent, (std::set<std::string>{"knn_vote", "kde_log_likelihood", "p_success", "p_success_variance",
+                                           "success_rank"}));
 
   const grasp::v1::CandidateCounts& c = r.counts();
   EXPECT_EQ(c.returned(), static_cast<unsigned>(r.grasps_size()));
@@ -314,7 +315,7 @@ TEST_F(ScoreGraspsTest, EvaluateGraspsAgreesWithScoreGrasps) {
   ASSERT_TRUE(status.ok()) << status.error_message();
   ASSERT_EQ(r.results_size(), scored.grasps_size() + 2);
   EXPECT_EQ(r.frame_id(), "camera");
-  EXPECT_EQ(r.absent_scores_size(), 4);
+  EXPECT_EQ(r.absent_scores_size(), 5);
   EXPECT_EQ(r.metric_names_size(), 14);
   for (int i = 0; i < scored.grasps_size(); ++i) {
     EXPECT_EQ(r.results(i).grasp().id(), scored.grasps(i).id());

@@ -343,6 +343,59 @@ TEST(TaskPredictorTest, CreateRejectsInconsistentModels) {
   expect_rejected(m, "knn_min_positive 6 must be in [0, knn_k = 5]");
   m.knn_min_positive = -1;
   expect_rejected(m, "knn_min_positive -1");
+  // The success ranker: indexed like metric_names, positive scales, and only with the GP.
+  const Eigen::Index M = static_cast<Eigen::Index>(good.metric_names.size());
+  TrainedTaskModel ranked = good;
+  ranked.rank_mean = Eigen::VectorXd::Zero(M);
+  ranked.rank_scale = Eigen::VectorXd::Ones(M);
+  ranked.rank_weights = Eigen::VectorXd::LinSpaced(M, -1.0, 1.0);
+  ASSERT_TRUE(TaskPredictor::Create(ranked).ok());
+  m = ranked;
+  m.rank_weights.conservativeResize(M - 1);
+  expect_rejected(m, absl::StrCat("rank_weights has ", M - 1, " entries, expected ", M));
+  m = ranked;
+  m.rank_scale[2] = 0.0;
+  expect_rejected(m, "rank_scale[2] = 0 (need finite and > 0)");
+  m = ranked;
+  m.rank_weights[1] = std::nan("");
+  expect_rejected(m, "ranker has non-finite entries");
+  m = ranked;
+  m.gp_inputs.resize(0, 0);
+  expect_rejected(m, "needs the GP's metrics");
+}
+
+// success_rank = weights . ((q - mean) / scale) on exactly the rows the GP scores (NaN elsewhere).
+TEST(TaskPredictorTest, SuccessRankIsTheLinearScoreOnTheGpRows) {
+  TrainedTaskModel m = Trained().model;
+  const Eigen::Index M = static_cast<Eigen::Index>(m.metric_names.size());
+  m.rank_mean = Eigen::VectorXd::LinSpaced(M, 0.0, 1.0);
+  m.rank_scale = Eigen::VectorXd::LinSpaced(M, 1.0, 3.0);
+  m.rank_weights = Eigen::VectorXd::LinSpaced(M, -2.0, 2.0);
+  auto predictor = TaskPredictor::Create(m);
+  ASSERT_TRUE(predictor.ok()) << predictor.status();
+  const TrainingSet q = MakeTaskTrainingSet(30, 91);
+  PredictOptions filter_first;
+  filter_first.score_rejected = false;
+  auto batch = predictor->Predict(q.features, q.metrics, filter_first);
+  ASSERT_TRUE(batch.ok()) << batch.status();
+  int scored = 0;
+  for (int i = 0; i < 30; ++i) {
+    if (batch->knn_label[i] != 1) {
+      EXPECT_TRUE(std::isnan(batch->success_rank[i])) << i;
+      continue;
+    }
+    double r = 0.0;
+    for (Eigen::Index j = 0; j < M; ++j) r += m.rank_weights[j] * (q.metrics(i, j) - m.rank_mean[j]) / m.rank_scale[j];
+    EXPECT_NEAR(batch->success_rank[i], r, 1e-12) << i;
+    ++scored;
+  }
+  EXPECT_GT(scored, 0);
+  // A model without a ranker gives NaN everywhere.
+  auto plain = TaskPredictor::Create(Trained().model);
+  ASSERT_TRUE(plain.ok());
+  auto none = plain->Predict(q.features, q.metrics);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->success_rank.array().isNaN().all());
 }
 
 }  // namespace

@@ -397,11 +397,17 @@ TEST(TrainerTest, GroupedSelectionLowersTheVoteThresholdWhereTheMajorityLeavesOb
   EXPECT_EQ(plain->model.metric_diagonal, r->model.metric_diagonal);  // 5c changes only the threshold
 }
 
-TEST(TrainerTest, GroupedSelectionChoosesTheGpVariantAndRecordsIt) {
+// 160 rows of 16 objects (10 each), the same objects for the features and the metrics.
+TrainingSet SixteenObjects() {
   TrainingSet data = MakeTaskTrainingSet(160, 5);
   data.groups.resize(160);
-  for (int i = 0; i < 160; ++i) data.groups[i] = i / 10;  // 16 objects
+  for (int i = 0; i < 160; ++i) data.groups[i] = i / 10;
   data.metric_groups = data.groups;
+  return data;
+}
+
+TEST(TrainerTest, GroupedSelectionChoosesTheGpVariantAndRecordsIt) {
+  const TrainingSet data = SixteenObjects();
   TrainOptions o = FastTrainOptions();
   o.gp_variant_grid = {{1, 1}, {2, 2}, {6, 6}};
   auto r = Train(data, o);
@@ -423,6 +429,41 @@ TEST(TrainerTest, GroupedSelectionChoosesTheGpVariantAndRecordsIt) {
   auto e = Train(bad, o);
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.status().message().find("5 groups"), std::string::npos) << e.status();
+}
+
+// Step 5d: with the metric rows' objects the model gets a within-object ranker. Success here is
+// m1 + 0.8 m4 + noise > 0 (task_data.h): the ranker weighs m1 and m4 in that ratio, and the
+// predictor's success_rank on the GP rows is the ranker's score of those metric rows.
+TEST(TrainerTest, GroupedTrainingFitsTheWithinObjectSuccessRanker) {
+  const TrainingSet data = SixteenObjects();
+  TrainOptions o = FastTrainOptions();
+  o.gp_variant_grid = {{6, 3}};
+  auto r = Train(data, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const TrainedTaskModel& m = r->model;
+  ASSERT_TRUE(m.has_ranker());
+  ASSERT_EQ(m.rank_weights.size(), 6);
+  EXPECT_GT(m.rank_weights[1], 0.0);
+  EXPECT_NEAR(m.rank_weights[4] / m.rank_weights[1], 0.8, 0.3);
+  for (int j : {0, 2, 3, 5}) EXPECT_LT(std::abs(m.rank_weights[j]), 0.5 * m.rank_weights[1]) << "noise metric " << j;
+  const double cv = m.training_metrics.at("grouped_cv_ranker_auc_within_object");
+  EXPECT_GT(cv, 0.85);
+  EXPECT_LE(cv, 1.0);
+  EXPECT_TRUE(m.training_metrics.count("grouped_cv_gp_auc_within_object"));
+  EXPECT_EQ(m.training_metrics.at("ranker_pairs"), static_cast<double>(r->report.ranker.pairs));
+  absl::StatusOr<TaskPredictor> predictor = TaskPredictor::Create(m);
+  ASSERT_TRUE(predictor.ok()) << predictor.status();
+  auto batch = predictor->Predict(data.features.topRows(20), data.metrics.topRows(20));
+  ASSERT_TRUE(batch.ok()) << batch.status();
+  const Eigen::VectorXd expected = r->report.ranker.Score(data.metrics.topRows(20));
+  for (int i = 0; i < 20; ++i) EXPECT_NEAR(batch->success_rank[i], expected[i], 1e-12) << i;
+  // Off: no ranker, and the rest of the model is the same.
+  o.fit_success_ranker = false;
+  auto off = Train(data, o);
+  ASSERT_TRUE(off.ok());
+  EXPECT_FALSE(off->model.has_ranker());
+  EXPECT_EQ(off->model.gp_inputs, m.gp_inputs);
+  EXPECT_EQ(off->model.metric_diagonal, m.metric_diagonal);
 }
 
 TEST(TrainerTest, RejectsBadInputWithClearMessages) {

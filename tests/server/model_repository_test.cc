@@ -94,6 +94,19 @@ TEST(TaskModelFileTest, SaveLoadRoundTripGivesIdenticalPredictions) {
   auto loaded_two = LoadTaskModel(root + "/pouring/2/model.pb");
   ASSERT_TRUE(loaded_two.ok()) << loaded_two.status();
   EXPECT_EQ(loaded_two->knn_min_positive, 2);
+  EXPECT_FALSE(loaded->has_ranker());
+  // The success ranker travels with the file, bit for bit.
+  models::TrainedTaskModel ranked = m;
+  const Eigen::Index M = static_cast<Eigen::Index>(m.metric_names.size());
+  ranked.rank_mean = Eigen::VectorXd::LinSpaced(M, 0.1, 0.7);
+  ranked.rank_scale = Eigen::VectorXd::LinSpaced(M, 0.5, 2.0);
+  ranked.rank_weights = Eigen::VectorXd::LinSpaced(M, -1.3, 0.9);
+  ASSERT_TRUE(SaveTaskModel(ranked, root + "/pouring/3/model.pb").ok());
+  auto loaded_ranked = LoadTaskModel(root + "/pouring/3/model.pb");
+  ASSERT_TRUE(loaded_ranked.ok()) << loaded_ranked.status();
+  EXPECT_EQ(loaded_ranked->rank_mean, ranked.rank_mean);
+  EXPECT_EQ(loaded_ranked->rank_scale, ranked.rank_scale);
+  EXPECT_EQ(loaded_ranked->rank_weights, ranked.rank_weights);
 
   auto before = models::TaskPredictor::Create(m);
   auto after = models::TaskPredictor::Create(*loaded);
