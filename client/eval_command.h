@@ -53,12 +53,13 @@ struct EvalArgs {
   int threads = 0;                      ///< item 1's splits fitted at once (0 = one per core)
   std::vector<std::string> real_clouds; ///< item 4
   std::string reconstruction = "hull";  ///< hull | pieces | spheres
-  /// Task-aware orders compared (ScoreGrasps order: kde, p, combined = the server default);
+  /// Task-aware orders compared (ScoreGrasps order: kde, p, combined, rank, combined-rank = the
+  /// server default);
   /// each is a method "task:<order>" next to "geometric" and "random".
   /// An order with "+validated" (e.g. "combined+validated") asks ScoreGrasps to shake-test its
   /// top validate_top grasps on the cloud's convex pieces, validate_trials trials each, and reorder them
   /// (grasp.v1.ValidationOptions); the method is "task:combined+validated".
-  std::vector<std::string> orders = {"kde", "combined"};
+  std::vector<std::string> orders = {"kde", "combined", "combined-rank"};
   int validate_trials = 10;
   int validate_top = 0;                 ///< grasps a +validated order shake-tests (0 = `top`)
   /// Non-empty: the served models' files are read from DIR/<task>/<version>/model.pb and

@@ -61,8 +61,8 @@ int main(int argc, char** argv) {
   score->add_flag("--metrics", score_args.metrics, "return the 14 quality metrics of each grasp (Table 4.1 and the pad contacts)");
   score->add_flag("--json", score_args.json, "print the ScoreGraspsResponse as proto3 JSON");
   score->add_option("--order", score_args.order,
-                    "task-aware order: combined (default: Borda count of KDE and P(success)), kde, p (P(success)), rank "
-                    "(the model's within-object success ranker), combined-rank (Borda count of KDE and rank)")
+                    "task-aware order: combined-rank (default: Borda count of KDE and the model's within-object success "
+                    "ranker), combined (Borda count of KDE and P(success)), kde, p (P(success)), rank (the ranker)")
       ->check(CLI::IsMember({"kde", "p", "combined", "rank", "combined-rank"}));
   score->add_option("--explain", score_args.explain,
                     "with --task: list the N features that separate each grasp from its nearest demonstration")
@@ -220,7 +220,7 @@ int main(int argc, char** argv) {
   eval->add_option("--reconstruction", ev.reconstruction, "real-cloud object for the shake test: hull, pieces, spheres")
       ->check(CLI::IsMember({"hull", "pieces", "spheres"}))
       ->capture_default_str();
-  std::string ev_orders = "kde,combined";
+  std::string ev_orders = "kde,combined,combined-rank";
   eval->add_option("--orders", ev_orders,
                    "task-aware orders compared: kde, p, combined, rank, combined-rank, each optionally +validated (the server reorders its "
                    "top grasps by shake tests on the cloud's reconstruction), comma-separated")

@@ -164,8 +164,8 @@ void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& sco
   switch (how) {
     case grasp::v1::GRASP_ORDER_P_SUCCESS: std::stable_sort(order->begin(), order->end(), by_p); return;
     case grasp::v1::GRASP_ORDER_SUCCESS_RANK: std::stable_sort(order->begin(), order->end(), by_rank); return;
-    case grasp::v1::GRASP_ORDER_COMBINED_RANK: BordaOrder(by_kde, by_rank, by_kde, scores.size(), order); return;
     case grasp::v1::GRASP_ORDER_DEFAULT:
+    case grasp::v1::GRASP_ORDER_COMBINED_RANK: BordaOrder(by_kde, by_rank, by_kde, scores.size(), order); return;
     case grasp::v1::GRASP_ORDER_COMBINED: BordaOrder(by_kde, by_p, by_kde, scores.size(), order); return;
     default: std::stable_sort(order->begin(), order->end(), by_kde); return;  // GRASP_ORDER_KDE
   }

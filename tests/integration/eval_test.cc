@@ -87,7 +87,7 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   EXPECT_EQ(r["held_out"]["training_objects"], training_seeds.size());
   EXPECT_EQ(r["held_out"]["objects"], 4);
   const std::vector<std::string> methods = r["config"]["methods"];
-  EXPECT_EQ(methods, (std::vector<std::string>{"task:kde", "task:combined", "geometric", "random"}));
+  EXPECT_EQ(methods, (std::vector<std::string>{"task:kde", "task:combined", "task:combined-rank", "geometric", "random"}));
   // Section 2b: the shipped files on the held-out labelled grasps (every served task; the test
   // server serves models/zoo, so the data hashes match).
   ASSERT_TRUE(r.contains("served"));

@@ -376,9 +376,7 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   grasp::v1::ScoreGraspsResponse combined;
   auto context3 = Context();
   ASSERT_TRUE(t.planner->ScoreGrasps(context3.get(), request, &combined).ok());
-  // The default order (unset) is the combined one: same grasps in the same order.
-  ASSERT_EQ(combined.grasps_size(), response.grasps_size());
-  for (int i = 0; i < combined.grasps_size(); ++i) EXPECT_EQ(combined.grasps(i).id(), response.grasps(i).id()) << i;
+  ASSERT_GT(combined.grasps_size(), 0);
   // The grouped training gave the model a within-object ranker: every scored grasp carries
   // success_rank. SUCCESS_RANK orders by it; COMBINED_RANK is the Borda count of the KDE order and
   // the success_rank order over every accepted grasp (all returned here: max_grasps 1000).
@@ -406,6 +404,9 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   for (int i = 1; i < combined_rank.grasps_size(); ++i) {
     EXPECT_LE(borda.at(combined_rank.grasps(i - 1).id()), borda.at(combined_rank.grasps(i).id())) << i;
   }
+  // The default order (unset) is COMBINED_RANK: its first five grasps, in the same order.
+  ASSERT_GE(combined_rank.grasps_size(), response.grasps_size());
+  for (int i = 0; i < response.grasps_size(); ++i) EXPECT_EQ(combined_rank.grasps(i).id(), response.grasps(i).id()) << i;
   request.set_max_grasps(5);
   request.set_order(static_cast<grasp::v1::GraspOrder>(17));
   grasp::v1::ScoreGraspsResponse bad;
