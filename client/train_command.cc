@@ -440,11 +440,11 @@ int RunPredict(const PredictArgs& args, std::ostream& out, std::ostream& err) {
     return kLocalError;
   }
   auto num = [](double v) { return std::isfinite(v) ? absl::StrFormat("%.9g", v) : std::string(); };
-  out << "predicted,p_success,variance,knn_vote,kde_loglik\n";
+  out << "predicted,p_success,variance,knn_vote,kde_loglik,success_rank\n";
   for (Eigen::Index i = 0; i < features.rows(); ++i) {
     out << batch->knn_label[i] << "," << (batch->has_gp ? num(batch->p_success[i]) : "") << ","
         << (batch->has_gp ? num(batch->latent_variance[i]) : "") << "," << num(batch->knn_vote[i]) << ","
-        << num(batch->kde_log_likelihood[i]) << "\n";
+        << num(batch->kde_log_likelihood[i]) << "," << (batch->has_gp ? num(batch->success_rank[i]) : "") << "\n";
   }
   return kOk;
 }

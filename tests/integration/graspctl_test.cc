@@ -310,12 +310,12 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   std::stringstream lines(predict.out);
   std::string line;
   std::getline(lines, line);
-  EXPECT_EQ(line, "predicted,p_success,variance,knn_vote,kde_loglik");
+  EXPECT_EQ(line, "predicted,p_success,variance,knn_vote,kde_loglik,success_rank");
   int rows = 0;
   while (std::getline(lines, line)) {
     ++rows;
     EXPECT_TRUE(line[0] == '0' || line[0] == '1') << line;
-    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 4) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 5) << line;
   }
   EXPECT_EQ(rows, static_cast<int>(std::count(std::istreambuf_iterator<char>(std::ifstream(dir + "/ds/train/handover.csv").rdbuf()),
                                              std::istreambuf_iterator<char>(), '\n')) - 1);
