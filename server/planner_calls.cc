@@ -136,7 +136,7 @@ double SuccessRankOrLowest(const TaskScores& s) {
 }
 
 // The Borda count of two orders of `order`: the mean of a grasp's two ranks, lowest first, ties
-// by `tie` (grasp.v1.GRASP_ORDER_COMBINED).
+// by `tie` (grasp.v1.GRASP_ORDER_COMBINED and GRASP_ORDER_COMBINED_RANK).
 template <typename First, typename Second, typename Tie>
 void BordaOrder(First first, Second second, Tie tie, std::size_t num_scores, std::vector<std::size_t>* order) {
   std::vector<std::size_t> a = *order, b = *order;

@@ -220,6 +220,9 @@ absl::StatusOr<TaskPredictor> TaskPredictor::Create(const TrainedTaskModel& mode
     p.gp_ = *std::move(gp);
   }
   if (absl::Status s = CheckRanker(model); !s.ok()) return s;
+  p.ranker_.mean = model.rank_mean;
+  p.ranker_.scale = model.rank_scale;
+  p.ranker_.weights = model.rank_weights;
   return p;
 }
 
@@ -332,13 +335,7 @@ absl::StatusOr<TaskPredictionBatch> TaskPredictor::Predict(const Eigen::MatrixXd
     for (std::size_t r = 0; r < rows.size(); ++r) selected.row(static_cast<Eigen::Index>(r)) = metrics.row(rows[r]);
     const Eigen::MatrixXd U = pca_.Transform(SelectColumns(selected, model_.selected_metrics));
     const GpPrediction gp = gp_.Predict(U);
-    Eigen::VectorXd rank;
-    if (has_ranker()) {
-      rank = ((selected.rowwise() - model_.rank_mean.transpose()).array().rowwise() /
-              model_.rank_scale.transpose().array())
-                 .matrix() *
-             model_.rank_weights;
-    }
+    const Eigen::VectorXd rank = has_ranker() ? ranker_.Score(selected) : Eigen::VectorXd();
     for (std::size_t r = 0; r < rows.size(); ++r) {
       const Eigen::Index i = static_cast<Eigen::Index>(r);
       out.p_success[rows[r]] = gp.probability[i];

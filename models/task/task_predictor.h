@@ -31,6 +31,7 @@
 #include "models/metric/kde_ranker.h"
 #include "models/metric/knn_classifier.h"
 #include "models/metric/standardizer.h"
+#include "models/stats/pairwise_ranker.h"
 #include "models/stats/pca.h"
 #include "models/task/task_model.h"
 
@@ -97,6 +98,7 @@ class TaskPredictor {
   KdeRanker kde_;
   Pca pca_;
   GpClassifier gp_;
+  PairwiseRanker ranker_;  // weights empty without a ranker
   int positive_column_ = -1;     // column of knn_ votes for label 1
   double max_embedded_ = 0.0;    // bound on |embedded query value| (MaxEmbeddedMagnitude)
   std::vector<int> inactive_dimensions_;  // features with LMNN weight 0 (not embedded)
