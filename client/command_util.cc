@@ -87,4 +87,14 @@ grasp::v1::CloudModel CloudModelFromName(const std::string& name) {
   return grasp::v1::CLOUD_MODEL_UNSPECIFIED;
 }
 
+std::optional<grasp::v1::GraspOrder> GraspOrderFromName(const std::string& name) {
+  if (name.empty()) return grasp::v1::GRASP_ORDER_DEFAULT;
+  if (name == "kde") return grasp::v1::GRASP_ORDER_KDE;
+  if (name == "p") return grasp::v1::GRASP_ORDER_P_SUCCESS;
+  if (name == "combined") return grasp::v1::GRASP_ORDER_COMBINED;
+  if (name == "rank") return grasp::v1::GRASP_ORDER_SUCCESS_RANK;
+  if (name == "combined-rank") return grasp::v1::GRASP_ORDER_COMBINED_RANK;
+  return std::nullopt;
+}
+
 }  // namespace graspd::client

@@ -28,6 +28,10 @@ void FillPreprocessing(bool remove_plane, const std::optional<double>& voxel_m, 
 /// CLOUD_MODEL_UNSPECIFIED, the server's default for the field it is set on.
 grasp::v1::CloudModel CloudModelFromName(const std::string& name);
 
+/// A task-aware order's command-line name as a grasp.v1.GraspOrder: kde, p, combined, rank,
+/// combined-rank; "" is GRASP_ORDER_DEFAULT; anything else nullopt.
+std::optional<grasp::v1::GraspOrder> GraspOrderFromName(const std::string& name);
+
 std::optional<LoadedCloud> LoadCloud(const std::string& path, const std::string& frame_id, std::ostream& err);
 /// Reads grasps from JSON: {"grasps": [...]} (e.g. `graspctl score --json` output; other keys
 /// are ignored) or a bare array [...] of grasp.v1.Grasp; nullopt after printing why.

@@ -77,11 +77,7 @@ int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& 
   request.set_return_features(args.features);
   request.set_return_metrics(args.metrics);
   FillPreprocessing(args.remove_plane, args.voxel_m, request.mutable_preprocessing(), args.plane_as_table);
-  if (args.order == "kde") request.set_order(grasp::v1::GRASP_ORDER_KDE);
-  if (args.order == "p") request.set_order(grasp::v1::GRASP_ORDER_P_SUCCESS);
-  if (args.order == "combined") request.set_order(grasp::v1::GRASP_ORDER_COMBINED);
-  if (args.order == "rank") request.set_order(grasp::v1::GRASP_ORDER_SUCCESS_RANK);
-  if (args.order == "combined-rank") request.set_order(grasp::v1::GRASP_ORDER_COMBINED_RANK);
+  if (const std::optional<grasp::v1::GraspOrder> order = GraspOrderFromName(args.order)) request.set_order(*order);
   request.set_explain_features(args.explain);
   request.mutable_validation()->set_top_k(args.validate);
   request.mutable_validation()->set_num_trials(args.validate_trials);

@@ -275,16 +275,12 @@ absl::string_view BaseOrder(absl::string_view name) {
 
 bool IsOrderName(absl::string_view name) {
   const absl::string_view base = BaseOrder(name);
-  return base == "kde" || base == "p" || base == "combined" || base == "rank" || base == "combined-rank";
+  return !base.empty() && GraspOrderFromName(std::string(base)).has_value();
 }
 
+// Only for names IsOrderName accepts.
 grasp::v1::GraspOrder OrderFromName(absl::string_view name) {
-  const absl::string_view base = BaseOrder(name);
-  if (base == "p") return grasp::v1::GRASP_ORDER_P_SUCCESS;
-  if (base == "combined") return grasp::v1::GRASP_ORDER_COMBINED;
-  if (base == "rank") return grasp::v1::GRASP_ORDER_SUCCESS_RANK;
-  if (base == "combined-rank") return grasp::v1::GRASP_ORDER_COMBINED_RANK;
-  return grasp::v1::GRASP_ORDER_KDE;
+  return GraspOrderFromName(std::string(BaseOrder(name))).value_or(grasp::v1::GRASP_ORDER_KDE);
 }
 
 // The methods compared: "task:<order>" per --orders entry (ScoreGrasps with the task in that
