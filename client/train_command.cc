@@ -108,7 +108,26 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
   selection["knn_min_positive"] = r.knn_min_positive;  // 0 = majority rule
   selection["gp_num_selected_metrics"] = r.gp_variant.num_selected_metrics;
   selection["gp_num_components"] = r.gp_variant.num_components;
+  if (r.rank_weight_objects > 0) {
+    nlohmann::json w = nlohmann::json::array();
+    for (std::size_t i = 0; i < r.rank_weight_cv_held_satisfied.size(); ++i) {
+      w.push_back({{"kde_weight", r.rank_weight_grid[i]},
+                   {"grouped_cv_top1_held_satisfied", r.rank_weight_cv_held_satisfied[i]},
+                   {"grouped_cv_top1_satisfied", r.rank_weight_cv_satisfied[i]},
+                   {"grouped_cv_top1_held", r.rank_weight_cv_held[i]}});
+    }
+    selection["rank_kde_weight_candidates"] = w;
+    selection["rank_kde_weight_objects"] = r.rank_weight_objects;
+  }
+  selection["rank_kde_weight"] = r.rank_kde_weight;  // 0.5 when step 5e did not run
   out["grouped_selection"] = selection;
+  if (r.has_ranker) {
+    nlohmann::json ranker = {{"pairs", r.ranker.pairs}, {"objects", r.ranker.groups_used}};
+    ranker["grouped_cv_auc_within_object"] =
+        std::isfinite(r.ranker_cv_within_auc) ? nlohmann::json(r.ranker_cv_within_auc) : nlohmann::json();
+    ranker["weights"] = std::vector<double>(r.ranker.weights.data(), r.ranker.weights.data() + r.ranker.weights.size());
+    out["success_ranker"] = ranker;
+  }
   return out;
 }
 
@@ -205,6 +224,10 @@ static absl::StatusOr<models::TrainingSet> TrainingSetFromCsv(const TrainArgs& a
       data->groups[r] = *g;
     }
     if (data->metrics.size() > 0) data->metric_groups = data->groups;  // metrics come from the same rows
+  }
+  if (data->metrics.size() > 0) {  // the feature rows' own metrics and shake tests (trainer step 5e)
+    data->feature_metrics = data->metrics;
+    data->feature_success = data->success_labels;
   }
   return data;
 }
@@ -389,6 +412,17 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
     out << absl::StrFormat(" -> %dx%d\n", report.gp_variant.num_selected_metrics, report.gp_variant.num_components);
   }
   if (report.has_gp) out << absl::StrFormat("  GP AUC %.3f +- %.3f\n", report.gp_auc_mean, report.gp_auc_sd);
+  if (report.has_ranker) {
+    out << absl::StrFormat("  within-object success ranker on %d objects: grouped CV AUC within objects %.3f\n",
+                           report.ranker.groups_used, report.ranker_cv_within_auc);
+  }
+  if (report.rank_weight_objects > 0) {
+    out << "  grouped CV top-1 held and satisfied by KDE weight in combined-rank:";
+    for (std::size_t i = 0; i < report.rank_weight_cv_held_satisfied.size(); ++i) {
+      out << absl::StrFormat(" %g:%.3f", report.rank_weight_grid[i], report.rank_weight_cv_held_satisfied[i]);
+    }
+    out << absl::StrFormat(" -> %g (%d objects)\n", report.rank_kde_weight, report.rank_weight_objects);
+  }
   out << absl::StrFormat("  trained in %.1f s\n", report.seconds);
   return kOk;
 }

@@ -41,6 +41,9 @@ struct TaskInfo {
   /// knn_k = 0: not a k-NN filter, or unknown.
   int knn_k = 0;
   int knn_min_positive = 0;
+  /// GRASP_ORDER_COMBINED_RANK: weight of the KDE rank against the ranker's rank, in [0, 1]
+  /// (models/task/task_model.h). 0.5 = the plain Borda count.
+  double rank_kde_weight = 0.5;
 };
 
 /// Task-aware scores of one candidate; unset = not computed by this model.

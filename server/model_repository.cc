@@ -73,6 +73,11 @@ TaskInfo InfoFor(const models::TrainedTaskModel& m, const std::string& task, con
   info.metadata["format_version"] = absl::StrCat(m.format_version);
   info.metadata["num_demonstrations"] = absl::StrCat(m.demonstrations.rows());
   info.metadata["has_gp"] = m.has_gp() ? "true" : "false";
+  info.metadata["has_ranker"] = m.has_ranker() ? "true" : "false";
+  if (m.has_ranker()) {
+    info.rank_kde_weight = m.rank_kde_weight;
+    info.metadata["rank_kde_weight"] = absl::StrCat(m.rank_kde_weight);
+  }
   for (const auto& [k, v] : m.training_options) info.metadata["option." + k] = v;
   return info;
 }

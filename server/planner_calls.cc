@@ -135,23 +135,26 @@ double SuccessRankOrLowest(const TaskScores& s) {
   return s.success_rank ? *s.success_rank : -std::numeric_limits<double>::infinity();
 }
 
-// The Borda count of two orders of `order`: the mean of a grasp's two ranks, lowest first, ties
-// by `tie` (grasp.v1.GRASP_ORDER_COMBINED and GRASP_ORDER_COMBINED_RANK).
+// The weighted Borda count of two orders of `order`: w * (rank in `first`) + (1 - w) * (rank in
+// `second`), lowest first, ties by `tie` (grasp.v1.GRASP_ORDER_COMBINED with w = 0.5, and
+// GRASP_ORDER_COMBINED_RANK with the model's rank_kde_weight).
 template <typename First, typename Second, typename Tie>
-void BordaOrder(First first, Second second, Tie tie, std::size_t num_scores, std::vector<std::size_t>* order) {
+void BordaOrder(First first, Second second, Tie tie, double w, std::size_t num_scores, std::vector<std::size_t>* order) {
   std::vector<std::size_t> a = *order, b = *order;
   std::stable_sort(a.begin(), a.end(), first);
   std::stable_sort(b.begin(), b.end(), second);
   std::vector<double> borda(num_scores, 0.0);
-  for (std::size_t r = 0; r < a.size(); ++r) borda[a[r]] += 0.5 * static_cast<double>(r);
-  for (std::size_t r = 0; r < b.size(); ++r) borda[b[r]] += 0.5 * static_cast<double>(r);
+  for (std::size_t r = 0; r < a.size(); ++r) borda[a[r]] += w * static_cast<double>(r);
+  for (std::size_t r = 0; r < b.size(); ++r) borda[b[r]] += (1.0 - w) * static_cast<double>(r);
   std::stable_sort(order->begin(), order->end(), [&](std::size_t x, std::size_t y) {
     return borda[x] != borda[y] ? borda[x] < borda[y] : tie(x, y);
   });
 }
 
-// Sorts `order` (indices of accepted grasps) as grasp.v1.GraspOrder says (see its comments).
-void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& scores, std::vector<std::size_t>* order) {
+// Sorts `order` (indices of accepted grasps) as grasp.v1.GraspOrder says (see its comments);
+// `rank_kde_weight` is the model's (TaskInfo) weight of the KDE rank in COMBINED_RANK.
+void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& scores, double rank_kde_weight,
+                   std::vector<std::size_t>* order) {
   auto by_kde = [&](std::size_t a, std::size_t b) { return scores[a].rank_key > scores[b].rank_key; };
   auto by_p = [&](std::size_t a, std::size_t b) {
     const double pa = PSuccessOrLowest(scores[a]), pb = PSuccessOrLowest(scores[b]);
@@ -165,8 +168,8 @@ void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& sco
     case grasp::v1::GRASP_ORDER_P_SUCCESS: std::stable_sort(order->begin(), order->end(), by_p); return;
     case grasp::v1::GRASP_ORDER_SUCCESS_RANK: std::stable_sort(order->begin(), order->end(), by_rank); return;
     case grasp::v1::GRASP_ORDER_DEFAULT:
-    case grasp::v1::GRASP_ORDER_COMBINED_RANK: BordaOrder(by_kde, by_rank, by_kde, scores.size(), order); return;
-    case grasp::v1::GRASP_ORDER_COMBINED: BordaOrder(by_kde, by_p, by_kde, scores.size(), order); return;
+    case grasp::v1::GRASP_ORDER_COMBINED_RANK: BordaOrder(by_kde, by_rank, by_kde, rank_kde_weight, scores.size(), order); return;
+    case grasp::v1::GRASP_ORDER_COMBINED: BordaOrder(by_kde, by_p, by_kde, 0.5, scores.size(), order); return;
     default: std::stable_sort(order->begin(), order->end(), by_kde); return;  // GRASP_ORDER_KDE
   }
 }
@@ -267,7 +270,7 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
         ++rejected_by_task;
       }
     }
-    OrderAccepted(request.order(), task_scores, &order);
+    OrderAccepted(request.order(), task_scores, model->info().rank_kde_weight, &order);
     response->mutable_timings()->set_task_scoring_ms(MsSince(scoring_start));
   } else {
     order.resize(plan->grasps.size());

@@ -110,6 +110,7 @@ grasp::v1::TaskModel TaskModelToProto(const models::TrainedTaskModel& m) {
     ToProto(m.rank_mean, p.mutable_ranker()->mutable_mean());
     ToProto(m.rank_scale, p.mutable_ranker()->mutable_scale());
     ToProto(m.rank_weights, p.mutable_ranker()->mutable_weights());
+    p.mutable_ranker()->set_kde_weight(m.rank_kde_weight);
   }
   return p;
 }
@@ -192,6 +193,7 @@ absl::StatusOr<models::TrainedTaskModel> TaskModelFromProto(const grasp::v1::Tas
   m.rank_mean = FromProto(p.ranker().mean());
   m.rank_scale = FromProto(p.ranker().scale());
   m.rank_weights = FromProto(p.ranker().weights());
+  m.rank_kde_weight = p.ranker().has_kde_weight() ? p.ranker().kde_weight() : 0.5;  // absent: plain Borda
   return m;
 }
 

@@ -145,6 +145,20 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
   for (Eigen::Index j = 0; j < m.rank_weights.size() && j < static_cast<Eigen::Index>(m.metric_names.size()); ++j) {
     absl::StrAppend(&out, absl::StrFormat("| %s | %.3f |\n", m.metric_names[static_cast<std::size_t>(j)], m.rank_weights[j]));
   }
+  absl::StrAppend(&out, absl::StrFormat("\n### Weight of the KDE rank in COMBINED_RANK (trainer step 5e): %.2f\n\n",
+                                        m.rank_kde_weight));
+  if (rep.rank_weight_objects == 0) {
+    return out + "Not chosen (needs the feature rows' metrics and the vote threshold's CV): 0.5, the plain Borda count.\n";
+  }
+  absl::StrAppend(&out, absl::StrFormat("Top-1 row of %d held-out objects (grouped CV, out-of-fold filter, KDE and ranker) "
+                                        "under w * KDE rank + (1 - w) * ranker rank:\n\n"
+                                        "| w | task-compatible and held | task-compatible | held |\n|---|---|---|---|\n",
+                                        rep.rank_weight_objects));
+  for (std::size_t c = 0; c < rep.rank_weight_cv_held_satisfied.size() && c < rep.rank_weight_grid.size(); ++c) {
+    absl::StrAppend(&out, absl::StrFormat("| %.2f | %.3f | %.3f | %.3f |\n", rep.rank_weight_grid[c],
+                                          rep.rank_weight_cv_held_satisfied[c], rep.rank_weight_cv_satisfied[c],
+                                          rep.rank_weight_cv_held[c]));
+  }
   return out;
 }
 

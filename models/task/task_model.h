@@ -18,6 +18,9 @@
 //                      of one object's grasps, fitted on its (held, dropped) pairs
 //                      (models/stats/pairwise_ranker.h; our addition). Only differences
 //                      between grasps of one cloud mean anything.
+//   COMBINED_RANK      rank_kde_weight * (KDE rank) + (1 - rank_kde_weight) * (ranker rank)
+//                      among the accepted grasps, lowest first (server/planner_calls.cc);
+//                      the weight is chosen by object-grouped CV (trainer.h step 5e).
 //
 // Copyable value type. Validation lives in TaskPredictor::Create.
 
@@ -77,6 +80,9 @@ struct TrainedTaskModel {
 
   // ---- within-object success ranker (absent when rank_weights is empty; needs the GP's metrics) ----
   Eigen::VectorXd rank_mean, rank_scale, rank_weights;  ///< metric_names.size() each
+  /// Weight of the KDE rank in the COMBINED_RANK order, in [0, 1]; 0.5 = the plain Borda count
+  /// (also what a file without the field means).
+  double rank_kde_weight = 0.5;
 
   bool has_gp() const { return gp_inputs.rows() > 0; }
   bool has_ranker() const { return rank_weights.size() > 0; }

@@ -142,6 +142,9 @@ absl::Status CheckRanker(const TrainedTaskModel& m) {
   if (absl::Status s = CheckSize("rank_mean", m.rank_mean.size(), M); !s.ok()) return s;
   if (absl::Status s = CheckSize("rank_scale", m.rank_scale.size(), M); !s.ok()) return s;
   if (!m.rank_weights.allFinite() || !m.rank_mean.allFinite()) return Invalid("ranker has non-finite entries");
+  if (!(m.rank_kde_weight >= 0.0 && m.rank_kde_weight <= 1.0)) {
+    return Invalid(absl::StrCat("rank_kde_weight = ", m.rank_kde_weight, " (need a weight in [0, 1])"));
+  }
   for (Eigen::Index j = 0; j < M; ++j) {
     if (!(m.rank_scale[j] > 0.0) || !std::isfinite(m.rank_scale[j])) {
       return Invalid(absl::StrCat("rank_scale[", j, "] = ", m.rank_scale[j], " (need finite and > 0)"));

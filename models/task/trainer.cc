@@ -5,6 +5,8 @@
 #include <cstring>
 #include <functional>
 #include <limits>
+#include <map>
+#include <numeric>
 #include <random>
 
 #include "absl/strings/str_cat.h"
@@ -173,9 +175,11 @@ bool HasBothClasses(const Eigen::VectorXi& labels, int min_per_class) {
   return ones >= min_per_class && labels.size() - ones >= min_per_class;
 }
 
-// One held-out row of the grouped CV, as step 5c needs it: its object, its label, how many of
-// its k neighbours are positive, and its KDE log-likelihood (Eq. 1) under the fold's fit.
+// One held-out row of the grouped CV, as steps 5c and 5e need it: its feature row, its object,
+// its label, how many of its k neighbours are positive, and its KDE log-likelihood (Eq. 1)
+// under the fold's fit.
 struct OutOfFoldVote {
+  int row = 0;
   int group = 0;
   int label = 0;
   int positives = 0;
@@ -223,10 +227,11 @@ void ScoreVoteThresholds(const std::vector<OutOfFoldVote>& rows, int k, Training
 
 // Step 5a (our addition, see the header): pooled out-of-fold k-NN accuracy of every shrinkage
 // candidate on object-grouped folds; LMNN (002 §2.1) fitted per fold on the training part.
-// Also collects step 5c's out-of-fold votes and KDE values per candidate.
+// Also collects step 5c's out-of-fold votes and KDE values per candidate; the chosen
+// candidate's go to `chosen_votes` (for step 5e).
 absl::Status SelectShrinkage(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels, const Eigen::VectorXi& groups,
                              const std::vector<bool>& mask, const LmnnOptions& lmnn, const TrainOptions& options,
-                             TrainingReport* report) {
+                             TrainingReport* report, std::vector<OutOfFoldVote>* chosen_votes) {
   absl::StatusOr<std::vector<TrainTestSplit>> folds =
       GroupKFolds(groups, options.selection_folds, options.seed + kKnnFoldStream);
   if (!folds.ok()) return folds.status();
@@ -272,8 +277,8 @@ absl::Status SelectShrinkage(const Eigen::MatrixXd& X, const Eigen::VectorXi& la
       const int positive_column = knn->ClassColumn(1);
       for (Eigen::Index i = 0; i < yte.size(); ++i) {
         const double vote = positive_column < 0 ? 0.0 : predicted.votes(i, positive_column);
-        votes[c].push_back({groups[fold.test[static_cast<std::size_t>(i)]], yte[i],
-                            static_cast<int>(std::lround(vote * nb.k())), log_lik[i]});
+        const int row = fold.test[static_cast<std::size_t>(i)];
+        votes[c].push_back({row, groups[row], yte[i], static_cast<int>(std::lround(vote * nb.k())), log_lik[i]});
       }
     }
     tested += static_cast<long>(yte.size());
@@ -289,6 +294,7 @@ absl::Status SelectShrinkage(const Eigen::MatrixXd& X, const Eigen::VectorXi& la
   }
   report->lmnn_shrinkage = grid[static_cast<std::size_t>(best)];
   if (options.select_vote_threshold) ScoreVoteThresholds(votes[static_cast<std::size_t>(best)], options.k, report);
+  *chosen_votes = std::move(votes[static_cast<std::size_t>(best)]);
   return absl::OkStatus();
 }
 
@@ -400,6 +406,80 @@ absl::Status FitSuccessRanker(const Eigen::MatrixXd& metrics, const Eigen::Vecto
   return absl::OkStatus();
 }
 
+// Step 5e (our addition, see the header): the weight w of the KDE rank in COMBINED_RANK, from
+// 5a's out-of-fold votes at the chosen lambda (`votes`) and a ranker refitted per fold of 5a on
+// the training part's feature rows.
+absl::Status SelectRankKdeWeight(const TrainingSet& data, const std::vector<OutOfFoldVote>& votes,
+                                 const TrainOptions& options, TrainingReport* report) {
+  absl::StatusOr<std::vector<TrainTestSplit>> folds =
+      GroupKFolds(data.groups, options.selection_folds, options.seed + kKnnFoldStream);
+  if (!folds.ok()) return folds.status();
+  // Out-of-fold ranker score of every feature row (NaN: its fold's training part had no object
+  // with both a held and a dropped row).
+  Eigen::VectorXd score = Eigen::VectorXd::Constant(data.features.rows(), std::numeric_limits<double>::quiet_NaN());
+  for (const TrainTestSplit& fold : *folds) {
+    absl::StatusOr<PairwiseRanker> fit =
+        FitPairwiseRanker(SelectRows(data.feature_metrics, fold.train), SelectEntries(data.feature_success, fold.train),
+                          SelectEntries(data.groups, fold.train), options.ranker);
+    if (!fit.ok()) continue;
+    const Eigen::VectorXd r = fit->Score(SelectRows(data.feature_metrics, fold.test));
+    for (std::size_t i = 0; i < fold.test.size(); ++i) score[fold.test[i]] = r[static_cast<Eigen::Index>(i)];
+  }
+  const std::vector<double>& grid = options.rank_kde_weight_grid;
+  std::vector<int> held_satisfied(grid.size(), 0), satisfied(grid.size(), 0), held(grid.size(), 0);
+  // The held-out objects, each answered from its accepted rows (5c's threshold).
+  const int t = report->knn_min_positive > 0 ? report->knn_min_positive : options.k / 2 + 1;
+  std::map<int, std::vector<const OutOfFoldVote*>> accepted;
+  for (const OutOfFoldVote& v : votes) {
+    if (!std::isfinite(score[v.row])) continue;  // not ranked out of fold: the object is skipped
+    std::vector<const OutOfFoldVote*>& rows = accepted[v.group];
+    if (v.positives >= t) rows.push_back(&v);
+  }
+  for (auto& [group, rows] : accepted) {
+    if (rows.empty()) continue;  // an empty answer: counts for no weight
+    std::stable_sort(rows.begin(), rows.end(), [](const OutOfFoldVote* a, const OutOfFoldVote* b) { return a->kde > b->kde; });
+    std::vector<std::size_t> by_rank(rows.size());  // positions in the KDE order, by ranker score
+    std::iota(by_rank.begin(), by_rank.end(), std::size_t{0});
+    std::stable_sort(by_rank.begin(), by_rank.end(),
+                     [&](std::size_t a, std::size_t b) { return score[rows[a]->row] > score[rows[b]->row]; });
+    std::vector<double> rank_of(rows.size());
+    for (std::size_t r = 0; r < by_rank.size(); ++r) rank_of[by_rank[r]] = static_cast<double>(r);
+    for (std::size_t c = 0; c < grid.size(); ++c) {
+      const auto borda = [&](std::size_t i) { return grid[c] * static_cast<double>(i) + (1.0 - grid[c]) * rank_of[i]; };
+      std::size_t top = 0;  // ties go to the earlier position: the better KDE rank
+      for (std::size_t i = 1; i < rows.size(); ++i) {
+        if (borda(i) < borda(top)) top = i;
+      }
+      const bool ok_task = rows[top]->label == 1, ok_held = data.feature_success[rows[top]->row] == 1;
+      held_satisfied[c] += ok_task && ok_held;
+      satisfied[c] += ok_task;
+      held[c] += ok_held;
+    }
+  }
+  report->rank_weight_grid = grid;
+  report->rank_weight_objects = static_cast<int>(accepted.size());
+  if (accepted.empty()) return absl::OkStatus();
+  const double objects = static_cast<double>(accepted.size());
+  for (std::size_t c = 0; c < grid.size(); ++c) {
+    report->rank_weight_cv_held_satisfied.push_back(held_satisfied[c] / objects);
+    report->rank_weight_cv_satisfied.push_back(satisfied[c] / objects);
+    report->rank_weight_cv_held.push_back(held[c] / objects);
+  }
+  // The most objects; among those, nearest 0.5 (in the grid, see Validate), then the larger
+  // weight. So 0.5 stays unless strictly beaten.
+  const auto better = [&](std::size_t a, std::size_t b) {
+    if (held_satisfied[a] != held_satisfied[b]) return held_satisfied[a] > held_satisfied[b];
+    const double da = std::abs(grid[a] - 0.5), db = std::abs(grid[b] - 0.5);
+    return da != db ? da < db : grid[a] > grid[b];
+  };
+  std::size_t best = 0;
+  for (std::size_t c = 1; c < grid.size(); ++c) {
+    if (better(c, best)) best = c;
+  }
+  report->rank_kde_weight = grid[best];
+  return absl::OkStatus();
+}
+
 void Fnv1a(const void* data, std::size_t bytes, std::uint64_t* h) {
   const auto* b = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < bytes; ++i) {
@@ -456,6 +536,18 @@ absl::Status TrainOptions::Validate() const {
                                                      ", need strictly ascending values in [0, 1]"));
     }
   }
+  bool has_half = false;
+  for (std::size_t i = 0; i < rank_kde_weight_grid.size(); ++i) {
+    const double w = rank_kde_weight_grid[i];
+    if (!(w >= 0.0 && w <= 1.0) || (i > 0 && !(w > rank_kde_weight_grid[i - 1]))) {
+      return absl::InvalidArgumentError(absl::StrCat("TrainOptions: rank_kde_weight_grid[", i, "] = ", w,
+                                                     ", need strictly ascending values in [0, 1]"));
+    }
+    has_half = has_half || w == 0.5;
+  }
+  if (!has_half) {
+    return absl::InvalidArgumentError("TrainOptions: rank_kde_weight_grid must contain 0.5 (the plain Borda count)");
+  }
   if (gp_variant_grid.empty()) return absl::InvalidArgumentError("TrainOptions: gp_variant_grid is empty");
   for (std::size_t i = 0; i < gp_variant_grid.size(); ++i) {
     if (gp_variant_grid[i].num_selected_metrics < 1 || gp_variant_grid[i].num_components < 1) {
@@ -485,6 +577,10 @@ std::string TrainingDataHash(const TrainingSet& data) {
   // Groups change the model (step 5); hashed only when present, so older hashes stay valid.
   if (data.groups.size() > 0) HashMatrix(data.groups, &h);
   if (data.metric_groups.size() > 0) HashMatrix(data.metric_groups, &h);
+  if (data.feature_metrics.size() > 0) {  // step 5e
+    HashMatrix(data.feature_metrics, &h);
+    HashMatrix(data.feature_success, &h);
+  }
   return absl::StrFormat("fnv1a64:%016x", h);
 }
 
@@ -534,6 +630,24 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     if (absl::Status s = CheckBinaryLabels(data.success_labels, "success labels", 2); !s.ok()) return s;
   }
 
+  const bool has_feature_metrics = data.feature_metrics.size() > 0;
+  if (has_feature_metrics) {
+    if (data.feature_metrics.rows() != n || data.feature_success.size() != n ||
+        data.feature_metrics.cols() != static_cast<Eigen::Index>(metric_names.size())) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "Train: feature metrics are ", data.feature_metrics.rows(), " x ", data.feature_metrics.cols(), " with ",
+          data.feature_success.size(), " success labels; need ", n, " feature rows x ", metric_names.size(),
+          " metrics (and the GP's metric rows)"));
+    }
+    if (absl::Status s = CheckFiniteRows(data.feature_metrics, "feature metrics", metric_names); !s.ok()) return s;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (data.feature_success[i] != 0 && data.feature_success[i] != 1) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("feature success labels row ", i, " is ", data.feature_success[i], " (need 0 or 1)"));
+      }
+    }
+  }
+
   TrainResult result;
   TrainingReport& report = result.report;
   TrainedTaskModel& model = result.model;
@@ -564,9 +678,11 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
 
   // 5a. Object-grouped choice of the LMNN shrinkage (our addition; header step 5).
   report.lmnn_shrinkage = options.lmnn_shrinkage;
+  std::vector<OutOfFoldVote> out_of_fold_votes;  // 5c and 5e
   if (group_knn) {
     progress.Begin("LMNN selection");
-    if (absl::Status s = SelectShrinkage(data.features, data.task_labels, data.groups, mask, lmnn_options, options, &report);
+    if (absl::Status s = SelectShrinkage(data.features, data.task_labels, data.groups, mask, lmnn_options, options,
+                                         &report, &out_of_fold_votes);
         !s.ok()) {
       return s;
     }
@@ -718,6 +834,12 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
       model.rank_scale = report.ranker.scale;
       model.rank_weights = report.ranker.weights;
     }
+    // 5e. The weight of the KDE rank in COMBINED_RANK (our addition; needs the feature rows' metrics).
+    if (report.has_ranker && options.select_rank_kde_weight && options.select_vote_threshold && has_feature_metrics &&
+        !out_of_fold_votes.empty()) {
+      if (absl::Status s = SelectRankKdeWeight(data, out_of_fold_votes, options, &report); !s.ok()) return s;
+      model.rank_kde_weight = report.rank_kde_weight;
+    }
   }
 
   // Metadata: options and metrics as flat maps (model card / ListTasks).
@@ -754,6 +876,11 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   opt["gp_max_points"] = absl::StrCat(options.gp_max_points);
   opt["gp_evaluation_splits"] = absl::StrCat(options.gp_evaluation_splits);
   if (report.has_ranker) opt["ranker_l2"] = absl::StrCat(options.ranker.l2);
+  if (report.rank_weight_objects > 0) {
+    std::string grid;
+    for (double w : options.rank_kde_weight_grid) absl::StrAppend(&grid, grid.empty() ? "" : ",", w);
+    opt["rank_kde_weight_grid"] = grid;
+  }
   auto& met = model.training_metrics;
   met["num_demonstrations"] = static_cast<double>(n);
   met["num_positive_demonstrations"] = static_cast<double>(positive_rows.size());
@@ -786,6 +913,16 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     met["ranker_pairs"] = static_cast<double>(report.ranker.pairs);
     met["ranker_objects"] = report.ranker.groups_used;
     if (std::isfinite(report.ranker_cv_within_auc)) met["grouped_cv_ranker_auc_within_object"] = report.ranker_cv_within_auc;
+    met["rank_kde_weight"] = model.rank_kde_weight;
+  }
+  if (report.rank_weight_objects > 0) {
+    met["grouped_cv_rank_weight_objects"] = report.rank_weight_objects;
+    for (std::size_t c = 0; c < report.rank_weight_cv_held_satisfied.size(); ++c) {
+      const double w = options.rank_kde_weight_grid[c];
+      met[absl::StrCat("grouped_cv_top1_held_satisfied/kde_weight_", w)] = report.rank_weight_cv_held_satisfied[c];
+      met[absl::StrCat("grouped_cv_top1_satisfied/kde_weight_", w)] = report.rank_weight_cv_satisfied[c];
+      met[absl::StrCat("grouped_cv_top1_held/kde_weight_", w)] = report.rank_weight_cv_held[c];
+    }
   }
   if (options.evaluation_splits > 0) {
     met["lmnn_knn_accuracy_mean"] = report.knn.lmnn_mean;

@@ -54,6 +54,17 @@
 //           within-object AUC on 5b's folds (grouped_cv_ranker_auc_within_object), next to the
 //           chosen GP variant's (grouped_cv_gp_auc_within_object); the model keeps the fit on
 //           all metric rows.
+//        e. Weight of the KDE rank in COMBINED_RANK (select_rank_kde_weight; needs 5c's votes,
+//           the ranker, and TrainingSet::feature_metrics / feature_success, the quality metrics
+//           and shake-test label of each feature row). On 5a's folds at the chosen lambda, a
+//           ranker is fitted on the training part's feature rows (the metric rows of 5d may hold
+//           the held-out objects), and each held-out object is answered as in 5c: its accepted
+//           rows ordered by w * (KDE rank) + (1 - w) * (ranker rank), ties by KDE; the object
+//           counts when that top-1 row is task-compatible and held. w = 0.5 (the plain Borda
+//           count, which two held-out sets measured; bench/README "Ranking within the object")
+//           stays unless a weight of rank_kde_weight_grid counts strictly more objects; among
+//           the best, the one nearest 0.5, then the larger (the KDE, the task side). Why per
+//           task: at 0.5 the held-out satisfaction fell on cap and tool_use and rose elsewhere.
 //      A fold whose training part lacks a class is skipped (for every candidate alike). Without
 //      groups: lambda = lmnn_shrinkage, the majority vote, and the GP uses
 //      num_selected_metrics x num_components.
@@ -95,6 +106,10 @@ struct TrainingSet {
   /// selection of step 5; never a feature. Empty = no grouped selection.
   Eigen::VectorXi groups;                 ///< n or empty
   Eigen::VectorXi metric_groups;          ///< g or empty
+  /// Optional quality metrics (columns = metric_names) and shake-test label of each *feature*
+  /// row, for step 5e; n x M and n, or empty. (metrics / success_labels may be other rows.)
+  Eigen::MatrixXd feature_metrics;
+  Eigen::VectorXi feature_success;
 };
 
 /// One GP input variant of the grouped selection (step 5b).
@@ -134,6 +149,8 @@ struct TrainOptions {
   int selection_folds = 5;          ///< grouped CV folds (<= number of groups)
   bool fit_success_ranker = true;   ///< step 5d (only with TrainingSet::metric_groups)
   PairwiseRankerOptions ranker;
+  bool select_rank_kde_weight = true;  ///< step 5e; false (or no feature_metrics): 0.5
+  std::vector<double> rank_kde_weight_grid = {0.0, 0.25, 0.5, 0.75, 1.0};  ///< ascending, in [0, 1]
   int gp_max_points = 1000;         ///< final GP training-set cap (0 = all rows)
   int gp_evaluation_splits = 5;     ///< random 80/20 splits for AUC / ROC (0 = skip)
   double gp_train_fraction = 0.8;
@@ -184,6 +201,12 @@ struct TrainingReport {
   bool has_ranker = false;
   PairwiseRanker ranker;                       ///< the fit on all metric rows
   double ranker_cv_within_auc = std::numeric_limits<double>::quiet_NaN();  ///< out-of-fold, 5b's folds
+  // Step 5e, per weight of rank_kde_weight_grid (same index), over the held-out objects: the
+  // share whose top-1 row is task-compatible and held / task-compatible / held.
+  double rank_kde_weight = 0.5;                ///< chosen (0.5 when 5e did not run)
+  std::vector<double> rank_weight_grid;        ///< candidates, ascending
+  std::vector<double> rank_weight_cv_held_satisfied, rank_weight_cv_satisfied, rank_weight_cv_held;
+  int rank_weight_objects = 0;                 ///< objects 5e answered (0 = it did not run)
 };
 
 struct TrainResult {

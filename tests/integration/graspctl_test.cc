@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "grasp/v1/gripper_sim.pb.h"
 #include "server/model_repository.h"
+#include "server/task_model_file.h"
 #include "tests/integration/graspctl_runner.h"
 #include "tests/integration/test_server.h"
 
@@ -332,6 +333,14 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
 
   auto repository = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(dir + "/zoo"));
   ASSERT_TRUE(repository.ok()) << repository.status();
+  // The trainer chose the COMBINED_RANK weight of the KDE rank (step 5e); ListTasks shows it.
+  const std::vector<server::TaskInfo> tasks = (*repository)->ListTasks();
+  ASSERT_EQ(tasks.size(), 1u);
+  const double kde_weight = tasks[0].rank_kde_weight;
+  EXPECT_GE(kde_weight, 0.0);
+  EXPECT_LE(kde_weight, 1.0);
+  EXPECT_EQ(tasks[0].metadata.at("rank_kde_weight"), absl::StrCat(kde_weight));
+  EXPECT_EQ(tasks[0].training_metrics.at("rank_kde_weight"), kde_weight);
   TestServer t = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*repository)));
   grasp::v1::ScoreGraspsRequest request;
   absl::StatusOr<grasp::PointCloud> cloud = grasp::ReadCloudFile(dir + "/ds/clouds/o0_v0.pcd");
@@ -378,8 +387,9 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   ASSERT_TRUE(t.planner->ScoreGrasps(context3.get(), request, &combined).ok());
   ASSERT_GT(combined.grasps_size(), 0);
   // The grouped training gave the model a within-object ranker: every scored grasp carries
-  // success_rank. SUCCESS_RANK orders by it; COMBINED_RANK is the Borda count of the KDE order and
-  // the success_rank order over every accepted grasp (all returned here: max_grasps 1000).
+  // success_rank. SUCCESS_RANK orders by it; COMBINED_RANK is the weighted Borda count of the KDE
+  // order and the success_rank order over every accepted grasp (all returned here: max_grasps
+  // 1000), w * KDE rank + (1 - w) * rank, w the model's weight.
   request.set_max_grasps(1000);
   request.set_order(grasp::v1::GRASP_ORDER_SUCCESS_RANK);
   grasp::v1::ScoreGraspsResponse by_rank;
@@ -396,17 +406,38 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   ASSERT_TRUE(t.planner->ScoreGrasps(context_cr.get(), request, &combined_rank).ok());
   ASSERT_EQ(combined_rank.grasps_size(), by_rank.grasps_size());
   std::map<std::uint32_t, double> borda;
-  for (int i = 0; i < by_rank.grasps_size(); ++i) borda[by_rank.grasps(i).id()] += 0.5 * i;
+  for (int i = 0; i < by_rank.grasps_size(); ++i) borda[by_rank.grasps(i).id()] += (1.0 - kde_weight) * i;
   std::vector<std::pair<double, std::uint32_t>> kde;
   for (const auto& g : by_rank.grasps()) kde.emplace_back(-g.scores().kde_log_likelihood(), g.id());
   std::stable_sort(kde.begin(), kde.end());
-  for (std::size_t i = 0; i < kde.size(); ++i) borda[kde[i].second] += 0.5 * static_cast<double>(i);
+  for (std::size_t i = 0; i < kde.size(); ++i) borda[kde[i].second] += kde_weight * static_cast<double>(i);
   for (int i = 1; i < combined_rank.grasps_size(); ++i) {
     EXPECT_LE(borda.at(combined_rank.grasps(i - 1).id()), borda.at(combined_rank.grasps(i).id())) << i;
   }
   // The default order (unset) is COMBINED_RANK: its first five grasps, in the same order.
   ASSERT_GE(combined_rank.grasps_size(), response.grasps_size());
   for (int i = 0; i < response.grasps_size(); ++i) EXPECT_EQ(combined_rank.grasps(i).id(), response.grasps(i).id()) << i;
+  // The same model with the weight at either end: COMBINED_RANK is the KDE order (w = 1) or the
+  // ranker's (w = 0), grasp for grasp.
+  for (const double w : {1.0, 0.0}) {
+    auto model = server::LoadTaskModel(dir + "/zoo/handover/1/model.pb");
+    ASSERT_TRUE(model.ok()) << model.status();
+    model->rank_kde_weight = w;
+    const std::string zoo = absl::StrCat(dir, "/zoo_w", w);
+    ASSERT_TRUE(server::SaveTaskModel(*model, zoo + "/handover/1/model.pb").ok());
+    auto moved = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(zoo));
+    ASSERT_TRUE(moved.ok()) << moved.status();
+    TestServer tw = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*moved)));
+    request.set_order(grasp::v1::GRASP_ORDER_COMBINED_RANK);
+    grasp::v1::ScoreGraspsResponse at_w;
+    auto context_w = Context();
+    ASSERT_TRUE(tw.planner->ScoreGrasps(context_w.get(), request, &at_w).ok());
+    ASSERT_EQ(at_w.grasps_size(), by_rank.grasps_size()) << w;
+    for (int i = 0; i < at_w.grasps_size(); ++i) {
+      const std::uint32_t expected = w == 1.0 ? kde[static_cast<std::size_t>(i)].second : by_rank.grasps(i).id();
+      EXPECT_EQ(at_w.grasps(i).id(), expected) << "w " << w << " grasp " << i;
+    }
+  }
   request.set_max_grasps(5);
   request.set_order(static_cast<grasp::v1::GraspOrder>(17));
   grasp::v1::ScoreGraspsResponse bad;

@@ -362,6 +362,14 @@ TEST(TaskPredictorTest, CreateRejectsInconsistentModels) {
   m = ranked;
   m.gp_inputs.resize(0, 0);
   expect_rejected(m, "needs the GP's metrics");
+  for (double w : {-0.1, 1.5, std::nan("")}) {
+    m = ranked;
+    m.rank_kde_weight = w;
+    expect_rejected(m, absl::StrCat("rank_kde_weight = ", w, " (need a weight in [0, 1])"));
+  }
+  m = ranked;
+  m.rank_kde_weight = 0.0;
+  EXPECT_TRUE(TaskPredictor::Create(m).ok());
 }
 
 // success_rank = weights . ((q - mean) / scale) on exactly the rows the GP scores (NaN elsewhere).

@@ -466,6 +466,80 @@ TEST(TrainerTest, GroupedTrainingFitsTheWithinObjectSuccessRanker) {
   EXPECT_EQ(off->model.metric_diagonal, m.metric_diagonal);
 }
 
+// Step 5e: with the feature rows' own metrics, the trainer weighs the KDE rank against the
+// ranker's rank in COMBINED_RANK by the held-out objects' top-1 rows. Here the filter is good
+// (most accepted rows are task-compatible) and success follows m1 + 0.8 m4, which the KDE does
+// not see: the ranker alone (w = 0) picks a held top-1 row more often than the KDE alone (w = 1).
+TEST(TrainerTest, GroupedTrainingChoosesTheKdeWeightOfTheCombinedRankOrder) {
+  TrainingSet data = SixteenObjects();
+  data.feature_metrics = data.metrics;
+  data.feature_success = data.success_labels;
+  TrainOptions o = FastTrainOptions();
+  o.evaluation_splits = 0;
+  o.gp_variant_grid = {{6, 3}};
+  auto r = Train(data, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const TrainingReport& rep = r->report;
+  EXPECT_EQ(rep.rank_weight_objects, 16);
+  ASSERT_EQ(rep.rank_weight_grid, o.rank_kde_weight_grid);
+  ASSERT_EQ(rep.rank_weight_cv_held_satisfied.size(), 5u);
+  const std::string cv = ::testing::PrintToString(rep.rank_weight_cv_held_satisfied) + " satisfied " +
+                         ::testing::PrintToString(rep.rank_weight_cv_satisfied) + " held " +
+                         ::testing::PrintToString(rep.rank_weight_cv_held);
+  for (std::size_t c = 0; c < 5; ++c) {
+    EXPECT_LE(rep.rank_weight_cv_held_satisfied[c], std::min(rep.rank_weight_cv_satisfied[c], rep.rank_weight_cv_held[c])) << cv;
+    EXPECT_GE(rep.rank_weight_cv_held_satisfied[c],
+              rep.rank_weight_cv_satisfied[c] + rep.rank_weight_cv_held[c] - 1.0 - 1e-12) << cv;
+  }
+  EXPECT_GT(rep.rank_weight_cv_held[0], rep.rank_weight_cv_held[4] + 0.2) << cv;
+  EXPECT_GT(rep.rank_weight_cv_satisfied[4], 0.8) << cv;
+  // The chosen weight has the most held and task-compatible top-1 rows; 0.5 wins its ties.
+  const auto chosen = std::find(o.rank_kde_weight_grid.begin(), o.rank_kde_weight_grid.end(), rep.rank_kde_weight);
+  ASSERT_NE(chosen, o.rank_kde_weight_grid.end()) << rep.rank_kde_weight;
+  const double best = rep.rank_weight_cv_held_satisfied[static_cast<std::size_t>(chosen - o.rank_kde_weight_grid.begin())];
+  for (double v : rep.rank_weight_cv_held_satisfied) EXPECT_LE(v, best) << cv;
+  if (rep.rank_weight_cv_held_satisfied[2] == best) EXPECT_EQ(rep.rank_kde_weight, 0.5) << cv;
+  // Recorded in the model, its metrics, options and card; the predictor accepts it.
+  EXPECT_EQ(r->model.rank_kde_weight, rep.rank_kde_weight);
+  EXPECT_EQ(r->model.training_metrics.at("rank_kde_weight"), rep.rank_kde_weight);
+  EXPECT_EQ(r->model.training_metrics.at("grouped_cv_top1_held/kde_weight_0"), rep.rank_weight_cv_held[0]);
+  EXPECT_EQ(r->model.training_options.at("rank_kde_weight_grid"), "0,0.25,0.5,0.75,1");
+  const std::string card = ModelCardMarkdown(r->model, rep);
+  EXPECT_NE(card.find("Weight of the KDE rank in COMBINED_RANK"), std::string::npos);
+  ExpectWellFormedMarkdownTables(card);
+  EXPECT_TRUE(TaskPredictor::Create(r->model).ok());
+  // Without the feature rows' metrics, or turned off: 0.5, and nothing else changes.
+  TrainingSet plain_data = data;
+  plain_data.feature_metrics.resize(0, 0);
+  plain_data.feature_success.resize(0);
+  TrainOptions off = o;
+  off.select_rank_kde_weight = false;
+  for (auto [d, opts] : {std::pair{&plain_data, o}, std::pair{&data, off}}) {
+    auto p = Train(*d, opts);
+    ASSERT_TRUE(p.ok()) << p.status();
+    EXPECT_EQ(p->model.rank_kde_weight, 0.5);
+    EXPECT_EQ(p->report.rank_weight_objects, 0);
+    EXPECT_FALSE(p->model.training_metrics.count("grouped_cv_top1_held/kde_weight_0"));
+    EXPECT_EQ(p->model.rank_weights, r->model.rank_weights);
+    EXPECT_EQ(p->model.metric_diagonal, r->model.metric_diagonal);
+  }
+  // Bad grids and feature metrics of the wrong shape are rejected, naming the value.
+  TrainOptions bad_grid = o;
+  bad_grid.rank_kde_weight_grid = {0.0, 1.0};
+  auto e1 = Train(data, bad_grid);
+  ASSERT_FALSE(e1.ok());
+  EXPECT_NE(e1.status().message().find("must contain 0.5"), std::string::npos) << e1.status();
+  bad_grid.rank_kde_weight_grid = {0.5, 1.5};
+  auto e2 = Train(data, bad_grid);
+  ASSERT_FALSE(e2.ok());
+  EXPECT_NE(e2.status().message().find("rank_kde_weight_grid[1] = 1.5"), std::string::npos) << e2.status();
+  TrainingSet short_rows = data;
+  short_rows.feature_metrics.conservativeResize(100, Eigen::NoChange);
+  auto e3 = Train(short_rows, o);
+  ASSERT_FALSE(e3.ok());
+  EXPECT_NE(e3.status().message().find("feature metrics are 100 x 6"), std::string::npos) << e3.status();
+}
+
 TEST(TrainerTest, RejectsBadInputWithClearMessages) {
   TrainingSet data = MakeTaskTrainingSet(40, 1);
   TrainOptions o = FastTrainOptions();

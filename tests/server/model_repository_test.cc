@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "grasp/features/feature_extractor.h"
+#include "grasp/v1/task_model.pb.h"
 #include "grasp/features/feature_layout.h"
 #include "grasp/io/cloud_io.h"
 #include "grasp/metrics/quality_metrics.h"
@@ -101,12 +102,29 @@ TEST(TaskModelFileTest, SaveLoadRoundTripGivesIdenticalPredictions) {
   ranked.rank_mean = Eigen::VectorXd::LinSpaced(M, 0.1, 0.7);
   ranked.rank_scale = Eigen::VectorXd::LinSpaced(M, 0.5, 2.0);
   ranked.rank_weights = Eigen::VectorXd::LinSpaced(M, -1.3, 0.9);
+  ranked.rank_kde_weight = 0.25;
   ASSERT_TRUE(SaveTaskModel(ranked, root + "/pouring/3/model.pb").ok());
   auto loaded_ranked = LoadTaskModel(root + "/pouring/3/model.pb");
   ASSERT_TRUE(loaded_ranked.ok()) << loaded_ranked.status();
   EXPECT_EQ(loaded_ranked->rank_mean, ranked.rank_mean);
   EXPECT_EQ(loaded_ranked->rank_scale, ranked.rank_scale);
   EXPECT_EQ(loaded_ranked->rank_weights, ranked.rank_weights);
+  EXPECT_EQ(loaded_ranked->rank_kde_weight, 0.25);
+  // A file written before the weight (no kde_weight in its ranker) means the plain Borda count.
+  {
+    grasp::v1::TaskModel proto;
+    std::ifstream in(root + "/pouring/3/model.pb", std::ios::binary);
+    ASSERT_TRUE(proto.ParseFromIstream(&in));
+    ASSERT_TRUE(proto.ranker().has_kde_weight());
+    proto.mutable_ranker()->clear_kde_weight();
+    fs::create_directories(root + "/pouring/4");
+    std::ofstream out(root + "/pouring/4/model.pb", std::ios::binary);
+    ASSERT_TRUE(proto.SerializeToOstream(&out));
+  }
+  auto loaded_old = LoadTaskModel(root + "/pouring/4/model.pb");
+  ASSERT_TRUE(loaded_old.ok()) << loaded_old.status();
+  EXPECT_EQ(loaded_old->rank_weights, ranked.rank_weights);
+  EXPECT_EQ(loaded_old->rank_kde_weight, 0.5);
 
   auto before = models::TaskPredictor::Create(m);
   auto after = models::TaskPredictor::Create(*loaded);
