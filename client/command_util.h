@@ -23,7 +23,6 @@ int PrintJson(const google::protobuf::Message& message, std::ostream& out, std::
 /// `plane_as_table`: the removed plane is the scene's table (PreprocessingOptions.use_removed_plane_as_table).
 void FillPreprocessing(bool remove_plane, const std::optional<double>& voxel_m, grasp::v1::PreprocessingOptions* out,
                        bool plane_as_table = false);
-/// Reads a cloud file (reporting dropped non-finite points on `err`); nullopt after printing why.
 /// "hull", "pieces", "spheres" as a grasp.v1.CloudModel; anything else (e.g. "") is
 /// CLOUD_MODEL_UNSPECIFIED, the server's default for the field it is set on.
 grasp::v1::CloudModel CloudModelFromName(const std::string& name);
@@ -32,6 +31,7 @@ grasp::v1::CloudModel CloudModelFromName(const std::string& name);
 /// combined-rank; "" is GRASP_ORDER_DEFAULT; anything else nullopt.
 std::optional<grasp::v1::GraspOrder> GraspOrderFromName(const std::string& name);
 
+/// Reads a cloud file (reporting dropped non-finite points on `err`); nullopt after printing why.
 std::optional<LoadedCloud> LoadCloud(const std::string& path, const std::string& frame_id, std::ostream& err);
 /// Reads grasps from JSON: {"grasps": [...]} (e.g. `graspctl score --json` output; other keys
 /// are ignored) or a bare array [...] of grasp.v1.Grasp; nullopt after printing why.

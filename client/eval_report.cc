@@ -485,7 +485,8 @@ std::string EvalSummaryMarkdown(const Json& report) {
   md << "## 3. Top grasps of ScoreGrasps, shake-tested on the true meshes and judged by the teacher\n\n"
      << "Per cloud and task: *task-aware (order)* = ScoreGrasps with the task in that order (kde = KDE "
         "log-likelihood, combined = Borda of KDE and P(success) ranks, p = P(success), rank = the model's "
-        "within-object success ranker, combined-rank = Borda of KDE and ranker ranks and the server default), "
+        "within-object success ranker, combined-rank = Borda of KDE and ranker ranks, weighted per task by the model, "
+        "and the server default), "
         "*geometric* = ScoreGrasps without a task (geometric order), *random* = collision-free candidates drawn at random (seeded). Success = mean "
         "fraction of trials held; held = success rate >= threshold; an empty answer counts as a failure.\n\n"
      << "| task | method | clouds | answered | top-1 success | top-1 held | top-" << c["top"]

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   score->add_flag("--json", score_args.json, "print the ScoreGraspsResponse as proto3 JSON");
   score->add_option("--order", score_args.order,
                     "task-aware order: combined-rank (default: Borda count of KDE and the model's within-object success "
-                    "ranker), combined (Borda count of KDE and P(success)), kde, p (P(success)), rank (the ranker)")
+                    "ranker, weighted per task by the model), combined (Borda count of KDE and P(success)), kde, p (P(success)), rank (the ranker)")
       ->check(CLI::IsMember({"kde", "p", "combined", "rank", "combined-rank"}));
   score->add_option("--explain", score_args.explain,
                     "with --task: list the N features that separate each grasp from its nearest demonstration")

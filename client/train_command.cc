@@ -118,6 +118,9 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
     }
     selection["rank_kde_weight_candidates"] = w;
     selection["rank_kde_weight_objects"] = r.rank_weight_objects;
+    selection["rank_kde_weight_best"] = r.rank_weight_best;
+    selection["rank_kde_weight_sign_test"] = {
+        {"wins", r.rank_weight_wins}, {"losses", r.rank_weight_losses}, {"p", r.rank_weight_sign_test_p}};
   }
   selection["rank_kde_weight"] = r.rank_kde_weight;  // 0.5 when step 5e did not run
   out["grouped_selection"] = selection;
@@ -421,7 +424,9 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
     for (std::size_t i = 0; i < report.rank_weight_cv_held_satisfied.size(); ++i) {
       out << absl::StrFormat(" %g:%.3f", report.rank_weight_grid[i], report.rank_weight_cv_held_satisfied[i]);
     }
-    out << absl::StrFormat(" -> %g (%d objects)\n", report.rank_kde_weight, report.rank_weight_objects);
+    out << absl::StrFormat(" -> %g (%d objects; best %g wins %d, loses %d against 0.5, sign test p %.3g)\n",
+                           report.rank_kde_weight, report.rank_weight_objects, report.rank_weight_best,
+                           report.rank_weight_wins, report.rank_weight_losses, report.rank_weight_sign_test_p);
   }
   out << absl::StrFormat("  trained in %.1f s\n", report.seconds);
   return kOk;

@@ -159,6 +159,10 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
                                           rep.rank_weight_cv_held_satisfied[c], rep.rank_weight_cv_satisfied[c],
                                           rep.rank_weight_cv_held[c]));
   }
+  absl::StrAppend(&out, absl::StrFormat("\nBest by count: %.2f; against 0.5 it wins %d objects and loses %d (one-sided sign "
+                                        "test p = %.3g, the weight changes below %g).\n",
+                                        rep.rank_weight_best, rep.rank_weight_wins, rep.rank_weight_losses,
+                                        rep.rank_weight_sign_test_p, rep.rank_weight_max_p));
   return out;
 }
 

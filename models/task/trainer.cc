@@ -18,6 +18,7 @@
 #include "models/eval/split_rows.h"
 #include "models/metric/knn_classifier.h"
 #include "models/metric/standardizer.h"
+#include "models/stats/incomplete_beta.h"
 #include "models/stats/pca.h"
 #include "models/task/task_predictor.h"
 
@@ -427,6 +428,7 @@ absl::Status SelectRankKdeWeight(const TrainingSet& data, const std::vector<OutO
   }
   const std::vector<double>& grid = options.rank_kde_weight_grid;
   std::vector<int> held_satisfied(grid.size(), 0), satisfied(grid.size(), 0), held(grid.size(), 0);
+  std::vector<std::vector<bool>> object_ok(grid.size());  // per weight, per answered object: top-1 held and satisfied
   // The held-out objects, each answered from its accepted rows (5c's threshold).
   const int t = report->knn_min_positive > 0 ? report->knn_min_positive : options.k / 2 + 1;
   std::map<int, std::vector<const OutOfFoldVote*>> accepted;
@@ -452,6 +454,7 @@ absl::Status SelectRankKdeWeight(const TrainingSet& data, const std::vector<OutO
       }
       const bool ok_task = rows[top]->label == 1, ok_held = data.feature_success[rows[top]->row] == 1;
       held_satisfied[c] += ok_task && ok_held;
+      object_ok[c].push_back(ok_task && ok_held);
       satisfied[c] += ok_task;
       held[c] += ok_held;
     }
@@ -472,11 +475,26 @@ absl::Status SelectRankKdeWeight(const TrainingSet& data, const std::vector<OutO
     const double da = std::abs(grid[a] - 0.5), db = std::abs(grid[b] - 0.5);
     return da != db ? da < db : grid[a] > grid[b];
   };
-  std::size_t best = 0;
+  std::size_t best = 0, half = 0;
   for (std::size_t c = 1; c < grid.size(); ++c) {
     if (better(c, best)) best = c;
+    if (grid[c] == 0.5) half = c;
   }
-  report->rank_kde_weight = grid[best];
+  // A one-sided sign test of the best against 0.5 over the objects where they differ: the best
+  // replaces 0.5 only when P(X >= wins), X ~ Binomial(wins + losses, 1/2), is below
+  // rank_weight_max_p. P(X >= k) = I_{1/2}(k, n - k + 1) (incomplete_beta.h) for k >= 1.
+  int wins = 0, losses = 0;
+  for (std::size_t g = 0; g < object_ok[best].size(); ++g) {
+    wins += object_ok[best][g] && !object_ok[half][g];
+    losses += !object_ok[best][g] && object_ok[half][g];
+  }
+  const double p = wins == 0 ? 1.0 : RegularizedIncompleteBeta(wins, losses + 1, 0.5);
+  report->rank_weight_best = grid[best];
+  report->rank_weight_wins = wins;
+  report->rank_weight_losses = losses;
+  report->rank_weight_sign_test_p = p;
+  report->rank_weight_max_p = options.rank_weight_max_p;
+  report->rank_kde_weight = p < options.rank_weight_max_p ? grid[best] : 0.5;
   return absl::OkStatus();
 }
 
@@ -547,6 +565,9 @@ absl::Status TrainOptions::Validate() const {
   }
   if (!has_half) {
     return absl::InvalidArgumentError("TrainOptions: rank_kde_weight_grid must contain 0.5 (the plain Borda count)");
+  }
+  if (!(rank_weight_max_p > 0.0 && rank_weight_max_p <= 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat("TrainOptions: rank_weight_max_p = ", rank_weight_max_p, ", need (0, 1]"));
   }
   if (gp_variant_grid.empty()) return absl::InvalidArgumentError("TrainOptions: gp_variant_grid is empty");
   for (std::size_t i = 0; i < gp_variant_grid.size(); ++i) {
@@ -880,6 +901,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     std::string grid;
     for (double w : options.rank_kde_weight_grid) absl::StrAppend(&grid, grid.empty() ? "" : ",", w);
     opt["rank_kde_weight_grid"] = grid;
+    opt["rank_weight_max_p"] = absl::StrCat(options.rank_weight_max_p);
   }
   auto& met = model.training_metrics;
   met["num_demonstrations"] = static_cast<double>(n);
@@ -917,6 +939,8 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   }
   if (report.rank_weight_objects > 0) {
     met["grouped_cv_rank_weight_objects"] = report.rank_weight_objects;
+    met["grouped_cv_rank_weight_best"] = report.rank_weight_best;
+    met["grouped_cv_rank_weight_sign_test_p"] = report.rank_weight_sign_test_p;
     for (std::size_t c = 0; c < report.rank_weight_cv_held_satisfied.size(); ++c) {
       const double w = options.rank_kde_weight_grid[c];
       met[absl::StrCat("grouped_cv_top1_held_satisfied/kde_weight_", w)] = report.rank_weight_cv_held_satisfied[c];

@@ -62,9 +62,13 @@
 //           rows ordered by w * (KDE rank) + (1 - w) * (ranker rank), ties by KDE; the object
 //           counts when that top-1 row is task-compatible and held. w = 0.5 (the plain Borda
 //           count, which two held-out sets measured; bench/README "Ranking within the object")
-//           stays unless a weight of rank_kde_weight_grid counts strictly more objects; among
-//           the best, the one nearest 0.5, then the larger (the KDE, the task side). Why per
-//           task: at 0.5 the held-out satisfaction fell on cap and tool_use and rose elsewhere.
+//           stays unless the weight of rank_kde_weight_grid with the most objects (ties: nearest
+//           0.5, then the larger, the KDE's task side) beats it in a one-sided sign test over the
+//           objects where the two differ, p < rank_weight_max_p. Why per task: at 0.5 the
+//           held-out satisfaction fell on cap and tool_use and rose elsewhere. Why the test: on
+//           the zoo data handover's best weight, 0.25, won 15 of 21 training objects against
+//           13 at 0.5 (2 wins, no loss: p 0.25), and on 42 held-out objects it cut handover's
+//           top-1 satisfaction from 91.7 to 81.0 % (bench/README "A per-task weight").
 //      A fold whose training part lacks a class is skipped (for every candidate alike). Without
 //      groups: lambda = lmnn_shrinkage, the majority vote, and the GP uses
 //      num_selected_metrics x num_components.
@@ -150,7 +154,8 @@ struct TrainOptions {
   bool fit_success_ranker = true;   ///< step 5d (only with TrainingSet::metric_groups)
   PairwiseRankerOptions ranker;
   bool select_rank_kde_weight = true;  ///< step 5e; false (or no feature_metrics): 0.5
-  std::vector<double> rank_kde_weight_grid = {0.0, 0.25, 0.5, 0.75, 1.0};  ///< ascending, in [0, 1]
+  std::vector<double> rank_kde_weight_grid = {0.0, 0.25, 0.5, 0.75, 1.0};  ///< ascending, in [0, 1]; holds 0.5
+  double rank_weight_max_p = 0.05;  ///< step 5e: sign-test p below which the best weight replaces 0.5
   int gp_max_points = 1000;         ///< final GP training-set cap (0 = all rows)
   int gp_evaluation_splits = 5;     ///< random 80/20 splits for AUC / ROC (0 = skip)
   double gp_train_fraction = 0.8;
@@ -207,6 +212,10 @@ struct TrainingReport {
   std::vector<double> rank_weight_grid;        ///< candidates, ascending
   std::vector<double> rank_weight_cv_held_satisfied, rank_weight_cv_satisfied, rank_weight_cv_held;
   int rank_weight_objects = 0;                 ///< objects 5e answered (0 = it did not run)
+  double rank_weight_best = 0.5;               ///< the weight with the most objects (ties as the header says)
+  int rank_weight_wins = 0, rank_weight_losses = 0;  ///< objects where the best is right / wrong and 0.5 not
+  double rank_weight_sign_test_p = 1.0;        ///< one-sided sign test of the best against 0.5
+  double rank_weight_max_p = 0.05;             ///< TrainOptions::rank_weight_max_p it was held to
 };
 
 struct TrainResult {

@@ -493,12 +493,31 @@ TEST(TrainerTest, GroupedTrainingChoosesTheKdeWeightOfTheCombinedRankOrder) {
   }
   EXPECT_GT(rep.rank_weight_cv_held[0], rep.rank_weight_cv_held[4] + 0.2) << cv;
   EXPECT_GT(rep.rank_weight_cv_satisfied[4], 0.8) << cv;
-  // The chosen weight has the most held and task-compatible top-1 rows; 0.5 wins its ties.
-  const auto chosen = std::find(o.rank_kde_weight_grid.begin(), o.rank_kde_weight_grid.end(), rep.rank_kde_weight);
-  ASSERT_NE(chosen, o.rank_kde_weight_grid.end()) << rep.rank_kde_weight;
-  const double best = rep.rank_weight_cv_held_satisfied[static_cast<std::size_t>(chosen - o.rank_kde_weight_grid.begin())];
+  // The best weight has the most held and task-compatible top-1 rows; 0.5 wins its ties.
+  const auto best_at = std::find(o.rank_kde_weight_grid.begin(), o.rank_kde_weight_grid.end(), rep.rank_weight_best);
+  ASSERT_NE(best_at, o.rank_kde_weight_grid.end()) << rep.rank_weight_best;
+  const double best = rep.rank_weight_cv_held_satisfied[static_cast<std::size_t>(best_at - o.rank_kde_weight_grid.begin())];
   for (double v : rep.rank_weight_cv_held_satisfied) EXPECT_LE(v, best) << cv;
-  if (rep.rank_weight_cv_held_satisfied[2] == best) EXPECT_EQ(rep.rank_kde_weight, 0.5) << cv;
+  if (rep.rank_weight_cv_held_satisfied[2] == best) EXPECT_EQ(rep.rank_weight_best, 0.5) << cv;
+  // Wins minus losses against 0.5 is the difference of the counts; the sign test's p is the
+  // binomial tail P(X >= wins), X ~ Bin(wins + losses, 1/2), summed here term by term.
+  EXPECT_NEAR((rep.rank_weight_wins - rep.rank_weight_losses) / 16.0, best - rep.rank_weight_cv_held_satisfied[2], 1e-12);
+  const int trials = rep.rank_weight_wins + rep.rank_weight_losses;
+  double tail = 0.0;
+  for (int k = rep.rank_weight_wins; k <= trials; ++k) {
+    double choose = 1.0;
+    for (int i = 1; i <= k; ++i) choose = choose * (trials - k + i) / i;
+    tail += choose * std::pow(0.5, trials);
+  }
+  EXPECT_NEAR(rep.rank_weight_sign_test_p, rep.rank_weight_wins == 0 ? 1.0 : tail, 1e-12);
+  EXPECT_EQ(rep.rank_kde_weight, rep.rank_weight_sign_test_p < 0.05 ? rep.rank_weight_best : 0.5);
+  // With no significance asked (p < 1 suffices), the best weight is taken whenever it wins one object.
+  TrainOptions any_p = o;
+  any_p.rank_weight_max_p = 1.0;
+  auto loose = Train(data, any_p);
+  ASSERT_TRUE(loose.ok()) << loose.status();
+  EXPECT_EQ(loose->report.rank_weight_best, rep.rank_weight_best);
+  EXPECT_EQ(loose->model.rank_kde_weight, rep.rank_weight_wins > 0 ? rep.rank_weight_best : 0.5);
   // Recorded in the model, its metrics, options and card; the predictor accepts it.
   EXPECT_EQ(r->model.rank_kde_weight, rep.rank_kde_weight);
   EXPECT_EQ(r->model.training_metrics.at("rank_kde_weight"), rep.rank_kde_weight);
@@ -533,6 +552,11 @@ TEST(TrainerTest, GroupedTrainingChoosesTheKdeWeightOfTheCombinedRankOrder) {
   auto e2 = Train(data, bad_grid);
   ASSERT_FALSE(e2.ok());
   EXPECT_NE(e2.status().message().find("rank_kde_weight_grid[1] = 1.5"), std::string::npos) << e2.status();
+  TrainOptions bad_p = o;
+  bad_p.rank_weight_max_p = 0.0;
+  auto e4 = Train(data, bad_p);
+  ASSERT_FALSE(e4.ok());
+  EXPECT_NE(e4.status().message().find("rank_weight_max_p = 0"), std::string::npos) << e4.status();
   TrainingSet short_rows = data;
   short_rows.feature_metrics.conservativeResize(100, Eigen::NoChange);
   auto e3 = Train(short_rows, o);
