@@ -664,7 +664,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     for (Eigen::Index i = 0; i < n; ++i) {
       if (data.feature_success[i] != 0 && data.feature_success[i] != 1) {
         return absl::InvalidArgumentError(
-            absl::StrCat("feature success labels row ", i, " is ", data.feature_success[i], " (need 0 or 1)"));
+            absl::StrCat("Train: feature success labels row ", i, " is ", data.feature_success[i], " (need 0 or 1)"));
       }
     }
   }

@@ -211,7 +211,7 @@ struct TrainingReport {
   double rank_kde_weight = 0.5;                ///< chosen (0.5 when 5e did not run)
   std::vector<double> rank_weight_grid;        ///< candidates, ascending
   std::vector<double> rank_weight_cv_held_satisfied, rank_weight_cv_satisfied, rank_weight_cv_held;
-  int rank_weight_objects = 0;                 ///< objects 5e answered (0 = it did not run)
+  int rank_weight_objects = 0;                 ///< held-out objects 5e scored, empty answers too (0 = it did not run)
   double rank_weight_best = 0.5;               ///< the weight with the most objects (ties as the header says)
   int rank_weight_wins = 0, rank_weight_losses = 0;  ///< objects where the best is right / wrong and 0.5 not
   double rank_weight_sign_test_p = 1.0;        ///< one-sided sign test of the best against 0.5
