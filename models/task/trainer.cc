@@ -514,6 +514,17 @@ void HashMatrix(const Eigen::MatrixBase<Derived>& M, std::uint64_t* h) {
   Fnv1a(dense.data(), sizeof(typename Derived::Scalar) * static_cast<std::size_t>(dense.size()), h);
 }
 
+// The grid TrainOptions::`name` must be strictly ascending in [0, 1].
+absl::Status CheckAscendingUnitGrid(const std::vector<double>& grid, const char* name) {
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (!(grid[i] >= 0.0 && grid[i] <= 1.0) || (i > 0 && !(grid[i] > grid[i - 1]))) {
+      return absl::InvalidArgumentError(absl::StrCat("TrainOptions: ", name, "[", i, "] = ", grid[i],
+                                                     ", need strictly ascending values in [0, 1]"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::Status TrainOptions::Validate() const {
@@ -547,23 +558,9 @@ absl::Status TrainOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("TrainOptions: lmnn_shrinkage = ", lmnn_shrinkage, ", need [0, 1]"));
   }
   if (lmnn_shrinkage_grid.empty()) return absl::InvalidArgumentError("TrainOptions: lmnn_shrinkage_grid is empty");
-  for (std::size_t i = 0; i < lmnn_shrinkage_grid.size(); ++i) {
-    const double l = lmnn_shrinkage_grid[i];
-    if (!(l >= 0.0 && l <= 1.0) || (i > 0 && !(l > lmnn_shrinkage_grid[i - 1]))) {
-      return absl::InvalidArgumentError(absl::StrCat("TrainOptions: lmnn_shrinkage_grid[", i, "] = ", l,
-                                                     ", need strictly ascending values in [0, 1]"));
-    }
-  }
-  bool has_half = false;
-  for (std::size_t i = 0; i < rank_kde_weight_grid.size(); ++i) {
-    const double w = rank_kde_weight_grid[i];
-    if (!(w >= 0.0 && w <= 1.0) || (i > 0 && !(w > rank_kde_weight_grid[i - 1]))) {
-      return absl::InvalidArgumentError(absl::StrCat("TrainOptions: rank_kde_weight_grid[", i, "] = ", w,
-                                                     ", need strictly ascending values in [0, 1]"));
-    }
-    has_half = has_half || w == 0.5;
-  }
-  if (!has_half) {
+  if (absl::Status s = CheckAscendingUnitGrid(lmnn_shrinkage_grid, "lmnn_shrinkage_grid"); !s.ok()) return s;
+  if (absl::Status s = CheckAscendingUnitGrid(rank_kde_weight_grid, "rank_kde_weight_grid"); !s.ok()) return s;
+  if (std::find(rank_kde_weight_grid.begin(), rank_kde_weight_grid.end(), 0.5) == rank_kde_weight_grid.end()) {
     return absl::InvalidArgumentError("TrainOptions: rank_kde_weight_grid must contain 0.5 (the plain Borda count)");
   }
   if (!(rank_weight_max_p > 0.0 && rank_weight_max_p <= 1.0)) {

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "grasp/metrics/quality_metrics.h"
 #include "server/model_repository.h"
 #include "tests/integration/graspctl_runner.h"
 #include "tests/integration/test_server.h"
@@ -137,15 +138,16 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
     EXPECT_EQ(k["shipped_lmnn_shrinkage"], r["models"][task]["lmnn_shrinkage"]);
     EXPECT_EQ(k["shrunk_accuracy"].size(), 3u);
   }
-  // Item 2: the default GP variants (t-test x 1..3 PCs, all 14 metrics x 1..14 PCs) first, then
+  // Item 2: the default GP variants (t-test x 1..3 PCs, all M metrics x 1..M PCs) first, then
   // each served model's variant (trainer step 5b) that is not among them.
   ASSERT_TRUE(r["gp"].contains("variants")) << r["gp"].dump();
+  const int M = static_cast<int>(grasp::QualityMetricNames().size());
   std::set<std::pair<int, int>> extra;
   for (const auto& [task, m] : r["models"].items()) {
     const int sel = m["gp_num_selected"], comp = m["gp_num_components"];
-    if (!(sel == 3 && comp <= 3) && sel != 14) extra.insert({sel, comp});
+    if (!(sel == 3 && comp <= 3) && sel != M) extra.insert({sel, comp});
   }
-  EXPECT_EQ(r["gp"]["variants"].size(), 17u + extra.size());
+  EXPECT_EQ(r["gp"]["variants"].size(), static_cast<std::size_t>(3 + M) + extra.size());
   for (const Json& v : r["gp"]["variants"]) {
     EXPECT_GE(v["auc_mean"].get<double>(), 0.0);
     EXPECT_LE(v["auc_mean"].get<double>(), 1.0);

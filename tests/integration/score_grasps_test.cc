@@ -235,11 +235,12 @@ TEST_F(ScoreGraspsTest, FeaturesAndMetricsComeWithTheirNames) {
   ASSERT_GT(r.grasps_size(), 0);
   EXPECT_LE(r.grasps_size(), 3);
   ASSERT_EQ(r.feature_names_size(), static_cast<int>(grasp::FeatureNames().size()));
-  ASSERT_EQ(r.metric_names_size(), 14);
+  const int num_metrics = static_cast<int>(grasp::QualityMetricNames().size());
+  ASSERT_EQ(r.metric_names_size(), num_metrics);
   EXPECT_EQ(r.metric_names(0), grasp::QualityMetricNames()[0]);
   for (const grasp::v1::Grasp& g : r.grasps()) {
     EXPECT_EQ(g.features_size(), r.feature_names_size());
-    EXPECT_EQ(g.metrics_size(), 14);
+    EXPECT_EQ(g.metrics_size(), num_metrics);
     for (double f : g.features()) EXPECT_TRUE(std::isfinite(f));
   }
 }
@@ -316,12 +317,13 @@ TEST_F(ScoreGraspsTest, EvaluateGraspsAgreesWithScoreGrasps) {
   ASSERT_EQ(r.results_size(), scored.grasps_size() + 2);
   EXPECT_EQ(r.frame_id(), "camera");
   EXPECT_EQ(r.absent_scores_size(), 5);
-  EXPECT_EQ(r.metric_names_size(), 14);
+  const int num_metrics = static_cast<int>(grasp::QualityMetricNames().size());
+  EXPECT_EQ(r.metric_names_size(), num_metrics);
   for (int i = 0; i < scored.grasps_size(); ++i) {
     EXPECT_EQ(r.results(i).grasp().id(), scored.grasps(i).id());
     EXPECT_EQ(r.results(i).collision(), grasp::v1::COLLISION_FREE) << "grasp " << i;
     EXPECT_NEAR(r.results(i).grasp().scores().geometric_score(), scored.grasps(i).scores().geometric_score(), 1e-6);
-    EXPECT_EQ(r.results(i).grasp().metrics_size(), 14);
+    EXPECT_EQ(r.results(i).grasp().metrics_size(), num_metrics);
   }
   EXPECT_EQ(r.results(scored.grasps_size()).collision(), grasp::v1::EMPTY_CLOSING_REGION);
   EXPECT_EQ(r.results(scored.grasps_size() + 1).collision(), grasp::v1::TOO_WIDE);

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "absl/strings/str_cat.h"
+#include "grasp/metrics/quality_metrics.h"
 #include "server/model_repository.h"
 #include "tests/integration/test_server.h"
 
@@ -206,7 +207,7 @@ TEST(ShippedModelsTest, MetricsOnlyForScoredGraspsGiveTheSameAnswer) {
         EXPECT_EQ(a.scores().p_success(), b.scores().p_success()) << cloud << " " << task << " rank " << i;
         EXPECT_EQ(a.scores().p_success_variance(), b.scores().p_success_variance());
         EXPECT_EQ(a.metrics_size(), 0);
-        EXPECT_EQ(b.metrics_size(), 14);
+        EXPECT_EQ(b.metrics_size(), static_cast<int>(grasp::QualityMetricNames().size()));
         ++compared;
       }
     }
