@@ -182,6 +182,10 @@ int main(int argc, char** argv) {
   train->add_option("--seed", train_args.seed, "seed of every random choice")->capture_default_str();
   train->add_option("--splits", train_args.splits, "LMNN vs Euclidean evaluation splits")->capture_default_str();
   train->add_option("--created-time", train_args.created_time, "RFC 3339 time stored in the model (default now)");
+  train->add_option("--ranker-form", train_args.ranker_form,
+                    "within-object success ranker (step 5d): linear, or quadratic (squares and products of the metrics)")
+      ->capture_default_str();
+  train->add_option("--ranker-l2", train_args.ranker_l2, "the ranker's L2 penalty (> 0)")->capture_default_str();
   bool train_quiet = false;
   train->add_flag("--quiet", train_quiet, "no progress indicator");
   PredictArgs predict_args;

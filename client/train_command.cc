@@ -126,6 +126,7 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
   out["grouped_selection"] = selection;
   if (r.has_ranker) {
     nlohmann::json ranker = {{"pairs", r.ranker.pairs}, {"objects", r.ranker.groups_used}};
+    if (r.ranker.form == models::RankerForm::kQuadratic) ranker["form"] = "quadratic";  // linear: as before
     ranker["grouped_cv_auc_within_object"] =
         std::isfinite(r.ranker_cv_within_auc) ? nlohmann::json(r.ranker_cv_within_auc) : nlohmann::json();
     ranker["weights"] = std::vector<double>(r.ranker.weights.data(), r.ranker.weights.data() + r.ranker.weights.size());
@@ -343,6 +344,13 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   options.seed = args.seed;
   options.evaluation_splits = args.splits;
   options.created_time = args.created_time;
+  if (args.ranker_form == "quadratic") {
+    options.ranker.form = models::RankerForm::kQuadratic;
+  } else if (args.ranker_form != "linear") {
+    err << "graspctl train: --ranker-form must be linear or quadratic, got '" << args.ranker_form << "'\n";
+    return kLocalError;
+  }
+  options.ranker.l2 = args.ranker_l2;
   TrainProgressBar bar(args.progress, err);
   options.progress = bar.Callback();
   absl::StatusOr<models::TrainResult> result = models::Train(*data, options);

@@ -44,6 +44,9 @@ struct TrainArgs {
   std::uint64_t seed = 1;
   int splits = 20;           ///< LMNN vs Euclidean random 70/30 splits (paper 002 §3.2 uses 100)
   std::string created_time;  ///< RFC 3339 stored in the model; empty = now (fix it for bit-identical files)
+  /// Step 5d's form: "linear" (the default) or "quadratic" (models/stats/pairwise_ranker.h), and its L2.
+  std::string ranker_form = "linear";
+  double ranker_l2 = 1e-3;
   bool progress = true;
 };
 int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err);

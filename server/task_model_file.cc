@@ -111,6 +111,10 @@ grasp::v1::TaskModel TaskModelToProto(const models::TrainedTaskModel& m) {
     ToProto(m.rank_scale, p.mutable_ranker()->mutable_scale());
     ToProto(m.rank_weights, p.mutable_ranker()->mutable_weights());
     p.mutable_ranker()->set_kde_weight(m.rank_kde_weight);
+    if (m.rank_quadratic) {
+      p.mutable_ranker()->set_quadratic(true);
+      p.mutable_ranker()->set_clip(m.rank_clip);
+    }
   }
   return p;
 }
@@ -194,6 +198,8 @@ absl::StatusOr<models::TrainedTaskModel> TaskModelFromProto(const grasp::v1::Tas
   m.rank_scale = FromProto(p.ranker().scale());
   m.rank_weights = FromProto(p.ranker().weights());
   m.rank_kde_weight = p.ranker().has_kde_weight() ? p.ranker().kde_weight() : 0.5;  // absent: plain Borda
+  m.rank_quadratic = p.ranker().quadratic();  // absent: the linear form (files written before the field)
+  m.rank_clip = p.ranker().clip();
   return m;
 }
 

@@ -26,14 +26,65 @@ double Loss(const Eigen::MatrixXd& D, const Eigen::VectorXd& w, double l2) {
   return sum / static_cast<double>(D.rows()) + 0.5 * l2 * w.squaredNorm();
 }
 
+Eigen::MatrixXd Standardized(const Eigen::MatrixXd& X, const Eigen::VectorXd& mean, const Eigen::VectorXd& scale) {
+  return (X.rowwise() - mean.transpose()).array().rowwise() / scale.transpose().array();
+}
+
+absl::StatusOr<PairwiseRanker> FitLinear(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
+                                         const Eigen::VectorXi& groups, const PairwiseRankerOptions& options);
+
 }  // namespace
 
+int QuadraticColumns(int M) { return M * (M + 3) / 2; }
+
+Eigen::MatrixXd ExpandQuadratic(const Eigen::MatrixXd& Z) {
+  const Eigen::Index M = Z.cols();
+  Eigen::MatrixXd E(Z.rows(), QuadraticColumns(static_cast<int>(M)));
+  E.leftCols(M) = Z;
+  E.middleCols(M, M) = Z.cwiseAbs2();
+  Eigen::Index c = 2 * M;
+  for (Eigen::Index i = 0; i < M; ++i) {
+    for (Eigen::Index j = i + 1; j < M; ++j) E.col(c++) = Z.col(i).cwiseProduct(Z.col(j));
+  }
+  return E;
+}
+
 Eigen::VectorXd PairwiseRanker::Score(const Eigen::MatrixXd& X) const {
-  return ((X.rowwise() - mean.transpose()).array().rowwise() / scale.transpose().array()).matrix() * weights;
+  const Eigen::MatrixXd Z = Standardized(X, mean, scale);
+  if (form == RankerForm::kLinear) return Z * weights;
+  return ExpandQuadratic(Z.cwiseMax(-clip).cwiseMin(clip)) * weights;
 }
 
 absl::StatusOr<PairwiseRanker> FitPairwiseRanker(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
                                                  const Eigen::VectorXi& groups, const PairwiseRankerOptions& options) {
+  if (options.form == RankerForm::kLinear) return FitLinear(X, labels, groups, options);
+  if (!(options.clip > 0.0) || !std::isfinite(options.clip)) {
+    return absl::InvalidArgumentError(absl::StrCat("pairwise ranker: clip must be > 0, is ", options.clip));
+  }
+  // z from the linear form's standardization (a linear fit computes it and checks the inputs),
+  // then the linear form on e(x), whose standardization is folded into the weights.
+  PairwiseRankerOptions linear = options;
+  linear.form = RankerForm::kLinear;
+  linear.max_iterations = 0;
+  absl::StatusOr<PairwiseRanker> first = FitLinear(X, labels, groups, linear);
+  if (!first.ok()) return first.status();
+  const Eigen::MatrixXd Z = Standardized(X, first->mean, first->scale).cwiseMax(-options.clip).cwiseMin(options.clip);
+  linear.max_iterations = options.max_iterations;
+  absl::StatusOr<PairwiseRanker> on_e = FitLinear(ExpandQuadratic(Z), labels, groups, linear);
+  if (!on_e.ok()) return on_e.status();
+  PairwiseRanker out = *std::move(on_e);
+  out.weights = out.weights.cwiseQuotient(out.scale);
+  out.form = RankerForm::kQuadratic;
+  out.clip = options.clip;
+  out.mean = first->mean;
+  out.scale = first->scale;
+  return out;
+}
+
+namespace {
+
+absl::StatusOr<PairwiseRanker> FitLinear(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
+                                         const Eigen::VectorXi& groups, const PairwiseRankerOptions& options) {
   const Eigen::Index n = X.rows(), M = X.cols();
   if (labels.size() != n || groups.size() != n) {
     return absl::InvalidArgumentError(absl::StrCat("pairwise ranker: ", n, " rows, ", labels.size(), " labels, ",
@@ -138,4 +189,5 @@ absl::StatusOr<PairwiseRanker> FitPairwiseRanker(const Eigen::MatrixXd& X, const
   return out;
 }
 
+}  // namespace
 }  // namespace graspd::models

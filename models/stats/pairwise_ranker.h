@@ -18,6 +18,14 @@
 // enter, so adding a constant to every row of one group changes neither w nor the order of that
 // group's rows (mean and scale are unchanged or shift it by a constant, which no pair sees).
 // Deterministic: no random choice.
+//
+// Quadratic form (RankerForm::kQuadratic; bench/README "Next: a quadratic within-object ranker"):
+//   z_c(x) = clip(z(x), -clip, clip),   e(x) = [z_c, z_c^2 (per column), z_c,i z_c,j (i < j)]
+//   r(x)   = w^T e(x)   with w fitted as the linear form on e: its own standardization (mean_e,
+//            pooled within-group sd_e) is folded into w (w = w_e / sd_e); the constant
+//            w_e^T (mean_e / sd_e) is dropped, so only differences of r mean anything.
+// M metrics give M (M + 3) / 2 columns (14 -> 119). Clipping keeps one extreme metric from
+// dominating the products.
 
 #include <vector>
 
@@ -27,7 +35,11 @@
 
 namespace graspd::models {
 
+enum class RankerForm { kLinear = 0, kQuadratic = 1 };
+
 struct PairwiseRankerOptions {
+  RankerForm form = RankerForm::kLinear;
+  double clip = 6.0;         ///< kQuadratic: |z| clipped to this (> 0)
   double l2 = 1e-3;          ///< > 0; in units of the mean pair loss
   int max_iterations = 100;  ///< Newton steps
   double gradient_tolerance = 1e-10;  ///< stop when |grad|_inf <= this
@@ -36,7 +48,10 @@ struct PairwiseRankerOptions {
 };
 
 struct PairwiseRanker {
-  Eigen::VectorXd mean, scale, weights;  ///< M each; weights in standardized units
+  RankerForm form = RankerForm::kLinear;
+  double clip = 0.0;                     ///< kQuadratic only
+  Eigen::VectorXd mean, scale;           ///< M each: z(x)
+  Eigen::VectorXd weights;               ///< M (linear, standardized units) or M (M + 3) / 2 (quadratic, on e)
   long long pairs = 0;                   ///< |P|
   int groups_used = 0;                   ///< groups with both labels
   int iterations = 0;                    ///< Newton steps taken
@@ -46,11 +61,17 @@ struct PairwiseRanker {
   Eigen::VectorXd Score(const Eigen::MatrixXd& X) const;
 };
 
+/// Columns of the quadratic expansion of M inputs: M (M + 3) / 2.
+int QuadraticColumns(int M);
+/// e = [Z, Z^2, Z_i Z_j for i < j in row-major order (0,1), (0,2), ..., (M-2, M-1)].
+Eigen::MatrixXd ExpandQuadratic(const Eigen::MatrixXd& Z);
+
 /// @param X      n x M raw rows (finite)
 /// @param labels n, 1 = positive (held), 0 = negative
 /// @param groups n, the group (object instance) of each row
 /// @return INVALID_ARGUMENT for sizes that disagree, non-finite entries (naming row and column),
-///         labels outside {0, 1}, l2 <= 0, no group with both labels, or more than max_pairs pairs.
+///         labels outside {0, 1}, l2 <= 0, clip <= 0 (quadratic), no group with both labels, or
+///         more than max_pairs pairs.
 absl::StatusOr<PairwiseRanker> FitPairwiseRanker(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
                                                  const Eigen::VectorXi& groups,
                                                  const PairwiseRankerOptions& options = {});

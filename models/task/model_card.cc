@@ -142,8 +142,17 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
                                                                     : std::string("-"),
                             within_gp != m.training_metrics.end() ? absl::StrFormat("%.3f", within_gp->second)
                                                                   : std::string("-")));
-  for (Eigen::Index j = 0; j < m.rank_weights.size() && j < static_cast<Eigen::Index>(m.metric_names.size()); ++j) {
-    absl::StrAppend(&out, absl::StrFormat("| %s | %.3f |\n", m.metric_names[static_cast<std::size_t>(j)], m.rank_weights[j]));
+  // Term names: the metric (linear), then for the quadratic form its square and the products.
+  std::vector<std::string> terms = m.metric_names;
+  if (m.rank_quadratic) {
+    for (const std::string& a : m.metric_names) terms.push_back(a + "^2");
+    for (std::size_t i = 0; i < m.metric_names.size(); ++i) {
+      for (std::size_t j = i + 1; j < m.metric_names.size(); ++j) terms.push_back(m.metric_names[i] + " x " + m.metric_names[j]);
+    }
+    absl::StrAppend(&out, absl::StrFormat("| (quadratic form: z clipped to +-%g; weights on the terms below) | |\n", m.rank_clip));
+  }
+  for (Eigen::Index j = 0; j < m.rank_weights.size() && j < static_cast<Eigen::Index>(terms.size()); ++j) {
+    absl::StrAppend(&out, absl::StrFormat("| %s | %.3f |\n", terms[static_cast<std::size_t>(j)], m.rank_weights[j]));
   }
   absl::StrAppend(&out, absl::StrFormat("\n### Weight of the KDE rank in COMBINED_RANK (trainer step 5e): %.2f\n\n",
                                         m.rank_kde_weight));

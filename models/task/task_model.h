@@ -79,7 +79,12 @@ struct TrainedTaskModel {
   Eigen::MatrixXd gp_cholesky;               ///< g x g lower factor of I + W^1/2 K W^1/2
 
   // ---- within-object success ranker (absent when rank_weights is empty; needs the GP's metrics) ----
-  Eigen::VectorXd rank_mean, rank_scale, rank_weights;  ///< metric_names.size() each
+  Eigen::VectorXd rank_mean, rank_scale;  ///< metric_names.size() each
+  /// metric_names.size() (linear form), or QuadraticColumns(M) with rank_quadratic
+  /// (models/stats/pairwise_ranker.h: the weights of e(clip(z)), z clipped to +-rank_clip).
+  Eigen::VectorXd rank_weights;
+  bool rank_quadratic = false;
+  double rank_clip = 0.0;  ///< > 0 with rank_quadratic
   /// Weight of the KDE rank in the COMBINED_RANK order, in [0, 1]; 0.5 = the plain Borda count
   /// (also what a file without the field means).
   double rank_kde_weight = 0.5;

@@ -138,7 +138,11 @@ absl::Status CheckRanker(const TrainedTaskModel& m) {
   }
   if (!m.has_gp()) return Invalid("a success ranker needs the GP's metrics, and the model has no GP");
   const Eigen::Index M = static_cast<Eigen::Index>(m.metric_names.size());
-  if (absl::Status s = CheckSize("rank_weights", m.rank_weights.size(), M); !s.ok()) return s;
+  const Eigen::Index weights = m.rank_quadratic ? QuadraticColumns(static_cast<int>(M)) : M;
+  if (absl::Status s = CheckSize("rank_weights", m.rank_weights.size(), weights); !s.ok()) return s;
+  if (m.rank_quadratic && !(m.rank_clip > 0.0 && std::isfinite(m.rank_clip))) {
+    return Invalid(absl::StrCat("rank_clip = ", m.rank_clip, " (a quadratic ranker needs a finite clip > 0)"));
+  }
   if (absl::Status s = CheckSize("rank_mean", m.rank_mean.size(), M); !s.ok()) return s;
   if (absl::Status s = CheckSize("rank_scale", m.rank_scale.size(), M); !s.ok()) return s;
   if (!m.rank_weights.allFinite() || !m.rank_mean.allFinite()) return Invalid("ranker has non-finite entries");
@@ -226,6 +230,8 @@ absl::StatusOr<TaskPredictor> TaskPredictor::Create(const TrainedTaskModel& mode
   p.ranker_.mean = model.rank_mean;
   p.ranker_.scale = model.rank_scale;
   p.ranker_.weights = model.rank_weights;
+  p.ranker_.form = model.rank_quadratic ? RankerForm::kQuadratic : RankerForm::kLinear;
+  p.ranker_.clip = model.rank_clip;
   return p;
 }
 

@@ -851,6 +851,8 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
       model.rank_mean = report.ranker.mean;
       model.rank_scale = report.ranker.scale;
       model.rank_weights = report.ranker.weights;
+      model.rank_quadratic = report.ranker.form == RankerForm::kQuadratic;
+      model.rank_clip = model.rank_quadratic ? report.ranker.clip : 0.0;
     }
     // 5e. The weight of the KDE rank in COMBINED_RANK (our addition; needs the feature rows' metrics).
     if (report.has_ranker && options.select_rank_kde_weight && options.select_vote_threshold && has_feature_metrics &&
@@ -894,6 +896,11 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   opt["gp_max_points"] = absl::StrCat(options.gp_max_points);
   opt["gp_evaluation_splits"] = absl::StrCat(options.gp_evaluation_splits);
   if (report.has_ranker) opt["ranker_l2"] = absl::StrCat(options.ranker.l2);
+  // Only the quadratic form adds keys: linear models keep their metadata (and bytes).
+  if (report.has_ranker && options.ranker.form == RankerForm::kQuadratic) {
+    opt["ranker_form"] = "quadratic";
+    opt["ranker_clip"] = absl::StrCat(options.ranker.clip);
+  }
   if (report.rank_weight_objects > 0) {
     std::string grid;
     for (double w : options.rank_kde_weight_grid) absl::StrAppend(&grid, grid.empty() ? "" : ",", w);

@@ -465,6 +465,11 @@ TEST(GraspctlTrainTest, BadTablesNameTheRowAndColumn) {
       Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --group objekt --quiet");
   EXPECT_EQ(group.exit_code, 2);
   EXPECT_THAT(group.err, HasSubstr("--group column 'objekt' is not a column of"));
+  // An unknown ranker form is named.
+  const CommandResult form =
+      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --ranker-form cubic --quiet");
+  EXPECT_EQ(form.exit_code, 2);
+  EXPECT_THAT(form.err, HasSubstr("--ranker-form must be linear or quadratic, got 'cubic'"));
 }
 
 }  // namespace

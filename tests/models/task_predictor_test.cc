@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 
+#include "models/stats/pairwise_ranker.h"
 #include "models/task/trainer.h"
 #include "tests/models/gp_test_util.h"
 #include "tests/models/task_data.h"
@@ -370,6 +371,52 @@ TEST(TaskPredictorTest, CreateRejectsInconsistentModels) {
   m = ranked;
   m.rank_kde_weight = 0.0;
   EXPECT_TRUE(TaskPredictor::Create(m).ok());
+  // The quadratic form: M (M + 3) / 2 weights and a clip > 0.
+  m = ranked;
+  m.rank_quadratic = true;
+  m.rank_clip = 6.0;
+  expect_rejected(m, absl::StrCat("rank_weights has ", M, " entries, expected ", QuadraticColumns(static_cast<int>(M))));
+  m.rank_weights = Eigen::VectorXd::Ones(QuadraticColumns(static_cast<int>(M)));
+  EXPECT_TRUE(TaskPredictor::Create(m).ok());
+  m.rank_clip = 0.0;
+  expect_rejected(m, "rank_clip = 0 (a quadratic ranker needs a finite clip > 0)");
+}
+
+// The quadratic form: success_rank = weights . e(clip(z)) with e = [z, z^2, z_i z_j (i < j)].
+TEST(TaskPredictorTest, QuadraticSuccessRankScoresTheClippedExpansion) {
+  TrainedTaskModel m = Trained().model;
+  const Eigen::Index M = static_cast<Eigen::Index>(m.metric_names.size());
+  m.rank_mean = Eigen::VectorXd::LinSpaced(M, 0.0, 1.0);
+  m.rank_scale = Eigen::VectorXd::LinSpaced(M, 0.2, 0.5);
+  m.rank_quadratic = true;
+  m.rank_clip = 1.0;
+  m.rank_weights = Eigen::VectorXd::LinSpaced(QuadraticColumns(static_cast<int>(M)), -1.0, 1.0);
+  auto predictor = TaskPredictor::Create(m);
+  ASSERT_TRUE(predictor.ok()) << predictor.status();
+  const TrainingSet q = MakeTaskTrainingSet(30, 93);
+  auto batch = predictor->Predict(q.features, q.metrics);
+  ASSERT_TRUE(batch.ok()) << batch.status();
+  int scored = 0, clipped = 0;
+  for (int i = 0; i < 30; ++i) {
+    if (std::isnan(batch->success_rank[i])) continue;
+    std::vector<double> z(static_cast<std::size_t>(M));
+    for (Eigen::Index j = 0; j < M; ++j) {
+      const double raw = (q.metrics(i, j) - m.rank_mean[j]) / m.rank_scale[j];
+      clipped += std::abs(raw) > 1.0;
+      z[static_cast<std::size_t>(j)] = std::clamp(raw, -1.0, 1.0);
+    }
+    double r = 0.0;
+    Eigen::Index k = 0;
+    for (Eigen::Index j = 0; j < M; ++j) r += m.rank_weights[k++] * z[j];
+    for (Eigen::Index j = 0; j < M; ++j) r += m.rank_weights[k++] * z[j] * z[j];
+    for (Eigen::Index a = 0; a < M; ++a) {
+      for (Eigen::Index b = a + 1; b < M; ++b) r += m.rank_weights[k++] * z[a] * z[b];
+    }
+    EXPECT_NEAR(batch->success_rank[i], r, 1e-12) << i;
+    ++scored;
+  }
+  EXPECT_GT(scored, 0);
+  EXPECT_GT(clipped, 0);  // the clip is exercised
 }
 
 // success_rank = weights . ((q - mean) / scale) on exactly the rows the GP scores (NaN elsewhere).

@@ -464,6 +464,32 @@ TEST(TrainerTest, GroupedTrainingFitsTheWithinObjectSuccessRanker) {
   EXPECT_FALSE(off->model.has_ranker());
   EXPECT_EQ(off->model.gp_inputs, m.gp_inputs);
   EXPECT_EQ(off->model.metric_diagonal, m.metric_diagonal);
+  // The quadratic form (TrainOptions::ranker.form): its weights and clip go into the model, the
+  // predictor scores with them, and nothing outside the ranker changes.
+  o.fit_success_ranker = true;
+  o.ranker.form = RankerForm::kQuadratic;
+  auto quadratic = Train(data, o);
+  ASSERT_TRUE(quadratic.ok()) << quadratic.status();
+  const TrainedTaskModel& q = quadratic->model;
+  ASSERT_TRUE(q.rank_quadratic);
+  EXPECT_EQ(q.rank_clip, o.ranker.clip);
+  ASSERT_EQ(q.rank_weights.size(), QuadraticColumns(6));
+  EXPECT_EQ(q.rank_mean, m.rank_mean);
+  EXPECT_EQ(q.gp_inputs, m.gp_inputs);
+  EXPECT_EQ(q.training_options.at("ranker_form"), "quadratic");
+  EXPECT_FALSE(m.training_options.count("ranker_form"));  // linear models keep their metadata
+  absl::StatusOr<TaskPredictor> quadratic_predictor = TaskPredictor::Create(q);
+  ASSERT_TRUE(quadratic_predictor.ok()) << quadratic_predictor.status();
+  auto quadratic_batch = quadratic_predictor->Predict(data.features.topRows(20), data.metrics.topRows(20));
+  ASSERT_TRUE(quadratic_batch.ok()) << quadratic_batch.status();
+  const Eigen::VectorXd quadratic_expected = quadratic->report.ranker.Score(data.metrics.topRows(20));
+  for (int i = 0; i < 20; ++i) {
+    if (!std::isnan(batch->success_rank[i])) {
+      EXPECT_NEAR(quadratic_batch->success_rank[i], quadratic_expected[i], 1e-12) << i;
+    }
+  }
+  // Success is linear in the metrics here, so the quadratic form ranks about as well in CV.
+  EXPECT_GT(q.training_metrics.at("grouped_cv_ranker_auc_within_object"), 0.8);
 }
 
 // Step 5e: with the feature rows' own metrics, the trainer weighs the KDE rank against the

@@ -13,6 +13,7 @@
 #include "grasp/io/cloud_io.h"
 #include "grasp/metrics/quality_metrics.h"
 #include "grasp/pipeline.h"
+#include "models/stats/pairwise_ranker.h"
 #include "models/task/trainer.h"
 #include "server/task_model_file.h"
 #include "tests/models/task_data.h"
@@ -125,6 +126,19 @@ TEST(TaskModelFileTest, SaveLoadRoundTripGivesIdenticalPredictions) {
   ASSERT_TRUE(loaded_old.ok()) << loaded_old.status();
   EXPECT_EQ(loaded_old->rank_weights, ranked.rank_weights);
   EXPECT_EQ(loaded_old->rank_kde_weight, 0.5);
+  EXPECT_FALSE(loaded_old->rank_quadratic);  // files before the quadratic form are linear
+  // The quadratic form and its clip travel too.
+  models::TrainedTaskModel quadratic = ranked;
+  quadratic.rank_quadratic = true;
+  quadratic.rank_clip = 4.5;
+  quadratic.rank_weights = Eigen::VectorXd::LinSpaced(models::QuadraticColumns(static_cast<int>(M)), -0.4, 0.6);
+  ASSERT_TRUE(SaveTaskModel(quadratic, root + "/pouring/5/model.pb").ok());
+  auto loaded_quadratic = LoadTaskModel(root + "/pouring/5/model.pb");
+  ASSERT_TRUE(loaded_quadratic.ok()) << loaded_quadratic.status();
+  EXPECT_TRUE(loaded_quadratic->rank_quadratic);
+  EXPECT_EQ(loaded_quadratic->rank_clip, 4.5);
+  EXPECT_EQ(loaded_quadratic->rank_weights, quadratic.rank_weights);
+  EXPECT_EQ(loaded_quadratic->rank_mean, quadratic.rank_mean);
 
   auto before = models::TaskPredictor::Create(m);
   auto after = models::TaskPredictor::Create(*loaded);
