@@ -178,14 +178,19 @@ int main(int argc, char** argv) {
                     "train the GP on this table's rows (metrics, success, the --group column) instead of the "
                     "task's rows, e.g. gen-data's train/success.csv (every labelled grasp)")
       ->check(CLI::ExistingFile);
+  train->add_option("--ranker-csv", train_args.ranker_csv_path,
+                    "fit the within-object success ranker (step 5d) on this table's rows (the GP's metric columns, "
+                    "success, the --group column), e.g. a larger gen-data set's train/success.csv")
+      ->check(CLI::ExistingFile);
   train->add_option("--gripper", train_args.gripper, "gripper the data was recorded with")->capture_default_str();
   train->add_option("--seed", train_args.seed, "seed of every random choice")->capture_default_str();
   train->add_option("--splits", train_args.splits, "LMNN vs Euclidean evaluation splits")->capture_default_str();
   train->add_option("--created-time", train_args.created_time, "RFC 3339 time stored in the model (default now)");
   train->add_option("--ranker-form", train_args.ranker_form,
-                    "within-object success ranker (step 5d): linear, or quadratic (squares and products of the metrics)")
+                    "within-object success ranker (step 5d): linear, quadratic (squares and products of the metrics), or "
+                    "select (form and L2 by object-grouped CV: linear and quadratic at L2 0.001, 0.01, 0.03, 0.1)")
       ->capture_default_str();
-  train->add_option("--ranker-l2", train_args.ranker_l2, "the ranker's L2 penalty (> 0)")->capture_default_str();
+  train->add_option("--ranker-l2", train_args.ranker_l2, "the ranker's L2 penalty (> 0; not with select)")->capture_default_str();
   bool train_quiet = false;
   train->add_flag("--quiet", train_quiet, "no progress indicator");
   PredictArgs predict_args;

@@ -129,6 +129,19 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
     if (r.ranker.form == models::RankerForm::kQuadratic) ranker["form"] = "quadratic";  // linear: as before
     ranker["grouped_cv_auc_within_object"] =
         std::isfinite(r.ranker_cv_within_auc) ? nlohmann::json(r.ranker_cv_within_auc) : nlohmann::json();
+    if (!r.ranker_candidates.empty()) {  // step 5d's selection (absent: a fixed form, as before)
+      nlohmann::json cands = nlohmann::json::array();
+      for (std::size_t c = 0; c < r.ranker_candidates.size(); ++c) {
+        const double auc = r.ranker_candidate_cv_within_auc[c];
+        cands.push_back({{"form", models::RankerFormName(r.ranker_candidates[c].form)},
+                         {"l2", r.ranker_candidates[c].l2},
+                         {"grouped_cv_auc_within_object", std::isfinite(auc) ? nlohmann::json(auc) : nlohmann::json()}});
+      }
+      ranker["candidates"] = cands;
+      ranker["l2"] = r.ranker_options.l2;
+      ranker["chosen"] = r.ranker_chosen;
+      ranker["rows"] = r.ranker_rows;
+    }
     ranker["weights"] = std::vector<double>(r.ranker.weights.data(), r.ranker.weights.data() + r.ranker.weights.size());
     out["success_ranker"] = ranker;
   }
@@ -236,35 +249,42 @@ static absl::StatusOr<models::TrainingSet> TrainingSetFromCsv(const TrainArgs& a
   return data;
 }
 
-// --gp-csv: replaces data's GP rows (metrics, success labels, metric groups) by those of
-// another table. Its metric columns are data's metric names, with or without the prefix; a
-// training set without metrics takes every prefixed column (or, if none, every column but the
-// success and group columns and gen-data's object_index).
-static absl::Status ReplaceGpRowsFromCsv(const TrainArgs& args, models::TrainingSet* data) {
-  absl::StatusOr<models::NumericTable> table = models::ReadNumericCsv(args.gp_csv_path);
+// Metric rows of another table (--gp-csv, --ranker-csv): quality metrics, success labels and
+// (with --group) the group of each row.
+struct MetricRows {
+  Eigen::MatrixXd metrics;
+  Eigen::VectorXi labels, groups;
+  std::vector<std::string> names;
+};
+
+// Its metric columns are `metric_names`, with or without the prefix; with no names, every
+// prefixed column (or, if none, every column but the success and group columns and gen-data's
+// object_index). `flag` names the option in errors.
+static absl::StatusOr<MetricRows> ReadMetricRowsCsv(const TrainArgs& args, const std::string& flag, const std::string& src,
+                                                    const std::vector<std::string>& metric_names) {
+  absl::StatusOr<models::NumericTable> table = models::ReadNumericCsv(src);
   if (!table.ok()) return table.status();
-  const std::string& src = args.gp_csv_path;
   const int success = table->ColumnIndex(args.success_column);
   if (success < 0) {
-    return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, ": no success column '", args.success_column, "'"));
+    return absl::InvalidArgumentError(absl::StrCat(flag, " ", src, ": no success column '", args.success_column, "'"));
   }
   const int group = args.group_column.empty() ? -1 : table->ColumnIndex(args.group_column);
   if (!args.group_column.empty() && group < 0) {
-    return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, ": no --group column '", args.group_column,
+    return absl::InvalidArgumentError(absl::StrCat(flag, " ", src, ": no --group column '", args.group_column,
                                                    "' (gen-data writes object_index into train/success.csv)"));
   }
   std::vector<int> cols;
-  std::vector<std::string> names;
-  if (!data->metric_names.empty()) {
-    for (const std::string& n : data->metric_names) {
+  MetricRows rows;
+  if (!metric_names.empty()) {
+    for (const std::string& n : metric_names) {
       int c = table->ColumnIndex(n);
       if (c < 0) c = table->ColumnIndex(args.metric_prefix + n);
       if (c < 0) {
         return absl::InvalidArgumentError(
-            absl::StrCat("--gp-csv ", src, ": no column for metric '", n, "' (nor '", args.metric_prefix, n, "')"));
+            absl::StrCat(flag, " ", src, ": no column for metric '", n, "' (nor '", args.metric_prefix, n, "')"));
       }
       cols.push_back(c);
-      names.push_back(n);
+      rows.names.push_back(n);
     }
   } else {
     bool prefixed = false;
@@ -274,33 +294,58 @@ static absl::Status ReplaceGpRowsFromCsv(const TrainArgs& args, models::Training
       if (c == success || c == group || n == kObjectIndexColumn) continue;
       if (prefixed && !absl::StartsWith(n, args.metric_prefix)) continue;
       cols.push_back(c);
-      names.push_back(prefixed ? n.substr(args.metric_prefix.size()) : n);
+      rows.names.push_back(prefixed ? n.substr(args.metric_prefix.size()) : n);
     }
-    if (cols.empty()) return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, ": no metric columns"));
+    if (cols.empty()) return absl::InvalidArgumentError(absl::StrCat(flag, " ", src, ": no metric columns"));
   }
   const Eigen::Index n = table->values.rows();
-  if (n == 0) return absl::InvalidArgumentError(absl::StrCat("--gp-csv ", src, ": no rows"));
-  Eigen::MatrixXd metrics(n, static_cast<Eigen::Index>(cols.size()));
-  Eigen::VectorXi labels(n), groups(group >= 0 ? n : 0);
+  if (n == 0) return absl::InvalidArgumentError(absl::StrCat(flag, " ", src, ": no rows"));
+  rows.metrics.resize(n, static_cast<Eigen::Index>(cols.size()));
+  rows.labels.resize(n);
+  rows.groups.resize(group >= 0 ? n : 0);
   for (Eigen::Index r = 0; r < n; ++r) {
     const int line = table->lines[static_cast<std::size_t>(r)];
-    for (std::size_t j = 0; j < cols.size(); ++j) metrics(r, static_cast<Eigen::Index>(j)) = table->values(r, cols[j]);
+    for (std::size_t j = 0; j < cols.size(); ++j) rows.metrics(r, static_cast<Eigen::Index>(j)) = table->values(r, cols[j]);
     const double y = table->values(r, success);
     if (y != 0.0 && y != 1.0) {
       return absl::InvalidArgumentError(
-          absl::StrCat("--gp-csv ", src, " line ", line, ": success '", args.success_column, "' is ", y, ", not 0 or 1"));
+          absl::StrCat(flag, " ", src, " line ", line, ": success '", args.success_column, "' is ", y, ", not 0 or 1"));
     }
-    labels[r] = static_cast<int>(y);
+    rows.labels[r] = static_cast<int>(y);
     if (group >= 0) {
-      absl::StatusOr<int> g = GroupId(table->values(r, group), args.group_column, absl::StrCat("--gp-csv ", src, " line ", line));
+      absl::StatusOr<int> g = GroupId(table->values(r, group), args.group_column, absl::StrCat(flag, " ", src, " line ", line));
       if (!g.ok()) return g.status();
-      groups[r] = *g;
+      rows.groups[r] = *g;
     }
   }
-  data->metrics = std::move(metrics);
-  data->success_labels = std::move(labels);
-  data->metric_names = std::move(names);
-  data->metric_groups = std::move(groups);
+  return rows;
+}
+
+// --gp-csv: replaces data's GP rows (metrics, success labels, metric groups) by those of
+// another table; a training set without metrics takes the table's metric columns.
+static absl::Status ReplaceGpRowsFromCsv(const TrainArgs& args, models::TrainingSet* data) {
+  absl::StatusOr<MetricRows> rows = ReadMetricRowsCsv(args, "--gp-csv", args.gp_csv_path, data->metric_names);
+  if (!rows.ok()) return rows.status();
+  data->metrics = std::move(rows->metrics);
+  data->success_labels = std::move(rows->labels);
+  data->metric_names = std::move(rows->names);
+  data->metric_groups = std::move(rows->groups);
+  return absl::OkStatus();
+}
+
+// --ranker-csv: the success ranker's own rows (trainer step 5d), in the GP's metric columns.
+static absl::Status SetRankerRowsFromCsv(const TrainArgs& args, models::TrainingSet* data) {
+  if (args.group_column.empty()) {
+    return absl::InvalidArgumentError("--ranker-csv needs --group: the ranker pairs grasps of one object");
+  }
+  if (data->metric_names.empty()) {
+    return absl::InvalidArgumentError("--ranker-csv needs the GP's metric columns (m_* in --csv, or --gp-csv)");
+  }
+  absl::StatusOr<MetricRows> rows = ReadMetricRowsCsv(args, "--ranker-csv", args.ranker_csv_path, data->metric_names);
+  if (!rows.ok()) return rows.status();
+  data->ranker_metrics = std::move(rows->metrics);
+  data->ranker_success = std::move(rows->labels);
+  data->ranker_groups = std::move(rows->groups);
   return absl::OkStatus();
 }
 
@@ -334,6 +379,9 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   if (data.ok() && !args.gp_csv_path.empty()) {
     if (absl::Status s = ReplaceGpRowsFromCsv(args, &*data); !s.ok()) data = s;
   }
+  if (data.ok() && !args.ranker_csv_path.empty()) {
+    if (absl::Status s = SetRankerRowsFromCsv(args, &*data); !s.ok()) data = s;
+  }
   if (!data.ok()) {
     err << "graspctl train: " << data.status().message() << "\n";
     return kLocalError;
@@ -346,8 +394,10 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   options.created_time = args.created_time;
   if (args.ranker_form == "quadratic") {
     options.ranker.form = models::RankerForm::kQuadratic;
+  } else if (args.ranker_form == "select") {
+    options.ranker_candidates = models::RankerSelectionGrid();
   } else if (args.ranker_form != "linear") {
-    err << "graspctl train: --ranker-form must be linear or quadratic, got '" << args.ranker_form << "'\n";
+    err << "graspctl train: --ranker-form must be linear, quadratic or select, got '" << args.ranker_form << "'\n";
     return kLocalError;
   }
   options.ranker.l2 = args.ranker_l2;
@@ -362,6 +412,9 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   if (!args.group_column.empty()) result->model.training_options["group_column"] = args.group_column;
   if (!args.gp_csv_path.empty()) {
     result->model.training_options["gp_csv"] = std::filesystem::path(args.gp_csv_path).filename().string();
+  }
+  if (!args.ranker_csv_path.empty()) {
+    result->model.training_options["ranker_csv"] = std::filesystem::path(args.ranker_csv_path).filename().string();
   }
   const std::filesystem::path dir = std::filesystem::path(args.out_root) / args.task / args.version;
   std::error_code ec;
@@ -426,6 +479,15 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   if (report.has_ranker) {
     out << absl::StrFormat("  within-object success ranker on %d objects: grouped CV AUC within objects %.3f\n",
                            report.ranker.groups_used, report.ranker_cv_within_auc);
+  }
+  if (!report.ranker_candidates.empty()) {
+    out << "  grouped CV ranker AUC within objects by form and L2:";
+    for (std::size_t i = 0; i < report.ranker_candidates.size(); ++i) {
+      out << absl::StrFormat(" %s:%g:%.3f", models::RankerFormName(report.ranker_candidates[i].form),
+                             report.ranker_candidates[i].l2, report.ranker_candidate_cv_within_auc[i]);
+    }
+    out << absl::StrFormat(" -> %s %g (%lld rows)\n", models::RankerFormName(report.ranker_options.form),
+                           report.ranker_options.l2, report.ranker_rows);
   }
   if (report.rank_weight_objects > 0) {
     out << "  grouped CV top-1 held and satisfied by KDE weight in combined-rank:";

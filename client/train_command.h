@@ -37,6 +37,9 @@ struct TrainArgs {
   /// --csv / --demos rows, e.g. gen-data's train/success.csv: every labelled grasp, since the
   /// shake-test label does not depend on the task (003 §IV.B classifies success alone).
   std::string gp_csv_path;
+  /// The within-object success ranker's rows (trainer step 5d: metrics + success + the
+  /// --group column) from this table, apart from the GP's (which caps its rows at 1000).
+  std::string ranker_csv_path;
   std::string task;
   std::string out_root;
   std::string version = "1";
@@ -44,7 +47,9 @@ struct TrainArgs {
   std::uint64_t seed = 1;
   int splits = 20;           ///< LMNN vs Euclidean random 70/30 splits (paper 002 §3.2 uses 100)
   std::string created_time;  ///< RFC 3339 stored in the model; empty = now (fix it for bit-identical files)
-  /// Step 5d's form: "linear" (the default) or "quadratic" (models/stats/pairwise_ranker.h), and its L2.
+  /// Step 5d's form: "linear" (the default) or "quadratic" (models/stats/pairwise_ranker.h), and
+  /// its L2; or "select": form and L2 chosen by grouped CV over models::RankerSelectionGrid()
+  /// (ranker_l2 unused).
   std::string ranker_form = "linear";
   double ranker_l2 = 1e-3;
   bool progress = true;

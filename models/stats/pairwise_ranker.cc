@@ -35,6 +35,8 @@ absl::StatusOr<PairwiseRanker> FitLinear(const Eigen::MatrixXd& X, const Eigen::
 
 }  // namespace
 
+const char* RankerFormName(RankerForm form) { return form == RankerForm::kQuadratic ? "quadratic" : "linear"; }
+
 int QuadraticColumns(int M) { return M * (M + 3) / 2; }
 
 Eigen::MatrixXd ExpandQuadratic(const Eigen::MatrixXd& Z) {

@@ -37,6 +37,9 @@ namespace graspd::models {
 
 enum class RankerForm { kLinear = 0, kQuadratic = 1 };
 
+/// "linear" / "quadratic".
+const char* RankerFormName(RankerForm form);
+
 struct PairwiseRankerOptions {
   RankerForm form = RankerForm::kLinear;
   double clip = 6.0;         ///< kQuadratic: |z| clipped to this (> 0)

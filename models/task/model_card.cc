@@ -136,12 +136,26 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
   absl::StrAppend(&out, absl::StrFormat(
                             "Pairwise logistic ranking on %lld (held, dropped) pairs of grasps of the same object, over "
                             "%d objects (models/stats/pairwise_ranker.h). Out-of-fold AUC within objects on the "
-                            "grouped-CV folds: ranker %s, chosen GP %s.\n\n| metric | weight (per within-object sd) |\n|---|---|\n",
+                            "grouped-CV folds: ranker %s, chosen GP %s.\n\n",
                             rep.ranker.pairs, rep.ranker.groups_used,
                             std::isfinite(rep.ranker_cv_within_auc) ? absl::StrFormat("%.3f", rep.ranker_cv_within_auc)
                                                                     : std::string("-"),
                             within_gp != m.training_metrics.end() ? absl::StrFormat("%.3f", within_gp->second)
                                                                   : std::string("-")));
+  if (!rep.ranker_candidates.empty()) {
+    absl::StrAppend(&out, absl::StrFormat("Form and L2 chosen by the out-of-fold AUC within objects (grouped CV over %lld "
+                                          "ranker rows):\n\n| form | L2 | AUC within objects |\n|---|---|---|\n",
+                                          rep.ranker_rows));
+    for (std::size_t c = 0; c < rep.ranker_candidates.size(); ++c) {
+      const double auc = rep.ranker_candidate_cv_within_auc[c];
+      absl::StrAppend(&out, absl::StrFormat("| %s | %g | %s%s |\n", RankerFormName(rep.ranker_candidates[c].form),
+                                            rep.ranker_candidates[c].l2,
+                                            std::isfinite(auc) ? absl::StrFormat("%.3f", auc) : std::string("-"),
+                                            static_cast<int>(c) == rep.ranker_chosen ? " **(chosen)**" : ""));
+    }
+    absl::StrAppend(&out, "\n");
+  }
+  absl::StrAppend(&out, "| metric | weight (per within-object sd) |\n|---|---|\n");
   // Term names: the metric (linear), then for the quadratic form its square and the products.
   std::vector<std::string> terms = m.metric_names;
   if (m.rank_quadratic) {

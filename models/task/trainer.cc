@@ -373,19 +373,14 @@ absl::Status SelectGpVariant(const Eigen::MatrixXd& metrics, const Eigen::Vector
   return absl::OkStatus();
 }
 
-// Step 5d: the within-object success ranker, its out-of-fold within-object AUC on the folds of
-// step 5b (same seed stream, so the same objects are held out), then the fit on all rows.
-absl::Status FitSuccessRanker(const Eigen::MatrixXd& metrics, const Eigen::VectorXi& success,
-                              const Eigen::VectorXi& groups, const TrainOptions& options, TrainingReport* report) {
-  absl::StatusOr<std::vector<TrainTestSplit>> folds =
-      GroupKFolds(groups, options.selection_folds, options.seed + kGpFoldStream);
-  if (!folds.ok()) return folds.status();
+// Pooled out-of-fold within-object AUC of one ranker form on `folds` (NaN: no fold fitted).
+double RankerCvWithinAuc(const Eigen::MatrixXd& metrics, const Eigen::VectorXi& success, const Eigen::VectorXi& groups,
+                         const std::vector<TrainTestSplit>& folds, const PairwiseRankerOptions& ranker) {
   std::vector<double> scores;
   std::vector<int> truth, strata;
-  for (const TrainTestSplit& fold : *folds) {
+  for (const TrainTestSplit& fold : folds) {
     absl::StatusOr<PairwiseRanker> fit = FitPairwiseRanker(
-        SelectRows(metrics, fold.train), SelectEntries(success, fold.train), SelectEntries(groups, fold.train),
-        options.ranker);
+        SelectRows(metrics, fold.train), SelectEntries(success, fold.train), SelectEntries(groups, fold.train), ranker);
     if (!fit.ok()) continue;  // a training part with no mixed object: the fold adds nothing
     const Eigen::VectorXd r = fit->Score(SelectRows(metrics, fold.test));
     scores.insert(scores.end(), r.data(), r.data() + r.size());
@@ -394,15 +389,42 @@ absl::Status FitSuccessRanker(const Eigen::MatrixXd& metrics, const Eigen::Vecto
       strata.push_back(groups[i]);
     }
   }
-  if (!scores.empty()) {
-    absl::StatusOr<double> within = StratifiedMannWhitneyAuc(
-        Eigen::Map<const Eigen::VectorXd>(scores.data(), static_cast<Eigen::Index>(scores.size())),
-        Eigen::Map<const Eigen::VectorXi>(truth.data(), static_cast<Eigen::Index>(truth.size())), strata);
-    if (within.ok()) report->ranker_cv_within_auc = *within;
+  if (scores.empty()) return std::numeric_limits<double>::quiet_NaN();
+  absl::StatusOr<double> within = StratifiedMannWhitneyAuc(
+      Eigen::Map<const Eigen::VectorXd>(scores.data(), static_cast<Eigen::Index>(scores.size())),
+      Eigen::Map<const Eigen::VectorXi>(truth.data(), static_cast<Eigen::Index>(truth.size())), strata);
+  return within.ok() ? *within : std::numeric_limits<double>::quiet_NaN();
+}
+
+// Step 5d: the within-object success ranker. Its folds are GroupKFolds over the rows' groups
+// with 5b's seed stream (on the metric rows: 5b's folds, the same objects held out). Without
+// candidates, options.ranker's out-of-fold AUC is reported; with them, the candidate with the
+// highest AUC is chosen (ties: the earlier). Then the fit on all rows.
+absl::Status FitSuccessRanker(const Eigen::MatrixXd& metrics, const Eigen::VectorXi& success,
+                              const Eigen::VectorXi& groups, const TrainOptions& options, TrainingReport* report) {
+  absl::StatusOr<std::vector<TrainTestSplit>> folds =
+      GroupKFolds(groups, options.selection_folds, options.seed + kGpFoldStream);
+  if (!folds.ok()) return folds.status();
+  report->ranker_options = options.ranker;
+  if (options.ranker_candidates.empty()) {
+    report->ranker_cv_within_auc = RankerCvWithinAuc(metrics, success, groups, *folds, options.ranker);
+  } else {
+    report->ranker_candidates = options.ranker_candidates;
+    for (std::size_t c = 0; c < options.ranker_candidates.size(); ++c) {
+      const double auc = RankerCvWithinAuc(metrics, success, groups, *folds, options.ranker_candidates[c]);
+      report->ranker_candidate_cv_within_auc.push_back(auc);
+      if (std::isfinite(auc) && (report->ranker_chosen < 0 || auc > report->ranker_cv_within_auc)) {
+        report->ranker_chosen = static_cast<int>(c);
+        report->ranker_cv_within_auc = auc;
+      }
+    }
+    // No candidate scored (no fold had a mixed object): the first, unscored.
+    report->ranker_options = options.ranker_candidates[static_cast<std::size_t>(std::max(report->ranker_chosen, 0))];
   }
-  absl::StatusOr<PairwiseRanker> fit = FitPairwiseRanker(metrics, success, groups, options.ranker);
+  absl::StatusOr<PairwiseRanker> fit = FitPairwiseRanker(metrics, success, groups, report->ranker_options);
   if (!fit.ok()) return fit.status();
   report->ranker = *std::move(fit);
+  report->ranker_rows = metrics.rows();
   report->has_ranker = true;
   return absl::OkStatus();
 }
@@ -421,7 +443,7 @@ absl::Status SelectRankKdeWeight(const TrainingSet& data, const std::vector<OutO
   for (const TrainTestSplit& fold : *folds) {
     absl::StatusOr<PairwiseRanker> fit =
         FitPairwiseRanker(SelectRows(data.feature_metrics, fold.train), SelectEntries(data.feature_success, fold.train),
-                          SelectEntries(data.groups, fold.train), options.ranker);
+                          SelectEntries(data.groups, fold.train), report->ranker_options);
     if (!fit.ok()) continue;
     const Eigen::VectorXd r = fit->Score(SelectRows(data.feature_metrics, fold.test));
     for (std::size_t i = 0; i < fold.test.size(); ++i) score[fold.test[i]] = r[static_cast<Eigen::Index>(i)];
@@ -527,6 +549,19 @@ absl::Status CheckAscendingUnitGrid(const std::vector<double>& grid, const char*
 
 }  // namespace
 
+std::vector<PairwiseRankerOptions> RankerSelectionGrid() {
+  std::vector<PairwiseRankerOptions> grid;
+  for (RankerForm form : {RankerForm::kLinear, RankerForm::kQuadratic}) {
+    for (double l2 : {1e-3, 1e-2, 3e-2, 1e-1}) {
+      PairwiseRankerOptions c;
+      c.form = form;
+      c.l2 = l2;
+      grid.push_back(c);
+    }
+  }
+  return grid;
+}
+
 absl::Status TrainOptions::Validate() const {
   if (task.empty()) return absl::InvalidArgumentError("TrainOptions: task name is empty");
   if (k < 1) return absl::InvalidArgumentError(absl::StrCat("TrainOptions: k = ", k, ", need >= 1"));
@@ -566,6 +601,13 @@ absl::Status TrainOptions::Validate() const {
   if (!(rank_weight_max_p > 0.0 && rank_weight_max_p <= 1.0)) {
     return absl::InvalidArgumentError(absl::StrCat("TrainOptions: rank_weight_max_p = ", rank_weight_max_p, ", need (0, 1]"));
   }
+  for (std::size_t i = 0; i < ranker_candidates.size(); ++i) {
+    const PairwiseRankerOptions& c = ranker_candidates[i];
+    if (!(c.l2 > 0.0) || (c.form == RankerForm::kQuadratic && !(c.clip > 0.0))) {
+      return absl::InvalidArgumentError(absl::StrCat("TrainOptions: ranker_candidates[", i, "] has l2 ", c.l2,
+                                                     " and clip ", c.clip, ", need l2 > 0 (and clip > 0 if quadratic)"));
+    }
+  }
   if (gp_variant_grid.empty()) return absl::InvalidArgumentError("TrainOptions: gp_variant_grid is empty");
   for (std::size_t i = 0; i < gp_variant_grid.size(); ++i) {
     if (gp_variant_grid[i].num_selected_metrics < 1 || gp_variant_grid[i].num_components < 1) {
@@ -598,6 +640,11 @@ std::string TrainingDataHash(const TrainingSet& data) {
   if (data.feature_metrics.size() > 0) {  // step 5e
     HashMatrix(data.feature_metrics, &h);
     HashMatrix(data.feature_success, &h);
+  }
+  if (data.ranker_metrics.size() > 0) {  // step 5d's own rows
+    HashMatrix(data.ranker_metrics, &h);
+    HashMatrix(data.ranker_success, &h);
+    HashMatrix(data.ranker_groups, &h);
   }
   return absl::StrFormat("fnv1a64:%016x", h);
 }
@@ -664,6 +711,19 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
             absl::StrCat("Train: feature success labels row ", i, " is ", data.feature_success[i], " (need 0 or 1)"));
       }
     }
+  }
+
+  if (data.ranker_metrics.size() > 0 || data.ranker_success.size() > 0 || data.ranker_groups.size() > 0) {
+    const Eigen::Index r = data.ranker_metrics.rows();
+    if (!train_gp || r == 0 || data.ranker_success.size() != r || data.ranker_groups.size() != r ||
+        data.ranker_metrics.cols() != static_cast<Eigen::Index>(metric_names.size())) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "Train: ranker rows are ", r, " x ", data.ranker_metrics.cols(), " with ", data.ranker_success.size(),
+          " success labels and ", data.ranker_groups.size(), " groups; need r >= 1 rows x ", metric_names.size(),
+          " metrics (the GP's), r labels and r groups"));
+    }
+    if (absl::Status s = CheckFiniteRows(data.ranker_metrics, "ranker metrics", metric_names); !s.ok()) return s;
+    if (absl::Status s = CheckBinaryLabels(data.ranker_success, "ranker success labels", 1); !s.ok()) return s;
   }
 
   TrainResult result;
@@ -843,8 +903,11 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     model.gp_sqrt_w = post.sqrt_w;
     model.gp_cholesky = post.L.triangularView<Eigen::Lower>();
     // 5d. The within-object success ranker (our addition; needs the objects of the metric rows).
-    if (group_gp && options.fit_success_ranker) {
-      if (absl::Status s = FitSuccessRanker(data.metrics, data.success_labels, data.metric_groups, options, &report);
+    const bool own_rows = data.ranker_metrics.size() > 0;
+    if ((group_gp || own_rows) && options.fit_success_ranker) {
+      if (absl::Status s = FitSuccessRanker(own_rows ? data.ranker_metrics : data.metrics,
+                                            own_rows ? data.ranker_success : data.success_labels,
+                                            own_rows ? data.ranker_groups : data.metric_groups, options, &report);
           !s.ok()) {
         return s;
       }
@@ -895,11 +958,19 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   opt["gp_restarts"] = absl::StrCat(options.gp.restarts);
   opt["gp_max_points"] = absl::StrCat(options.gp_max_points);
   opt["gp_evaluation_splits"] = absl::StrCat(options.gp_evaluation_splits);
-  if (report.has_ranker) opt["ranker_l2"] = absl::StrCat(options.ranker.l2);
-  // Only the quadratic form adds keys: linear models keep their metadata (and bytes).
-  if (report.has_ranker && options.ranker.form == RankerForm::kQuadratic) {
+  if (report.has_ranker) opt["ranker_l2"] = absl::StrCat(report.ranker_options.l2);
+  // Only the quadratic form, the selection and own rows add keys: linear models keep their
+  // metadata (and bytes).
+  if (report.has_ranker && report.ranker_options.form == RankerForm::kQuadratic) {
     opt["ranker_form"] = "quadratic";
-    opt["ranker_clip"] = absl::StrCat(options.ranker.clip);
+    opt["ranker_clip"] = absl::StrCat(report.ranker_options.clip);
+  }
+  if (report.has_ranker && !report.ranker_candidates.empty()) {
+    std::string grid;
+    for (const PairwiseRankerOptions& c : report.ranker_candidates) {
+      absl::StrAppend(&grid, grid.empty() ? "" : ",", RankerFormName(c.form), ":", c.l2);
+    }
+    opt["ranker_candidates"] = grid;
   }
   if (report.rank_weight_objects > 0) {
     std::string grid;
@@ -939,6 +1010,12 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
     met["ranker_pairs"] = static_cast<double>(report.ranker.pairs);
     met["ranker_objects"] = report.ranker.groups_used;
     if (std::isfinite(report.ranker_cv_within_auc)) met["grouped_cv_ranker_auc_within_object"] = report.ranker_cv_within_auc;
+    if (data.ranker_metrics.size() > 0) met["ranker_rows"] = static_cast<double>(report.ranker_rows);
+    for (std::size_t c = 0; c < report.ranker_candidates.size(); ++c) {
+      if (!std::isfinite(report.ranker_candidate_cv_within_auc[c])) continue;
+      met[absl::StrCat("grouped_cv_ranker_auc_within_object/", RankerFormName(report.ranker_candidates[c].form), "_",
+                       report.ranker_candidates[c].l2)] = report.ranker_candidate_cv_within_auc[c];
+    }
     met["rank_kde_weight"] = model.rank_kde_weight;
   }
   if (report.rank_weight_objects > 0) {

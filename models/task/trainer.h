@@ -48,16 +48,21 @@
 //           t is reported but not a candidate: on the zoo data the CV preferred 5 of 5 for
 //           handover by 2 of 21 training objects, and on the held-out objects it emptied 5 more
 //           of 42 answers (top-1 success 72.6 -> 64.3 %, bench/README "Evaluation").
-//        d. Success ranker (fit_success_ranker, needs metric_groups): a linear ranking of one
-//           object's grasps fitted on pairs of a held and a dropped grasp of the same object
-//           (models/stats/pairwise_ranker.h), after the GP. Reported: its pooled out-of-fold
-//           within-object AUC on 5b's folds (grouped_cv_ranker_auc_within_object), next to the
-//           chosen GP variant's (grouped_cv_gp_auc_within_object); the model keeps the fit on
-//           all metric rows.
+//        d. Success ranker (fit_success_ranker, needs metric_groups): a ranking of one object's
+//           grasps fitted on pairs of a held and a dropped grasp of the same object
+//           (models/stats/pairwise_ranker.h), after the GP, on TrainingSet::ranker_* rows when
+//           given (else the metric rows). Its folds: GroupKFolds over the ranker rows' groups
+//           with 5b's seed (the same folds as 5b on the metric rows). With ranker_candidates,
+//           the form and l2 with the highest pooled out-of-fold within-object AUC win (on 70
+//           training objects the prototype's CV chose the quadratic form, which held-out objects
+//           confirmed; on 35 it kept the linear, bench/README "Next: a quadratic within-object
+//           ranker"). Reported: the chosen one's AUC (grouped_cv_ranker_auc_within_object), next
+//           to the chosen GP variant's (grouped_cv_gp_auc_within_object); the model keeps the
+//           fit on all ranker rows.
 //        e. Weight of the KDE rank in COMBINED_RANK (select_rank_kde_weight; needs 5c's votes,
 //           the ranker, and TrainingSet::feature_metrics / feature_success, the quality metrics
 //           and shake-test label of each feature row). On 5a's folds at the chosen lambda, a
-//           ranker is fitted on the training part's feature rows (the metric rows of 5d may hold
+//           ranker (5d's chosen form and l2) is fitted on the training part's feature rows (the metric rows of 5d may hold
 //           the held-out objects), and each held-out object is answered as in 5c: its accepted
 //           rows ordered by w * (KDE rank) + (1 - w) * (ranker rank), ties by KDE; the object
 //           counts when that top-1 row is task-compatible and held. w = 0.5 (the plain Borda
@@ -114,6 +119,13 @@ struct TrainingSet {
   /// row, for step 5e; n x M and n, or empty. (metrics / success_labels may be other rows.)
   Eigen::MatrixXd feature_metrics;
   Eigen::VectorXi feature_success;
+  /// Optional rows of the within-object success ranker (step 5d) alone: quality metrics
+  /// (columns = metric_names), shake-test label and group (object) of each; r x M, r and r, or
+  /// all empty (= the metric rows and metric_groups). A ranker learns from pairs within one
+  /// object, so it gains from more objects and grasps than the GP's rows hold (gp_max_points).
+  Eigen::MatrixXd ranker_metrics;
+  Eigen::VectorXi ranker_success;
+  Eigen::VectorXi ranker_groups;
 };
 
 /// One GP input variant of the grouped selection (step 5b).
@@ -152,7 +164,11 @@ struct TrainOptions {
                                                  {14, 10}, {14, 11}, {14, 12}, {14, 13}, {14, 14}};
   int selection_folds = 5;          ///< grouped CV folds (<= number of groups)
   bool fit_success_ranker = true;   ///< step 5d (only with TrainingSet::metric_groups)
-  PairwiseRankerOptions ranker;
+  PairwiseRankerOptions ranker;     ///< step 5d's ranker when ranker_candidates is empty
+  /// Step 5d's candidates (e.g. RankerSelectionGrid()); empty = `ranker` as it is. Otherwise
+  /// each is scored by its pooled out-of-fold within-object AUC on the grouped folds of the
+  /// ranker rows, and the highest wins (ties: the earlier); `ranker` is then unused.
+  std::vector<PairwiseRankerOptions> ranker_candidates;
   bool select_rank_kde_weight = true;  ///< step 5e; false (or no feature_metrics): 0.5
   std::vector<double> rank_kde_weight_grid = {0.0, 0.25, 0.5, 0.75, 1.0};  ///< ascending, in [0, 1]; holds 0.5
   double rank_weight_max_p = 0.05;  ///< step 5e: sign-test p below which the best weight replaces 0.5
@@ -204,8 +220,13 @@ struct TrainingReport {
   GpInputVariant gp_variant;                   ///< what the final GP uses
   // Step 5d.
   bool has_ranker = false;
-  PairwiseRanker ranker;                       ///< the fit on all metric rows
-  double ranker_cv_within_auc = std::numeric_limits<double>::quiet_NaN();  ///< out-of-fold, 5b's folds
+  PairwiseRanker ranker;                       ///< the fit on all ranker rows (the metric rows by default)
+  double ranker_cv_within_auc = std::numeric_limits<double>::quiet_NaN();  ///< the chosen one's, out-of-fold
+  PairwiseRankerOptions ranker_options;        ///< what `ranker` was fitted with (the chosen candidate)
+  std::vector<PairwiseRankerOptions> ranker_candidates;  ///< compared by 5d (empty: no selection)
+  std::vector<double> ranker_candidate_cv_within_auc;   ///< per candidate (NaN: no fold fitted)
+  int ranker_chosen = -1;                      ///< index into ranker_candidates, -1 = no selection
+  long long ranker_rows = 0;                   ///< rows the ranker was fitted on
   // Step 5e, per weight of rank_kde_weight_grid (same index), over the held-out objects: the
   // share whose top-1 row is task-compatible and held / task-compatible / held.
   double rank_kde_weight = 0.5;                ///< chosen (0.5 when 5e did not run)
@@ -226,6 +247,11 @@ struct TrainResult {
 /// @return INVALID_ARGUMENT for bad options, sizes that disagree, non-finite entries (naming row
 ///         and column), labels outside {0, 1}, or a label vector with one class only.
 absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& options);
+
+/// Step 5d's selection grid: the linear and the quadratic form, each at l2 = 1e-3, 1e-2, 3e-2,
+/// 0.1 (linear 1e-3 first: the form and penalty models had before the selection). The grid of
+/// the offline prototype, bench/results/ranker-quadratic-prototype.
+std::vector<PairwiseRankerOptions> RankerSelectionGrid();
 
 /// Features only (no GP): the k-NN filter and KDE ranker.
 absl::StatusOr<TrainResult> Train(const Eigen::MatrixXd& features, const Eigen::VectorXi& labels,

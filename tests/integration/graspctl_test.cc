@@ -304,6 +304,28 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
         Graspctl(none, base + "--out " + dir + "/zoo_bad --group object_index --gp-csv " + dir + "/gp_nogroup.csv");
     EXPECT_EQ(g.exit_code, 2);
     EXPECT_THAT(g.err, HasSubstr("no --group column 'object_index'"));
+    // --ranker-csv with --ranker-form select: the ranker on all rows of success.csv, its form
+    // and L2 by grouped CV, while the GP keeps the --gp-csv half.
+    const CommandResult ranked = Graspctl(none, base + "--out " + dir + "/zoo_rank --group object_index --gp-csv " + dir +
+                                                    "/gp.csv --ranker-csv " + dir + "/ds/train/success.csv --ranker-form select");
+    ASSERT_EQ(ranked.exit_code, 0) << ranked.err << ranked.out;
+    EXPECT_THAT(ranked.out, HasSubstr(absl::StrCat(", GP on ", half, " rows")));
+    EXPECT_THAT(ranked.out, HasSubstr("grouped CV ranker AUC within objects by form and L2: linear:0.001:"));
+    EXPECT_THAT(ranked.out, HasSubstr(absl::StrCat("(", rows.size(), " rows)")));
+    std::ifstream rank_card(dir + "/zoo_rank/handover/1/MODEL_CARD.md");
+    const std::string rank_text((std::istreambuf_iterator<char>(rank_card)), std::istreambuf_iterator<char>());
+    EXPECT_THAT(rank_text, HasSubstr("ranker_csv=success.csv"));
+    EXPECT_THAT(rank_text, HasSubstr("| quadratic | 0.1 |"));  // the candidates (two objects: none scored)
+    std::ifstream rank_report(dir + "/zoo_rank/handover/1/report.json");
+    const std::string rank_json((std::istreambuf_iterator<char>(rank_report)), std::istreambuf_iterator<char>());
+    EXPECT_THAT(rank_json, HasSubstr("\"candidates\""));
+    EXPECT_THAT(rank_json, HasSubstr(absl::StrCat("\"rows\": ", rows.size())));
+    // It pairs grasps of one object, so it needs --group.
+    const CommandResult nogroup_rank =
+        Graspctl(none, base + "--out " + dir + "/zoo_bad --gp-csv " + dir + "/gp.csv --ranker-csv " + dir + "/gp.csv");
+    EXPECT_EQ(nogroup_rank.exit_code, 2);
+    EXPECT_THAT(nogroup_rank.err, HasSubstr("--ranker-csv needs --group"));
+    EXPECT_FALSE(std::filesystem::exists(dir + "/zoo_bad/handover/1/model.pb"));
   }
   const CommandResult predict =
       Graspctl(none, "predict --model " + dir + "/zoo/handover/1 --csv " + dir + "/ds/train/handover.csv");
@@ -469,7 +491,7 @@ TEST(GraspctlTrainTest, BadTablesNameTheRowAndColumn) {
   const CommandResult form =
       Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --ranker-form cubic --quiet");
   EXPECT_EQ(form.exit_code, 2);
-  EXPECT_THAT(form.err, HasSubstr("--ranker-form must be linear or quadratic, got 'cubic'"));
+  EXPECT_THAT(form.err, HasSubstr("--ranker-form must be linear, quadratic or select, got 'cubic'"));
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
+
 #include "models/metric/knn_classifier.h"
 #include "models/task/model_card.h"
 #include "models/task/task_predictor.h"
@@ -490,6 +492,83 @@ TEST(TrainerTest, GroupedTrainingFitsTheWithinObjectSuccessRanker) {
   }
   // Success is linear in the metrics here, so the quadratic form ranks about as well in CV.
   EXPECT_GT(q.training_metrics.at("grouped_cv_ranker_auc_within_object"), 0.8);
+}
+
+// Step 5d on its own rows, with the form and L2 chosen by grouped CV: 24 objects x 30 grasps
+// where a grasp holds when |m2| < 0.8 (a peak no linear ranking can order), the other metrics
+// noise shifted per object. The quadratic form wins the CV, the model keeps it, the ranker sees only its rows
+// (24 objects, not the 16 of the GP's rows), and the GP is the same as without them.
+TEST(TrainerTest, RankerSelectionChoosesTheFormOnItsOwnRows) {
+  TrainingSet data = SixteenObjects();
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  constexpr int kObjects = 24, kPerObject = 30;
+  data.ranker_metrics.resize(kObjects * kPerObject, 6);
+  data.ranker_success.resize(kObjects * kPerObject);
+  data.ranker_groups.resize(kObjects * kPerObject);
+  for (int i = 0; i < kObjects * kPerObject; ++i) {
+    const double offset = 0.5 * static_cast<double>(i / kPerObject);  // a per-object shift no pair sees
+    for (int j = 0; j < 6; ++j) data.ranker_metrics(i, j) = normal(rng) + (j == 2 ? 0.0 : offset);
+    data.ranker_success[i] = std::abs(data.ranker_metrics(i, 2)) < 0.8 ? 1 : 0;
+    data.ranker_groups[i] = 100 + i / kPerObject;
+  }
+  TrainOptions o = FastTrainOptions();
+  o.gp_variant_grid = {{6, 3}};
+  o.ranker_candidates = RankerSelectionGrid();
+  auto r = Train(data, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const TrainingReport& rep = r->report;
+  ASSERT_EQ(rep.ranker_candidates.size(), 8u);
+  ASSERT_EQ(rep.ranker_candidate_cv_within_auc.size(), 8u);
+  ASSERT_GE(rep.ranker_chosen, 0);
+  for (double auc : rep.ranker_candidate_cv_within_auc) EXPECT_LE(auc, rep.ranker_cv_within_auc);
+  EXPECT_EQ(rep.ranker_cv_within_auc, rep.ranker_candidate_cv_within_auc[static_cast<std::size_t>(rep.ranker_chosen)]);
+  for (int c = 0; c < 4; ++c) EXPECT_LT(rep.ranker_candidate_cv_within_auc[c], 0.65) << "linear " << c;
+  EXPECT_GT(rep.ranker_cv_within_auc, 0.85);
+  EXPECT_EQ(rep.ranker_options.form, RankerForm::kQuadratic);
+  EXPECT_EQ(rep.ranker_options.l2, rep.ranker_candidates[static_cast<std::size_t>(rep.ranker_chosen)].l2);
+  EXPECT_EQ(rep.ranker.groups_used, kObjects);
+  EXPECT_EQ(rep.ranker_rows, kObjects * kPerObject);
+  const TrainedTaskModel& m = r->model;
+  ASSERT_TRUE(m.rank_quadratic);
+  ASSERT_EQ(m.rank_weights.size(), QuadraticColumns(6));
+  EXPECT_EQ(m.training_options.at("ranker_form"), "quadratic");
+  EXPECT_EQ(m.training_options.at("ranker_l2"), absl::StrCat(rep.ranker_options.l2));
+  EXPECT_EQ(m.training_options.at("ranker_candidates"),
+            "linear:0.001,linear:0.01,linear:0.03,linear:0.1,quadratic:0.001,quadratic:0.01,quadratic:0.03,quadratic:0.1");
+  EXPECT_EQ(m.training_metrics.at("ranker_rows"), kObjects * kPerObject);
+  EXPECT_EQ(m.training_metrics.at("grouped_cv_ranker_auc_within_object/linear_0.001"), rep.ranker_candidate_cv_within_auc[0]);
+  const std::string card = ModelCardMarkdown(m, rep);
+  EXPECT_NE(card.find("| quadratic | " + absl::StrCat(rep.ranker_options.l2)), std::string::npos) << card;
+  EXPECT_NE(card.find("**(chosen)**"), std::string::npos);
+  // The ranker's rows change the ranker and the data hash, not the GP.
+  TrainingSet without = data;
+  without.ranker_metrics.resize(0, 0);
+  without.ranker_success.resize(0);
+  without.ranker_groups.resize(0);
+  auto w = Train(without, o);
+  ASSERT_TRUE(w.ok()) << w.status();
+  EXPECT_EQ(w->model.gp_inputs, m.gp_inputs);
+  EXPECT_EQ(w->model.metric_diagonal, m.metric_diagonal);
+  EXPECT_EQ(w->report.ranker.groups_used, 16);
+  EXPECT_FALSE(w->model.training_metrics.count("ranker_rows"));
+  EXPECT_NE(TrainingDataHash(without), TrainingDataHash(data));
+  // Bad ranker rows are named and rejected.
+  TrainingSet narrow = data;
+  narrow.ranker_metrics.conservativeResize(Eigen::NoChange, 5);
+  auto e = Train(narrow, o);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.status().message().find("ranker rows are 720 x 5"), std::string::npos) << e.status();
+  TrainingSet nan = data;
+  nan.ranker_metrics(7, 3) = std::nan("");
+  e = Train(nan, o);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.status().message().find("ranker metrics"), std::string::npos) << e.status();
+  TrainOptions bad = o;
+  bad.ranker_candidates[3].l2 = 0.0;
+  e = Train(data, bad);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.status().message().find("ranker_candidates[3] has l2 0"), std::string::npos) << e.status();
 }
 
 // Step 5e: with the feature rows' own metrics, the trainer weighs the KDE rank against the
