@@ -191,6 +191,9 @@ int main(int argc, char** argv) {
                     "select (form and L2 by object-grouped CV: linear and quadratic at L2 0.001, 0.01, 0.03, 0.1)")
       ->capture_default_str();
   train->add_option("--ranker-l2", train_args.ranker_l2, "the ranker's L2 penalty (> 0; not with select)")->capture_default_str();
+  train->add_option("--ranker-clip", train_args.ranker_clip,
+                    "quadratic ranker: the metrics' z-scores are clipped to +-this before squares and products (> 0)")
+      ->capture_default_str();
   bool train_quiet = false;
   train->add_flag("--quiet", train_quiet, "no progress indicator");
   PredictArgs predict_args;

@@ -133,9 +133,11 @@ nlohmann::json ReportJson(const models::TrainedTaskModel& model, const models::T
       nlohmann::json cands = nlohmann::json::array();
       for (std::size_t c = 0; c < r.ranker_candidates.size(); ++c) {
         const double auc = r.ranker_candidate_cv_within_auc[c];
-        cands.push_back({{"form", models::RankerFormName(r.ranker_candidates[c].form)},
-                         {"l2", r.ranker_candidates[c].l2},
-                         {"grouped_cv_auc_within_object", std::isfinite(auc) ? nlohmann::json(auc) : nlohmann::json()}});
+        nlohmann::json cand = {{"form", models::RankerFormName(r.ranker_candidates[c].form)},
+                               {"l2", r.ranker_candidates[c].l2},
+                               {"grouped_cv_auc_within_object", std::isfinite(auc) ? nlohmann::json(auc) : nlohmann::json()}};
+        if (r.ranker_candidates[c].form == models::RankerForm::kQuadratic) cand["clip"] = r.ranker_candidates[c].clip;
+        cands.push_back(cand);
       }
       ranker["candidates"] = cands;
       ranker["l2"] = r.ranker_options.l2;
@@ -400,7 +402,14 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
     err << "graspctl train: --ranker-form must be linear, quadratic or select, got '" << args.ranker_form << "'\n";
     return kLocalError;
   }
+  if (!(args.ranker_l2 > 0.0) || !(args.ranker_clip > 0.0)) {
+    err << "graspctl train: --ranker-l2 and --ranker-clip must be > 0, got " << args.ranker_l2 << " and " << args.ranker_clip
+        << "\n";
+    return kLocalError;
+  }
   options.ranker.l2 = args.ranker_l2;
+  options.ranker.clip = args.ranker_clip;
+  for (models::PairwiseRankerOptions& c : options.ranker_candidates) c.clip = args.ranker_clip;
   TrainProgressBar bar(args.progress, err);
   options.progress = bar.Callback();
   absl::StatusOr<models::TrainResult> result = models::Train(*data, options);

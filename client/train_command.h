@@ -52,6 +52,7 @@ struct TrainArgs {
   /// (ranker_l2 unused).
   std::string ranker_form = "linear";
   double ranker_l2 = 1e-3;
+  double ranker_clip = 6.0;  ///< quadratic form (and select's quadratic candidates): |z| clipped to this
   bool progress = true;
 };
 int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err);

@@ -7,19 +7,16 @@
 #      on all its labelled grasps (--gp-csv). The task filters stay on the 3-per-class set: on the
 #      42 held-out objects the 5-per-class filters lost 5.7 pp of top-1 satisfaction, while the
 #      5-per-class GP scores AUC 0.895 against 0.837 (bench/README "The GP on more objects, shipped");
-#   3. a third set for the within-object success ranker only (same seed, 10 objects per class and
-#      64 labelled grasps per view, in DATA_DIR-rank, --ranker-csv): a ranker learns from pairs
-#      within one object and gains from more objects, while the GP caps its rows at 1,000
-#      (bench/README "Next: a quadratic within-object ranker");
-#   4. graspctl train for each task with data (fixed seed and created time), --group object_index:
-#      the LMNN shrinkage, the GP inputs and (--ranker-form select) the ranker's form and L2
-#      chosen by object-grouped cross-validation (models/task/trainer.h step 5); two tasks at a
-#      time (each fit is single-threaded).
-# Each model directory gets the manifests of the three sets: DATA_MANIFEST.json (filter, KDE),
-# GP_DATA_MANIFEST.json (GP) and RANKER_DATA_MANIFEST.json (ranker); pass all three to
-# `graspctl eval --train-manifest`.
-# Usage: scripts/make-models.sh [DATA_DIR]   (default /tmp/graspd-zoo-data; gen-data ~1.5 + ~2.5
-#        + ~8.5 min, training ~10 min on 2 cores)
+#   3. graspctl train for each task with data (fixed seed and created time), --group object_index:
+#      the LMNN shrinkage and the GP inputs chosen by object-grouped cross-validation
+#      (models/task/trainer.h step 5); two tasks at a time (each fit is single-threaded).
+#      The ranker of step 5d stays linear on the GP's rows: a quadratic ranker on a third set of
+#      70 objects x 64 grasps (--ranker-csv, --ranker-form select; this script at bc59d01) gave
+#      worse answers on both held-out sets (bench/README "The quadratic ranker on 70 objects, served").
+# Each model directory gets the manifests of both sets: DATA_MANIFEST.json (filter, KDE) and
+# GP_DATA_MANIFEST.json (GP); pass both to `graspctl eval --train-manifest`.
+# Usage: scripts/make-models.sh [DATA_DIR]   (default /tmp/graspd-zoo-data; gen-data ~4.5 + ~7.5
+#        min, training ~5 min on 2 cores)
 # GRASPD_ZOO_BIN=DIR uses DIR/graspctl as it is (no build; default: build the release preset
 # and use build/bin). The build compiles the working tree, uncommitted edits included: for
 # models that match a commit, build that commit and pass its bin/ here.
@@ -35,20 +32,17 @@ if [ -z "$bin" ]; then
 fi
 G="$bin/graspctl"
 gp_data="$data-gp"
-rank_data="$data-rank"
-rm -rf "$data" "$gp_data" "$rank_data"
+rm -rf "$data" "$gp_data"
 $G gen-data --out "$data" --seed "$seed" --objects 3 --views 2 --grasps 16 --trials 5
 $G gen-data --out "$gp_data" --seed "$seed" --objects 5 --views 2 --grasps 16 --trials 5
-$G gen-data --out "$rank_data" --seed "$seed" --objects 10 --views 2 --grasps 64 --trials 5
 train() {
   local task=$1
   rm -rf "models/zoo/$task"
   $G train --csv "$data/train/$task.csv" --label label --task "$task" --out models/zoo --version 1 \
     --seed "$seed" --splits 20 --created-time "$created" --group object_index --gp-csv "$gp_data/train/success.csv" \
-    --ranker-csv "$rank_data/train/success.csv" --ranker-form select --quiet > "$data/train-$task.log"
+    --quiet > "$data/train-$task.log"
   cp "$data/manifest.json" "models/zoo/$task/1/DATA_MANIFEST.json"
   cp "$gp_data/manifest.json" "models/zoo/$task/1/GP_DATA_MANIFEST.json"
-  cp "$rank_data/manifest.json" "models/zoo/$task/1/RANKER_DATA_MANIFEST.json"
 }
 # The biggest two first; every train is independent of the others (same files either way).
 train handover & p1=$!

@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # Issue 5's evaluation of the shipped models (graspctl eval, client/eval_command.h), by hand:
 #   1. a held-out data set: graspctl gen-data with seed 7 (the zoo's training data used 2026, so
-#      every object instance is new; eval checks the instance seeds against DATA_MANIFEST.json, GP_DATA_MANIFEST.json and
-#      RANKER_DATA_MANIFEST.json);
+#      every object instance is new; eval checks the instance seeds against DATA_MANIFEST.json and GP_DATA_MANIFEST.json);
 #   2. graspd on models/zoo at $GRASPD_EVAL_ADDR (default 127.0.0.1:50061);
 #   3. graspctl eval -> bench/results/eval/{report.md, report.json, *.png}.
 # Usage: scripts/run-eval.sh [--small | --reduced] [DATA_DIR] [OUT_DIR]
@@ -67,5 +66,5 @@ else
 fi
 $G --target "$addr" --timeout-ms 600000 eval --data "$data" --out "$out" \
   --train-manifest models/zoo/pouring/1/DATA_MANIFEST.json --train-manifest models/zoo/pouring/1/GP_DATA_MANIFEST.json \
-  --train-manifest models/zoo/pouring/1/RANKER_DATA_MANIFEST.json --models models/zoo --real-cloud tests/data/table_mug.pcd "${args[@]}"
+  --models models/zoo --real-cloud tests/data/table_mug.pcd "${args[@]}"
 echo "report: $out/report.md"

@@ -53,10 +53,12 @@
 //           (models/stats/pairwise_ranker.h), after the GP, on TrainingSet::ranker_* rows when
 //           given (else the metric rows). Its folds: GroupKFolds over the ranker rows' groups
 //           with 5b's seed (the same folds as 5b on the metric rows). With ranker_candidates,
-//           the form and l2 with the highest pooled out-of-fold within-object AUC win (on 70
-//           training objects the prototype's CV chose the quadratic form, which held-out objects
-//           confirmed; on 35 it kept the linear, bench/README "Next: a quadratic within-object
-//           ranker"). Reported: the chosen one's AUC (grouped_cv_ranker_auc_within_object), next
+//           the form and l2 with the highest pooled out-of-fold within-object AUC win. On 70
+//           training objects x 64 grasps the CV chooses the quadratic form at l2 0.01, whose
+//           within-object AUC on both held-out sets' labelled grasps is higher (0.826 / 0.823
+//           against 0.794 / 0.804), but whose served answers are worse (top-1 satisfaction -3.0
+//           and -3.8 pp): the shipped zoo does not use it (bench/README "The quadratic ranker on
+//           70 objects, served"). Reported: the chosen one's AUC (grouped_cv_ranker_auc_within_object), next
 //           to the chosen GP variant's (grouped_cv_gp_auc_within_object); the model keeps the
 //           fit on all ranker rows.
 //        e. Weight of the KDE rank in COMBINED_RANK (select_rank_kde_weight; needs 5c's votes,

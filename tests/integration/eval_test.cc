@@ -65,7 +65,6 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
       Target(), "eval --data " + *dir_ + "/heldout --out " + out + " --tasks handover,lift_up --top 2 --trials 2 "
                 "--knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5 --quiet --train-manifest " + Zoo() +
                 "/handover/1/DATA_MANIFEST.json --train-manifest " + Zoo() + "/handover/1/GP_DATA_MANIFEST.json" +
-                " --train-manifest " + Zoo() + "/handover/1/RANKER_DATA_MANIFEST.json" +
                 " --real-cloud " + GRASPD_TEST_DATA_DIR + "/table_mug.pcd --models " + Zoo());
   ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
   EXPECT_THAT(run.out, HasSubstr("## Targets (issue 5)"));
@@ -77,10 +76,9 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   const Json r = Json::parse(ReadFile(out + "/report.json"));
   EXPECT_EQ(r["format"], "graspd-eval/1");
   EXPECT_EQ(r["held_out"]["shared_instances"], 0);
-  // The instances of the zoo's three data sets (the GP's and the ranker's repeat the filters'
-  // 21 objects and each other's).
+  // The instances of both of the zoo's data sets (the GP's set repeats the filters' 21 objects).
   std::set<std::uint64_t> training_seeds;
-  for (const char* manifest : {"DATA_MANIFEST.json", "GP_DATA_MANIFEST.json", "RANKER_DATA_MANIFEST.json"}) {
+  for (const char* manifest : {"DATA_MANIFEST.json", "GP_DATA_MANIFEST.json"}) {
     const Json m = Json::parse(ReadFile(Zoo() + "/handover/1/" + manifest));
     for (const Json& o : m["objects"]) {
       training_seeds.insert(o["seed"].get<std::uint64_t>());

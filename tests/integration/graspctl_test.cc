@@ -307,7 +307,7 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
     // --ranker-csv with --ranker-form select: the ranker on all rows of success.csv, its form
     // and L2 by grouped CV, while the GP keeps the --gp-csv half.
     const CommandResult ranked = Graspctl(none, base + "--out " + dir + "/zoo_rank --group object_index --gp-csv " + dir +
-                                                    "/gp.csv --ranker-csv " + dir + "/ds/train/success.csv --ranker-form select");
+                                                    "/gp.csv --ranker-csv " + dir + "/ds/train/success.csv --ranker-form select --ranker-clip 2.5");
     ASSERT_EQ(ranked.exit_code, 0) << ranked.err << ranked.out;
     EXPECT_THAT(ranked.out, HasSubstr(absl::StrCat(", GP on ", half, " rows")));
     EXPECT_THAT(ranked.out, HasSubstr("grouped CV ranker AUC within objects by form and L2: linear:0.001:"));
@@ -320,6 +320,7 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
     const std::string rank_json((std::istreambuf_iterator<char>(rank_report)), std::istreambuf_iterator<char>());
     EXPECT_THAT(rank_json, HasSubstr("\"candidates\""));
     EXPECT_THAT(rank_json, HasSubstr(absl::StrCat("\"rows\": ", rows.size())));
+    EXPECT_THAT(rank_json, HasSubstr("\"clip\": 2.5"));  // on the quadratic candidates
     // It pairs grasps of one object, so it needs --group.
     const CommandResult nogroup_rank =
         Graspctl(none, base + "--out " + dir + "/zoo_bad --gp-csv " + dir + "/gp.csv --ranker-csv " + dir + "/gp.csv");
@@ -492,6 +493,10 @@ TEST(GraspctlTrainTest, BadTablesNameTheRowAndColumn) {
       Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --ranker-form cubic --quiet");
   EXPECT_EQ(form.exit_code, 2);
   EXPECT_THAT(form.err, HasSubstr("--ranker-form must be linear, quadratic or select, got 'cubic'"));
+  const CommandResult clip =
+      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --ranker-clip 0 --quiet");
+  EXPECT_EQ(clip.exit_code, 2);
+  EXPECT_THAT(clip.err, HasSubstr("--ranker-l2 and --ranker-clip must be > 0, got 0.001 and 0"));
 }
 
 }  // namespace
