@@ -194,6 +194,10 @@ int main(int argc, char** argv) {
   train->add_option("--ranker-clip", train_args.ranker_clip,
                     "quadratic ranker: the metrics' z-scores are clipped to +-this before squares and products (> 0)")
       ->capture_default_str();
+  train->add_option("--kde-input-floor", train_args.kde_input_floor,
+                    "KDE: each kernel sd >= this in input units (sd of a standardized feature, fraction of a "
+                    "histogram bin; 0 = off; models/metric/kde_ranker.h)")
+      ->capture_default_str();
   bool train_quiet = false;
   train->add_flag("--quiet", train_quiet, "no progress indicator");
   PredictArgs predict_args;

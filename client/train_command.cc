@@ -410,6 +410,11 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
   options.ranker.l2 = args.ranker_l2;
   options.ranker.clip = args.ranker_clip;
   for (models::PairwiseRankerOptions& c : options.ranker_candidates) c.clip = args.ranker_clip;
+  if (!std::isfinite(args.kde_input_floor) || args.kde_input_floor < 0.0) {
+    err << "graspctl train: --kde-input-floor must be finite and >= 0, got " << args.kde_input_floor << "\n";
+    return kLocalError;
+  }
+  options.kde.input_floor = args.kde_input_floor;
   TrainProgressBar bar(args.progress, err);
   options.progress = bar.Callback();
   absl::StatusOr<models::TrainResult> result = models::Train(*data, options);

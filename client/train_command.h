@@ -53,6 +53,9 @@ struct TrainArgs {
   std::string ranker_form = "linear";
   double ranker_l2 = 1e-3;
   double ranker_clip = 6.0;  ///< quadratic form (and select's quadratic candidates): |z| clipped to this
+  /// KDE bandwidth floor per dimension in input units (models::KdeOptions::input_floor): the
+  /// kernel's sd is at least this many sd of a standardized column / this fraction of a bin.
+  double kde_input_floor = 0.0;
   bool progress = true;
 };
 int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err);

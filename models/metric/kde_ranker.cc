@@ -22,6 +22,10 @@ absl::Status KdeOptions::Validate() const {
         "KdeOptions: need relative_floor >= 0 and absolute_floor > 0; got ", relative_floor,
         ", ", absolute_floor));
   }
+  if (!(input_floor >= 0.0) || !std::isfinite(input_floor)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("KdeOptions: input_floor must be finite and >= 0, got ", input_floor));
+  }
   return absl::OkStatus();
 }
 
@@ -79,8 +83,14 @@ absl::StatusOr<KdeRanker> KdeRanker::Fit(const Eigen::MatrixXd& positives,
     median = sorted[sorted.size() / 2];
   }
   const double floor = std::max(options.absolute_floor, options.relative_floor * median);
+  // Per-dimension floor in input units (header): h_d >= input_floor * sqrt(m_d).
+  Eigen::VectorXd dimension_floor = Eigen::VectorXd::Constant(A, floor);
+  const std::vector<int>& active = r.index_.active_dimensions();
+  for (int c = 0; c < A; ++c) {
+    dimension_floor[c] = std::max(floor, options.input_floor * std::sqrt(metric_diagonal[active[c]]));
+  }
 
-  auto bandwidth_for = [&](double c) { return (c * h_rule).cwiseMax(floor).eval(); };
+  auto bandwidth_for = [&](double c) { return (c * h_rule).cwiseMax(dimension_floor).eval(); };
 
   if (options.cross_validate) {
     // Leave-one-out: each demonstration against its k nearest other demonstrations.

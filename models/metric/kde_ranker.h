@@ -17,7 +17,16 @@
 // nearest *other* demonstrations). Floor: h_d >= max(absolute_floor, relative_floor *
 // median{rule h_d : rule h_d > absolute_floor}) so a dimension that is constant over the
 // demonstrations does not give a degenerate kernel (the median skips such dimensions: sparse
-// histogram features can make most of them constant).
+// histogram features can make most of them constant). Optional input floor (our addition):
+// h_d >= input_floor * sqrt(m_d), i.e. the kernel's sd in the input space is at least
+// input_floor units (standard deviations of a standardized column, the fraction itself of a
+// histogram bin). Why: with few demonstrations most sparse histogram dimensions (FPFH words,
+// colour bins) are constant over the positives and sit at the global floor, 0.024 on the shipped
+// cap model, where 54 of 104 bandwidths were; a query that differs there (a colour no
+// demonstration had) then scores log p ~ -(dz / floor)^2 / 2 per dimension, thousands below every
+// other candidate: a held-out pen's black cap put every grasp on the cap last (bench/README "The
+// KDE's bandwidth floor"). In input units the floor says how finely the density may resolve a
+// feature at all, whatever the demonstrations happened to show.
 // Batched: the neighbour search is one matrix product per block of queries.
 //
 // Copyable value type.
@@ -41,6 +50,7 @@ struct KdeOptions {
   double cv_max_factor = 10.0;
   double relative_floor = 0.25;          ///< fraction of the median non-degenerate rule bandwidth
   double absolute_floor = 1e-6;          ///< in embedded units
+  double input_floor = 0.0;              ///< h_d >= input_floor * sqrt(m_d) (input units); 0 = off
 
   absl::Status Validate() const;
 };

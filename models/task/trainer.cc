@@ -935,6 +935,7 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   opt["lmnn_cross_group"] = cross_group ? "true" : "false";
   opt["kde_rule"] = options.kde.rule == BandwidthRule::kSilverman ? "silverman" : "scott";
   opt["kde_cross_validate"] = options.kde.cross_validate ? "true" : "false";
+  if (options.kde.input_floor > 0.0) opt["kde_input_floor"] = absl::StrCat(options.kde.input_floor);
   opt["evaluation_splits"] = absl::StrCat(options.evaluation_splits);
   opt["train_fraction"] = absl::StrCat(options.train_fraction);
   opt["num_selected_metrics"] = absl::StrCat(gp_train_options.num_selected_metrics);

@@ -283,6 +283,13 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
     std::ifstream card(dir + "/zoo_gp/handover/1/MODEL_CARD.md");
     const std::string text((std::istreambuf_iterator<char>(card)), std::istreambuf_iterator<char>());
     EXPECT_THAT(text, HasSubstr("gp_csv=gp.csv"));
+    EXPECT_THAT(text, ::testing::Not(HasSubstr("kde_input_floor")));  // off by default: the model keeps its bytes
+    // --kde-input-floor reaches the KDE (models/metric/kde_ranker.h) and the card.
+    const CommandResult floored = Graspctl(none, base + "--out " + dir + "/zoo_floor --kde-input-floor 0.25");
+    ASSERT_EQ(floored.exit_code, 0) << floored.err << floored.out;
+    std::ifstream floor_card(dir + "/zoo_floor/handover/1/MODEL_CARD.md");
+    const std::string floor_text((std::istreambuf_iterator<char>(floor_card)), std::istreambuf_iterator<char>());
+    EXPECT_THAT(floor_text, HasSubstr("kde_input_floor=0.25"));
     // A success label that is not 0/1 names the file, its line and the value; no model is written.
     std::ofstream bad(dir + "/gp_bad.csv");
     bad << header << "\n" << rows[0] << "\n";
@@ -497,6 +504,10 @@ TEST(GraspctlTrainTest, BadTablesNameTheRowAndColumn) {
       Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --ranker-clip 0 --quiet");
   EXPECT_EQ(clip.exit_code, 2);
   EXPECT_THAT(clip.err, HasSubstr("--ranker-l2 and --ranker-clip must be > 0, got 0.001 and 0"));
+  const CommandResult floor =
+      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --kde-input-floor -0.5 --quiet");
+  EXPECT_EQ(floor.exit_code, 2);
+  EXPECT_THAT(floor.err, HasSubstr("--kde-input-floor must be finite and >= 0, got -0.5"));
 }
 
 }  // namespace

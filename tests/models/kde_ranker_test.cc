@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -117,6 +119,52 @@ TEST(KdeRankerTest, FloorIgnoresDimensionsConstantOverThePositives) {
   const Eigen::VectorXd ll = kde->LogLikelihood(Q);
   EXPECT_LT(ll[1], ll[0]);
   EXPECT_GT(ll[1], ll[0] - 1000.0);
+}
+
+// The input floor: h_d >= f sqrt(m_d), the kernel's sd in input units at least f. A dimension
+// constant over the positives (a colour no demonstration had) leaves the global floor; a
+// dimension whose rule bandwidth is larger keeps it. Closed form per dimension, and the penalty
+// of a query off the positives in one constant dimension, -(sqrt(m) dx / h)^2 / 2, is bounded by
+// (dx / f)^2 / 2 whatever the LMNN weight.
+TEST(KdeRankerTest, InputFloorBoundsEachKernelInInputUnits) {
+  constexpr int kVarying = 3, kConstant = 4, D = kVarying + kConstant;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(40, D);
+  P.leftCols(kVarying) = Gaussian(40, kVarying, 8);
+  P.col(0) *= 0.05;  // a tight varying dimension: its rule bandwidth is below the input floor
+  Eigen::VectorXd m(D);
+  m << 1.0, 4.0, 0.5, 2.0, 9.0, 0.0, 3.0;  // one constant dimension switched off
+  auto without = KdeRanker::Fit(P, m);
+  ASSERT_TRUE(without.ok()) << without.status();
+  KdeOptions options;
+  options.input_floor = 0.25;
+  auto kde = KdeRanker::Fit(P, m, options);
+  ASSERT_TRUE(kde.ok()) << kde.status();
+  for (int d = 0; d < D; ++d) {
+    const double expected = m[d] == 0.0 ? 0.0 : std::max(without->bandwidths()[d], 0.25 * std::sqrt(m[d]));
+    EXPECT_NEAR(kde->bandwidths()[d], expected, 1e-12) << "dimension " << d;
+  }
+  EXPECT_GT(kde->bandwidths()[0], without->bandwidths()[0]);   // raised to 0.25
+  EXPECT_EQ(kde->bandwidths()[1], without->bandwidths()[1]);   // the rule gives ~1.3 > 0.25 sqrt(4)
+  for (int d = kVarying; d < D; ++d) {
+    if (m[d] > 0.0) EXPECT_GT(kde->bandwidths()[d], 2.0 * without->bandwidths()[d]) << d;
+  }
+  // One input unit off in the constant dimension of weight 9: the same neighbours, so the
+  // log-likelihood drops by exactly (sqrt(9) * 1 / h)^2 / 2 = (1 / 0.25)^2 / 2 = 8.
+  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(2, D);
+  Q(1, 4) = 1.0;
+  const Eigen::VectorXd ll = kde->LogLikelihood(Q), ll_without = without->LogLikelihood(Q);
+  EXPECT_NEAR(ll[0] - ll[1], 8.0, 1e-9);
+  EXPECT_GT(ll_without[0] - ll_without[1], 4.0 * (ll[0] - ll[1]));
+}
+
+TEST(KdeRankerTest, RejectsABadInputFloor) {
+  for (const double bad : {-0.1, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    KdeOptions options;
+    options.input_floor = bad;
+    const auto kde = KdeRanker::Fit(Gaussian(10, 3, 1), Eigen::VectorXd::Ones(3), options);
+    ASSERT_FALSE(kde.ok()) << bad;
+    EXPECT_NE(kde.status().message().find("input_floor must be finite and >= 0"), std::string::npos) << kde.status();
+  }
 }
 
 TEST(KdeRankerTest, CrossValidationShrinksOversmoothedBandwidthAndRoundTrips) {

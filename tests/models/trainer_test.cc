@@ -121,6 +121,30 @@ TEST(TrainerTest, SameSeedSameModelAndDataHashTracksData) {
   EXPECT_NE(TrainingDataHash(changed), TrainingDataHash(data));
 }
 
+// KdeOptions::input_floor reaches the final KDE: every active bandwidth >= f sqrt(m_d), the
+// ones below it before are raised, the k-NN filter is untouched, and the option is recorded.
+TEST(TrainerTest, KdeInputFloorBoundsTheStoredBandwidths) {
+  const TrainingSet data = MakeTaskTrainingSet(120, 4);
+  auto plain = Train(data, FastTrainOptions());
+  TrainOptions options = FastTrainOptions();
+  options.kde.input_floor = 0.5;
+  auto floored = Train(data, options);
+  ASSERT_TRUE(plain.ok() && floored.ok()) << floored.status();
+  EXPECT_EQ(plain->model.metric_diagonal, floored->model.metric_diagonal);
+  const Eigen::VectorXd& m = floored->model.metric_diagonal;
+  int raised = 0;
+  for (Eigen::Index d = 0; d < m.size(); ++d) {
+    if (m[d] <= 0.0) continue;
+    const double bound = 0.5 * std::sqrt(m[d]);
+    EXPECT_GE(floored->model.kde_bandwidths[d], bound * (1 - 1e-12)) << d;
+    EXPECT_DOUBLE_EQ(floored->model.kde_bandwidths[d], std::max(plain->model.kde_bandwidths[d], bound)) << d;
+    raised += plain->model.kde_bandwidths[d] < bound;
+  }
+  EXPECT_GT(raised, 0);
+  EXPECT_EQ(floored->model.training_options.at("kde_input_floor"), "0.5");
+  EXPECT_EQ(plain->model.training_options.count("kde_input_floor"), 0u);
+}
+
 TEST(TrainerTest, ProgressIsMonotoneEndsAtOneAndDoesNotChangeTheModel) {
   const TrainingSet data = MakeTaskTrainingSet(120, 4);
   std::vector<std::pair<std::string, double>> calls;
