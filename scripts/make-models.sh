@@ -13,6 +13,9 @@
 #      The ranker of step 5d stays linear on the GP's rows: a quadratic ranker on a third set of
 #      70 objects x 64 grasps (--ranker-csv, --ranker-form select; this script at bc59d01) gave
 #      worse answers on both held-out sets (bench/README "The quadratic ranker on 70 objects, served").
+#      The KDE's kernels are at least 0.25 input units wide (--kde-input-floor 0.25,
+#      models/metric/kde_ranker.h): without it 50-63 of each model's bandwidths sat at the global
+#      floor and an unseen colour sank every grasp it touched (bench/README "The KDE's bandwidth floor").
 # Each model directory gets the manifests of both sets: DATA_MANIFEST.json (filter, KDE) and
 # GP_DATA_MANIFEST.json (GP); pass both to `graspctl eval --train-manifest`.
 # Usage: scripts/make-models.sh [DATA_DIR]   (default /tmp/graspd-zoo-data; gen-data ~4.5 + ~7.5
@@ -40,7 +43,7 @@ train() {
   rm -rf "models/zoo/$task"
   $G train --csv "$data/train/$task.csv" --label label --task "$task" --out models/zoo --version 1 \
     --seed "$seed" --splits 20 --created-time "$created" --group object_index --gp-csv "$gp_data/train/success.csv" \
-    --quiet > "$data/train-$task.log"
+    --kde-input-floor 0.25 --quiet > "$data/train-$task.log"
   cp "$data/manifest.json" "models/zoo/$task/1/DATA_MANIFEST.json"
   cp "$gp_data/manifest.json" "models/zoo/$task/1/GP_DATA_MANIFEST.json"
 }

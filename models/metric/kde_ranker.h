@@ -21,12 +21,13 @@
 // h_d >= input_floor * sqrt(m_d), i.e. the kernel's sd in the input space is at least
 // input_floor units (standard deviations of a standardized column, the fraction itself of a
 // histogram bin). Why: with few demonstrations most sparse histogram dimensions (FPFH words,
-// colour bins) are constant over the positives and sit at the global floor, 0.024 on the shipped
-// cap model, where 54 of 104 bandwidths were; a query that differs there (a colour no
-// demonstration had) then scores log p ~ -(dz / floor)^2 / 2 per dimension, thousands below every
-// other candidate: a held-out pen's black cap put every grasp on the cap last (bench/README "The
-// KDE's bandwidth floor"). In input units the floor says how finely the density may resolve a
-// feature at all, whatever the demonstrations happened to show.
+// colour bins) are constant over the positives and sit at the global floor: 58 of the 104
+// bandwidths of the shipped cap model at 0.024 (50-63 of the active ones on every shipped
+// model). A query that differs there (a colour no demonstration had) then scores
+// log p ~ -(dz / floor)^2 / 2 per dimension, thousands below every other candidate: a held-out
+// pen's black cap put every grasp on the cap last (bench/README "The KDE's bandwidth floor").
+// In input units the floor says how finely the density may resolve a feature at all, whatever
+// the demonstrations happened to show.
 // Batched: the neighbour search is one matrix product per block of queries.
 //
 // Copyable value type.

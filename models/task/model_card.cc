@@ -35,7 +35,22 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
   absl::StrAppend(&out, "- gripper: `", m.gripper, "`\n- created: ", m.created_time, "\n- data hash: `", m.data_hash,
                   "`\n- format version: ", m.format_version, "\n- demonstrations: ", m.demonstrations.rows(), " (",
                   m.demonstration_labels.sum(), " task-compatible), ", m.feature_names.size(), " features\n");
-  absl::StrAppend(&out, "- k-NN filter k = ", m.knn_k, ", KDE k = ", m.kde_k, "\n- training options:");
+  absl::StrAppend(&out, "- k-NN filter k = ", m.knn_k, ", KDE k = ", m.kde_k, "\n");
+  // How many kernels sit at the smallest bandwidth (the floor, models/metric/kde_ranker.h): a
+  // KDE with most of them there resolves those features to the floor's width.
+  std::vector<double> active;
+  for (Eigen::Index d = 0; d < m.kde_bandwidths.size(); ++d) {
+    if (m.kde_bandwidths[d] > 0.0) active.push_back(m.kde_bandwidths[d]);
+  }
+  if (!active.empty()) {
+    std::sort(active.begin(), active.end());
+    const auto at_min = std::count_if(active.begin(), active.end(), [&](double h) { return h <= active.front() * (1 + 1e-12); });
+    absl::StrAppend(&out, absl::StrFormat("- KDE bandwidths (embedded units) over %d active dimensions: smallest %.4g "
+                                          "(%d of them), median %.4g, largest %.4g\n",
+                                          static_cast<int>(active.size()), active.front(), static_cast<int>(at_min),
+                                          active[active.size() / 2], active.back()));
+  }
+  absl::StrAppend(&out, "- training options:");
   for (const auto& [k, v] : m.training_options) absl::StrAppend(&out, " ", k, "=", v);
   absl::StrAppend(&out, "\n\n## Object-grouped model selection (our addition, trainer step 5)\n\n");
   if (rep.knn_selection_folds_used > 0) {

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "grasp/metrics/quality_metrics.h"
 #include "server/model_repository.h"
+#include "server/task_model_file.h"
 #include "tests/integration/test_server.h"
 
 namespace graspd::testing {
@@ -112,6 +113,25 @@ TEST(ShippedModelsTest, EveryTaskServesAndScoresTheRealMug) {
 // explanation, and KDE log-likelihoods near -11,800. graspd scores such a cloud with the model
 // restricted to the other columns (models/task/feature_subset.h) and says so; rgb that is zero on
 // every point counts as no colour. A coloured cloud uses the full model.
+// make-models trains with --kde-input-floor 0.25 (models/metric/kde_ranker.h): no kernel of a
+// shipped KDE is narrower than 0.25 input units, so a feature value no demonstration had (a new
+// colour) costs a bounded log-likelihood instead of thousands.
+TEST(ShippedModelsTest, KdeKernelsAreAtLeastAQuarterInputUnitWide) {
+  for (const char* task : {"cap", "handover", "lift_up", "pouring", "tool_use"}) {
+    const auto model = server::LoadTaskModel(absl::StrCat(GRASPD_SOURCE_DIR, "/models/zoo/", task, "/1/model.pb"));
+    ASSERT_TRUE(model.ok()) << task << ": " << model.status();
+    EXPECT_EQ(model->training_options.at("kde_input_floor"), "0.25") << task;
+    int active = 0;
+    for (Eigen::Index d = 0; d < model->metric_diagonal.size(); ++d) {
+      if (model->metric_diagonal[d] <= 0.0) continue;
+      ++active;
+      EXPECT_GE(model->kde_bandwidths[d], 0.25 * std::sqrt(model->metric_diagonal[d]) * (1 - 1e-12))
+          << task << " feature " << model->feature_names[static_cast<std::size_t>(d)];
+    }
+    EXPECT_GT(active, 0) << task;
+  }
+}
+
 TEST(ShippedModelsTest, ColourlessCloudsLeaveTheColourFeaturesOut) {
   auto repository = server::ModelRepository::Open(
       server::ModelRepositoryOptions::ForFeatureExtractor(std::string(GRASPD_SOURCE_DIR) + "/models/zoo"));

@@ -143,6 +143,12 @@ TEST(TrainerTest, KdeInputFloorBoundsTheStoredBandwidths) {
   EXPECT_GT(raised, 0);
   EXPECT_EQ(floored->model.training_options.at("kde_input_floor"), "0.5");
   EXPECT_EQ(plain->model.training_options.count("kde_input_floor"), 0u);
+  // The card counts the kernels at the smallest bandwidth.
+  const long active = (m.array() > 0.0).count();
+  const std::string card = ModelCardMarkdown(floored->model, floored->report, 5);
+  EXPECT_NE(card.find(absl::StrCat("- KDE bandwidths (embedded units) over ", active, " active dimensions: smallest ")),
+            std::string::npos)
+      << card.substr(0, 600);
 }
 
 TEST(TrainerTest, ProgressIsMonotoneEndsAtOneAndDoesNotChangeTheModel) {
