@@ -44,7 +44,9 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
   }
   if (!active.empty()) {
     std::sort(active.begin(), active.end());
-    const auto at_min = std::count_if(active.begin(), active.end(), [&](double h) { return h <= active.front() * (1 + 1e-12); });
+    const double smallest = active.front();
+    const auto at_min =
+        std::count_if(active.begin(), active.end(), [&](double h) { return h <= smallest * (1 + 1e-12); });
     absl::StrAppend(&out, absl::StrFormat("- KDE bandwidths (embedded units) over %d active dimensions: smallest %.4g "
                                           "(%d of them), median %.4g, largest %.4g\n",
                                           static_cast<int>(active.size()), active.front(), static_cast<int>(at_min),

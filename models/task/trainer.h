@@ -7,7 +7,8 @@
 //      fraction when the data has fewer), accuracies, pooled confusion matrices, and the mean /
 //      sd of each LMNN weight (Fig. 7).
 //   3. Final model: LMNN diagonal on all standardized rows (002 §2.1), k-NN filter (k = 5),
-//      KDE bandwidths over the positive demonstrations (Eq. 1). With TrainingSet::groups and
+//      KDE bandwidths over the positive demonstrations (Eq. 1; TrainOptions::kde.input_floor keeps
+//      every kernel at least that many input units wide, kde_ranker.h). With TrainingSet::groups and
 //      lmnn_cross_group (the default), LMNN here and in step 5 pairs rows of different groups
 //      only (cross-group LMNN, models/metric/lmnn.h; our addition): on 21 held-out objects it
 //      raised unshrunk LMNN 5-NN from 0.647 to 0.712 on handover, 0.871 to 0.897 on tool_use
