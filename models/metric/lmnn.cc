@@ -263,7 +263,8 @@ double StepScale(const Eigen::VectorXd& m) {
 // Projected sub-gradient descent from *m on one set of target neighbours; returns converged.
 // Every loss value is exact (unless the candidate set was subsampled): each evaluated m lies
 // in the band of the candidate set it is evaluated with, and a step leaving the band first
-// refreshes the set at the new point.
+// refreshes the set at the new point. With a subsample, each accept / reject compares two
+// estimates under the same subset (the current point is re-evaluated after every redraw).
 bool Descend(LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& rng,
              Eigen::VectorXd* m, LmnnResult* result) {
   ImpostorSet imp = problem.Refresh(*m, options.max_impostor_pairs, rng);
@@ -287,10 +288,17 @@ bool Descend(LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& 
     // The projected step does not move m: every descent direction is blocked by m >= 0.
     if (m_new == *m) return true;
     if (!InBand(m_new, m_ref) || accepted_since_refresh >= options.impostor_refresh_every) {
+      const bool was_subsample = imp.weight != 1.0;
       imp = problem.Refresh(m_new, options.max_impostor_pairs, rng);
       m_ref = m_new;
       ++result->refreshes;
       accepted_since_refresh = 0;
+      // A subsample's E is an estimate that depends on the subset drawn. The test below must
+      // compare m and m_new under one subset: re-evaluate the current point under the new one.
+      // (Comparing with the old subset's value stalled the descent: on 1,869 cap rows a redraw
+      // put E(m) ~100 above the stored value, every step was then rejected until eta vanished,
+      // and the fit "converged" at E = 19,274 where the fixed descent reaches 9,951.)
+      if (was_subsample || imp.weight != 1.0) loss = problem.Evaluate(*m, imp, &g, &result->active_triplets);
     }
     std::int64_t active_new = 0;
     const double loss_new = problem.Evaluate(m_new, imp, &g_new, &active_new);
@@ -315,26 +323,38 @@ bool Descend(LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& 
 
 }  // namespace
 
-absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
-                                           const LmnnOptions& options, const Eigen::VectorXi& groups) {
-  if (absl::Status s = options.Validate(); !s.ok()) return s;
+namespace {
+
+// Shared checks of FitLmnnDiagonal and LmnnLoss; `where` names the caller in messages.
+absl::Status ValidateInputs(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels, const Eigen::VectorXi& groups,
+                            const char* where) {
   const int n = static_cast<int>(X.rows());
   const int D = static_cast<int>(X.cols());
   if (n < 2 || D < 1 || labels.size() != n) {
-    return absl::InvalidArgumentError(absl::StrCat("FitLmnnDiagonal: X is ", n, " x ", D,
-                                                   " and labels has ", labels.size(),
+    return absl::InvalidArgumentError(absl::StrCat(where, ": X is ", n, " x ", D, " and labels has ", labels.size(),
                                                    " entries (need n >= 2, D >= 1, equal n)"));
   }
-  if (!X.allFinite()) return absl::InvalidArgumentError("FitLmnnDiagonal: X has non-finite entries");
+  if (!X.allFinite()) return absl::InvalidArgumentError(absl::StrCat(where, ": X has non-finite entries"));
   if (groups.size() != 0 && groups.size() != n) {
-    return absl::InvalidArgumentError(absl::StrCat("FitLmnnDiagonal: ", n, " rows and ", groups.size(),
+    return absl::InvalidArgumentError(absl::StrCat(where, ": ", n, " rows and ", groups.size(),
                                                    " group ids (need equal, or none)"));
   }
   const std::set<int> classes(labels.data(), labels.data() + n);
   if (classes.size() < 2) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "FitLmnnDiagonal: need at least two classes, all ", n, " labels are ", labels[0]));
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": need at least two classes, all ", n, " labels are ", labels[0]));
   }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels,
+                                           const LmnnOptions& options, const Eigen::VectorXi& groups) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (absl::Status s = ValidateInputs(X, labels, groups, "FitLmnnDiagonal"); !s.ok()) return s;
+  const int n = static_cast<int>(X.rows());
+  const int D = static_cast<int>(X.cols());
 
   std::mt19937_64 rng(options.seed);
   LmnnResult result;
@@ -364,6 +384,23 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X, const Eigen
   result.diagonal = rescaled ? Eigen::VectorXd(m.cwiseQuotient(s2)) : m;
   if (options.progress) options.progress(1.0);
   return result;
+}
+
+absl::StatusOr<double> LmnnLoss(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels, const Eigen::VectorXd& m,
+                                const LmnnOptions& options, const Eigen::VectorXi& groups) {
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (absl::Status s = ValidateInputs(X, labels, groups, "LmnnLoss"); !s.ok()) return s;
+  if (m.size() != X.cols() || !m.allFinite() || (m.array() < 0.0).any()) {
+    return absl::InvalidArgumentError(absl::StrCat("LmnnLoss: m has ", m.size(), " entries for ", X.cols(),
+                                                   " columns (need equal, finite, >= 0)"));
+  }
+  // The candidate set at m itself holds every pair with a positive hinge (Refresh), and no cap
+  // on its size means no subsample: the value is exact.
+  LmnnProblem problem(X, labels, groups, options, Eigen::VectorXd::Ones(X.cols()));
+  std::mt19937_64 unused_rng(0);
+  const ImpostorSet all = problem.Refresh(m, std::numeric_limits<std::int64_t>::max(), unused_rng);
+  Eigen::VectorXd g;
+  return problem.Evaluate(m, all, &g, nullptr);
 }
 
 Eigen::VectorXd ShrinkTowardEuclidean(const Eigen::VectorXd& m, const Eigen::MatrixXd& X, double lambda) {

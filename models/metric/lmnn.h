@@ -38,7 +38,9 @@
 // step lowers E by less than `tolerance` (relative), or no step can lower it.
 // If more than `max_impostor_pairs` pairs are active, a seeded uniform subset is kept and
 // its hinge terms are re-weighted by (active / kept), an unbiased estimate of the full push
-// term (the only random choice; with fewer active pairs the fit is deterministic).
+// term (the only random choice; with fewer active pairs the fit is deterministic). A new subset
+// is drawn at every refresh, and the current m is then re-evaluated under it, so a step is
+// accepted only if it lowers the estimate of one subset.
 // Cost per step: O((#target pairs + #active impostor pairs) D), or two n x n x D matrix
 // products when more than n^2/8 pairs are active.
 
@@ -81,7 +83,9 @@ struct LmnnOptions {
 
 struct LmnnResult {
   Eigen::VectorXd diagonal;          ///< m: per-feature relevance (paper 002 Fig. 7)
-  std::vector<double> loss_history;  ///< E(m) after each accepted step (each pass starts a new run)
+  /// E(m) after each accepted step (each pass starts a new run). With a subsample (see
+  /// max_impostor_pairs) each value is that step's estimate, which can rise at a redraw.
+  std::vector<double> loss_history;
   int iterations = 0;                ///< steps tried (all passes)
   int refreshes = 0;                 ///< full active-set recomputations
   bool converged = false;
@@ -104,6 +108,14 @@ absl::StatusOr<LmnnResult> FitLmnnDiagonal(const Eigen::MatrixXd& X,
                                            const Eigen::VectorXi& labels,
                                            const LmnnOptions& options = {},
                                            const Eigen::VectorXi& groups = Eigen::VectorXi());
+
+/// E(m) of the loss above, exact: every impostor pair (no subsample), target neighbours chosen
+/// in the Euclidean metric as in the first pass of FitLmnnDiagonal (num_target_neighbours, mu
+/// and groups as there). For checking a fit: with a subsample the fit's loss_history holds
+/// estimates only. @return INVALID_ARGUMENT as FitLmnnDiagonal, or for m of the wrong size,
+/// non-finite or negative.
+absl::StatusOr<double> LmnnLoss(const Eigen::MatrixXd& X, const Eigen::VectorXi& labels, const Eigen::VectorXd& m,
+                                const LmnnOptions& options = {}, const Eigen::VectorXi& groups = Eigen::VectorXi());
 
 /// Shrinkage of a learned diagonal toward the Euclidean metric (our addition, not in paper
 /// 002: a regulariser against weights that fit the training objects only; the trainer picks

@@ -113,6 +113,53 @@ TEST(LmnnTest, LossDecreasesAndSameSeedGivesIdenticalFit) {
   EXPECT_LT(a->loss_history.back(), a->loss_history.front());
 }
 
+// LmnnLoss is the exact E of the header: the hand value of the 4-point problem below at m = 1
+// (2) and at its minimiser m = 1/3 (pull 4 x 0.5 / 3 = 2/3, every hinge at 0), and a bad m rejected.
+TEST(LmnnTest, LossMatchesTheHandValues) {
+  Eigen::MatrixXd X(4, 1);
+  X << 0, 1, 3, 4;
+  Eigen::VectorXi y(4);
+  y << 0, 0, 1, 1;
+  LmnnOptions options;
+  options.num_target_neighbours = 1;
+  EXPECT_DOUBLE_EQ(*LmnnLoss(X, y, Eigen::VectorXd::Constant(1, 1.0), options), 2.0);
+  EXPECT_NEAR(*LmnnLoss(X, y, Eigen::VectorXd::Constant(1, 1.0 / 3.0), options), 2.0 / 3.0, 1e-12);
+  // m = 0.1: pull 0.2; hinges 1 + 0.1 - 0.4 = 0.7 for (1,0,2) and (2,3,1), 1 + 0.1 - 0.9 = 0.2 for
+  // (0,1,2), (1,0,3), (2,3,0), (3,2,1); mu = 0.5 -> 0.2 + 0.5 (1.4 + 0.8) = 1.3.
+  EXPECT_NEAR(*LmnnLoss(X, y, Eigen::VectorXd::Constant(1, 0.1), options), 1.3, 1e-12);
+  const auto bad = LmnnLoss(X, y, Eigen::VectorXd::Constant(1, -1.0), options);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("m has 1 entries"), std::string::npos) << bad.status();
+}
+
+// With more candidate impostor pairs than max_impostor_pairs, every refresh draws a new subset,
+// whose loss estimate differs from the last one's. The descent must compare a step with the
+// current point under the same subset: compared with the old subset's value, the first redraw
+// that raised the estimate blocked every step, and the fit stopped (on 1,869 cap rows at
+// E = 19,274 from 23,958; the same descent with the comparison fixed reaches 9,951). Here a
+// subset of 80 % of the pairs must reach nearly the exact fit's loss, measured exactly.
+TEST(LmnnTest, SubsampledFitReachesTheExactFitsLoss) {
+  const auto data = InformativeFeatures(300, 12, {0, 5}, 0.8, 3);
+  LmnnOptions exact;
+  auto full = FitLmnnDiagonal(data.X, data.y, exact);
+  ASSERT_TRUE(full.ok()) << full.status();
+  ASSERT_GT(full->active_triplets, 0);
+  const double e_euclid = *LmnnLoss(data.X, data.y, Eigen::VectorXd::Ones(12));
+  const double e_full = *LmnnLoss(data.X, data.y, full->diagonal);
+  ASSERT_LT(e_full, 0.8 * e_euclid);
+  for (const std::int64_t max_pairs : {8000, 4000}) {
+    LmnnOptions options;
+    options.max_impostor_pairs = max_pairs;
+    options.seed = 5;
+    auto sub = FitLmnnDiagonal(data.X, data.y, options);
+    ASSERT_TRUE(sub.ok()) << sub.status();
+    const double e_sub = *LmnnLoss(data.X, data.y, sub->diagonal);
+    EXPECT_LT(e_sub - e_full, 0.1 * (e_euclid - e_full))
+        << "max pairs " << max_pairs << ": E " << e_sub << " (exact fit " << e_full << ", Euclidean " << e_euclid
+        << "), " << sub->iterations << " steps, " << sub->refreshes << " refreshes";
+  }
+}
+
 TEST(LmnnTest, LossHistoryStartsAtTheEuclideanLossComputedByHand) {
   // 4 points on a line, two classes, k = 1: targets 0<->1 and 2<->3.
   //   x = {0, 1, 3, 4}, y = {0, 0, 1, 1}; m = 1:
