@@ -198,6 +198,9 @@ int main(int argc, char** argv) {
                     "KDE: each kernel sd >= this in input units (sd of a standardized feature, fraction of a "
                     "histogram bin; 0 = off; models/metric/kde_ranker.h)")
       ->capture_default_str();
+  train->add_option("--lmnn-max-iterations", train_args.lmnn_max_iterations,
+                    "step budget of each LMNN descent (>= 1); the model card says whether the final fit converged")
+      ->capture_default_str();
   bool train_quiet = false;
   train->add_flag("--quiet", train_quiet, "no progress indicator");
   PredictArgs predict_args;

@@ -415,6 +415,11 @@ int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err) {
     return kLocalError;
   }
   options.kde.input_floor = args.kde_input_floor;
+  if (args.lmnn_max_iterations < 1) {
+    err << "graspctl train: --lmnn-max-iterations must be >= 1, got " << args.lmnn_max_iterations << "\n";
+    return kLocalError;
+  }
+  options.lmnn.max_iterations = args.lmnn_max_iterations;
   TrainProgressBar bar(args.progress, err);
   options.progress = bar.Callback();
   absl::StatusOr<models::TrainResult> result = models::Train(*data, options);

@@ -56,6 +56,8 @@ struct TrainArgs {
   /// KDE bandwidth floor per dimension in input units (models::KdeOptions::input_floor): the
   /// kernel's sd is at least this many sd of a standardized column / this fraction of a bin.
   double kde_input_floor = 0.0;
+  /// Step budget of every LMNN descent (models::LmnnOptions::max_iterations), >= 1.
+  int lmnn_max_iterations = 1000;
   bool progress = true;
 };
 int RunTrain(const TrainArgs& args, std::ostream& out, std::ostream& err);

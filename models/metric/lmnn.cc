@@ -268,6 +268,7 @@ double StepScale(const Eigen::VectorXd& m) {
 bool Descend(LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& rng,
              Eigen::VectorXd* m, LmnnResult* result) {
   ImpostorSet imp = problem.Refresh(*m, options.max_impostor_pairs, rng);
+  result->subsampled |= imp.weight != 1.0;
   Eigen::VectorXd m_ref = *m;
   ++result->refreshes;
   Eigen::VectorXd g;
@@ -293,6 +294,7 @@ bool Descend(LmnnProblem& problem, const LmnnOptions& options, std::mt19937_64& 
       m_ref = m_new;
       ++result->refreshes;
       accepted_since_refresh = 0;
+      result->subsampled |= imp.weight != 1.0;
       // A subsample's E is an estimate that depends on the subset drawn. The test below must
       // compare m and m_new under one subset: re-evaluate the current point under the new one.
       // (Comparing with the old subset's value stalled the descent: on 1,869 cap rows a redraw

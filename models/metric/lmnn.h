@@ -89,6 +89,7 @@ struct LmnnResult {
   int iterations = 0;                ///< steps tried (all passes)
   int refreshes = 0;                 ///< full active-set recomputations
   bool converged = false;
+  bool subsampled = false;           ///< some refresh kept a subset of the candidate pairs (see max_impostor_pairs)
   std::int64_t active_triplets = 0;  ///< triplets with positive hinge at the returned m
 };
 

@@ -52,6 +52,14 @@ std::string ModelCardMarkdown(const TrainedTaskModel& m, const TrainingReport& r
                                           static_cast<int>(active.size()), active.front(), static_cast<int>(at_min),
                                           active[active.size() / 2], active.back()));
   }
+  // Whether the final LMNN descent finished (models/metric/lmnn.h): a fit that stops at the step
+  // budget, or with a subsample, learns a metric further from E's minimum than its CV folds may.
+  if (!rep.lmnn.loss_history.empty()) {
+    absl::StrAppend(&out, absl::StrFormat("- LMNN final fit: %d steps, %s; loss %.6g -> %.6g%s\n", rep.lmnn.iterations,
+                                          rep.lmnn.converged ? "converged" : "not converged (step budget spent)",
+                                          rep.lmnn.loss_history.front(), rep.lmnn.loss_history.back(),
+                                          rep.lmnn.subsampled ? " (estimates on impostor subsamples)" : ""));
+  }
   absl::StrAppend(&out, "- training options:");
   for (const auto& [k, v] : m.training_options) absl::StrAppend(&out, " ", k, "=", v);
   absl::StrAppend(&out, "\n\n## Object-grouped model selection (our addition, trainer step 5)\n\n");

@@ -932,6 +932,10 @@ absl::StatusOr<TrainResult> Train(const TrainingSet& data, const TrainOptions& o
   opt["lmnn_target_neighbours"] = absl::StrCat(options.lmnn.num_target_neighbours);
   opt["lmnn_mu"] = absl::StrCat(options.lmnn.mu);
   opt["lmnn_passes"] = absl::StrCat(options.lmnn.passes);
+  // Recorded only when changed, so that models trained before the option keep their bytes.
+  if (options.lmnn.max_iterations != LmnnOptions().max_iterations) {
+    opt["lmnn_max_iterations"] = absl::StrCat(options.lmnn.max_iterations);
+  }
   opt["lmnn_cross_group"] = cross_group ? "true" : "false";
   opt["kde_rule"] = options.kde.rule == BandwidthRule::kSilverman ? "silverman" : "scott";
   opt["kde_cross_validate"] = options.kde.cross_validate ? "true" : "false";

@@ -290,6 +290,14 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
     std::ifstream floor_card(dir + "/zoo_floor/handover/1/MODEL_CARD.md");
     const std::string floor_text((std::istreambuf_iterator<char>(floor_card)), std::istreambuf_iterator<char>());
     EXPECT_THAT(floor_text, HasSubstr("kde_input_floor=0.25"));
+    EXPECT_THAT(text, HasSubstr("- LMNN final fit: "));
+    // --lmnn-max-iterations reaches every descent; the card records the budget and the outcome.
+    const CommandResult budget = Graspctl(none, base + "--out " + dir + "/zoo_budget --lmnn-max-iterations 2");
+    ASSERT_EQ(budget.exit_code, 0) << budget.err << budget.out;
+    std::ifstream budget_card(dir + "/zoo_budget/handover/1/MODEL_CARD.md");
+    const std::string budget_text((std::istreambuf_iterator<char>(budget_card)), std::istreambuf_iterator<char>());
+    EXPECT_THAT(budget_text, HasSubstr("lmnn_max_iterations=2"));
+    EXPECT_THAT(budget_text, HasSubstr("- LMNN final fit: 2 steps, not converged (step budget spent)"));
     // A success label that is not 0/1 names the file, its line and the value; no model is written.
     std::ofstream bad(dir + "/gp_bad.csv");
     bad << header << "\n" << rows[0] << "\n";
@@ -508,6 +516,10 @@ TEST(GraspctlTrainTest, BadTablesNameTheRowAndColumn) {
       Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --kde-input-floor -0.5 --quiet");
   EXPECT_EQ(floor.exit_code, 2);
   EXPECT_THAT(floor.err, HasSubstr("--kde-input-floor must be finite and >= 0, got -0.5"));
+  const CommandResult budget =
+      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --lmnn-max-iterations 0 --quiet");
+  EXPECT_EQ(budget.exit_code, 2);
+  EXPECT_THAT(budget.err, HasSubstr("--lmnn-max-iterations must be >= 1, got 0"));
 }
 
 }  // namespace

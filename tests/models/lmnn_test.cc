@@ -144,6 +144,7 @@ TEST(LmnnTest, SubsampledFitReachesTheExactFitsLoss) {
   auto full = FitLmnnDiagonal(data.X, data.y, exact);
   ASSERT_TRUE(full.ok()) << full.status();
   ASSERT_GT(full->active_triplets, 0);
+  EXPECT_FALSE(full->subsampled);
   const double e_euclid = *LmnnLoss(data.X, data.y, Eigen::VectorXd::Ones(12));
   const double e_full = *LmnnLoss(data.X, data.y, full->diagonal);
   ASSERT_LT(e_full, 0.8 * e_euclid);
@@ -153,6 +154,7 @@ TEST(LmnnTest, SubsampledFitReachesTheExactFitsLoss) {
     options.seed = 5;
     auto sub = FitLmnnDiagonal(data.X, data.y, options);
     ASSERT_TRUE(sub.ok()) << sub.status();
+    EXPECT_TRUE(sub->subsampled) << max_pairs;
     const double e_sub = *LmnnLoss(data.X, data.y, sub->diagonal);
     EXPECT_LT(e_sub - e_full, 0.1 * (e_euclid - e_full))
         << "max pairs " << max_pairs << ": E " << e_sub << " (exact fit " << e_full << ", Euclidean " << e_euclid

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 
 #include "models/metric/knn_classifier.h"
 #include "models/task/model_card.h"
@@ -149,6 +150,33 @@ TEST(TrainerTest, KdeInputFloorBoundsTheStoredBandwidths) {
   EXPECT_NE(card.find(absl::StrCat("- KDE bandwidths (embedded units) over ", active, " active dimensions: smallest ")),
             std::string::npos)
       << card.substr(0, 600);
+}
+
+// The card says whether the final LMNN descent finished: with a budget of 3 steps it did not,
+// the budget is recorded, and the metric differs from the default fit's; the default budget is
+// not recorded (models trained before the option keep their bytes).
+TEST(TrainerTest, CardSaysWhetherTheLmnnFitConverged) {
+  const TrainingSet data = MakeTaskTrainingSet(120, 4);
+  auto full = Train(data, FastTrainOptions());
+  TrainOptions options = FastTrainOptions();
+  options.lmnn.max_iterations = 3;
+  auto short_fit = Train(data, options);
+  ASSERT_TRUE(full.ok() && short_fit.ok()) << short_fit.status();
+  EXPECT_EQ(short_fit->report.lmnn.iterations, 3);
+  EXPECT_FALSE(short_fit->report.lmnn.converged);
+  EXPECT_TRUE(full->report.lmnn.converged) << full->report.lmnn.iterations << " steps";
+  EXPECT_NE(full->model.metric_diagonal, short_fit->model.metric_diagonal);
+  EXPECT_EQ(short_fit->model.training_options.at("lmnn_max_iterations"), "3");
+  EXPECT_EQ(full->model.training_options.count("lmnn_max_iterations"), 0u);
+  const std::string short_card = ModelCardMarkdown(short_fit->model, short_fit->report, 5);
+  EXPECT_NE(short_card.find("- LMNN final fit: 3 steps, not converged (step budget spent); loss "), std::string::npos)
+      << short_card.substr(0, 800);
+  const std::string full_card = ModelCardMarkdown(full->model, full->report, 5);
+  EXPECT_NE(full_card.find(absl::StrCat("- LMNN final fit: ", full->report.lmnn.iterations, " steps, converged; loss ",
+                                        absl::StrFormat("%.6g -> %.6g\n", full->report.lmnn.loss_history.front(),
+                                                        full->report.lmnn.loss_history.back()))),
+            std::string::npos)
+      << full_card.substr(0, 800);
 }
 
 TEST(TrainerTest, ProgressIsMonotoneEndsAtOneAndDoesNotChangeTheModel) {
