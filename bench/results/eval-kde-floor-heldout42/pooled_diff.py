@@ -17,7 +17,7 @@ def pairs(path, tasks):
     report = json.load(open(path + '/report.json'))
     out = {}
     for cloud in report['clouds']:
-        for task, answers in cloud['tasks'].items():
+        for task, answers in cloud.get('tasks', {}).items():
             if tasks and task not in tasks:
                 continue
             top = answers.get(METHOD) or []
