@@ -113,15 +113,24 @@ TEST(LmnnTest, LossDecreasesAndSameSeedGivesIdenticalFit) {
   EXPECT_LT(a->loss_history.back(), a->loss_history.front());
 }
 
-// LmnnLoss is the exact E of the header: the hand value of the 4-point problem below at m = 1
+// 4 points on a line, two classes, k = 1 target neighbour: x = {0, 1, 3, 4}, y = {0, 0, 1, 1}.
+struct FourPoints {
+  Eigen::MatrixXd X = (Eigen::MatrixXd(4, 1) << 0, 1, 3, 4).finished();
+  Eigen::VectorXi y = (Eigen::VectorXi(4) << 0, 0, 1, 1).finished();
+  LmnnOptions options = [] {
+    LmnnOptions o;
+    o.num_target_neighbours = 1;
+    return o;
+  }();
+};
+
+// LmnnLoss is the exact E of the header: the hand values of FourPoints at m = 1
 // (2) and at its minimiser m = 1/3 (pull 4 x 0.5 / 3 = 2/3, every hinge at 0), and a bad m rejected.
 TEST(LmnnTest, LossMatchesTheHandValues) {
-  Eigen::MatrixXd X(4, 1);
-  X << 0, 1, 3, 4;
-  Eigen::VectorXi y(4);
-  y << 0, 0, 1, 1;
-  LmnnOptions options;
-  options.num_target_neighbours = 1;
+  const FourPoints p;
+  const Eigen::MatrixXd& X = p.X;
+  const Eigen::VectorXi& y = p.y;
+  const LmnnOptions& options = p.options;
   EXPECT_DOUBLE_EQ(*LmnnLoss(X, y, Eigen::VectorXd::Constant(1, 1.0), options), 2.0);
   EXPECT_NEAR(*LmnnLoss(X, y, Eigen::VectorXd::Constant(1, 1.0 / 3.0), options), 2.0 / 3.0, 1e-12);
   // m = 0.1: pull 0.2; hinges 1 + 0.1 - 0.4 = 0.7 for (1,0,2) and (2,3,1), 1 + 0.1 - 0.9 = 0.2 for
@@ -168,12 +177,10 @@ TEST(LmnnTest, LossHistoryStartsAtTheEuclideanLossComputedByHand) {
   //   pull: (1-mu) * (1 + 1 + 1 + 1) = 2 (mu = 0.5)
   //   hinge for i=1, j=0, l=2: 1 + d(1,0) - d(1,2) = 1 + 1 - 4 = -2 -> inactive; all others
   //   are farther, so E(1) = 2.
-  Eigen::MatrixXd X(4, 1);
-  X << 0, 1, 3, 4;
-  Eigen::VectorXi y(4);
-  y << 0, 0, 1, 1;
-  LmnnOptions options;
-  options.num_target_neighbours = 1;
+  const FourPoints p;
+  const Eigen::MatrixXd& X = p.X;
+  const Eigen::VectorXi& y = p.y;
+  const LmnnOptions& options = p.options;
   auto fit = FitLmnnDiagonal(X, y, options);
   ASSERT_TRUE(fit.ok()) << fit.status();
   EXPECT_DOUBLE_EQ(fit->loss_history.front(), 2.0);
