@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <google/protobuf/util/json_util.h>
@@ -497,29 +498,21 @@ TEST(GraspctlTrainTest, BadTablesNameTheRowAndColumn) {
   const CommandResult one = Graspctl("127.0.0.1:1", "train --csv " + dir + "/one.csv --task t --out " + dir + "/zoo --quiet");
   EXPECT_EQ(one.exit_code, 2);
   EXPECT_FALSE(one.err.empty());
-  // --group names a column the table lacks: the message names it.
+  // A bad option on a good table: exit 2 and a message that names the option and the value.
   std::ofstream(dir + "/ok.csv") << "a,b,label\n1,2,0\n3,4,1\n5,6,0\n7,8,1\n";
-  const CommandResult group =
-      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --group objekt --quiet");
-  EXPECT_EQ(group.exit_code, 2);
-  EXPECT_THAT(group.err, HasSubstr("--group column 'objekt' is not a column of"));
-  // An unknown ranker form is named.
-  const CommandResult form =
-      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --ranker-form cubic --quiet");
-  EXPECT_EQ(form.exit_code, 2);
-  EXPECT_THAT(form.err, HasSubstr("--ranker-form must be linear, quadratic or select, got 'cubic'"));
-  const CommandResult clip =
-      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --ranker-clip 0 --quiet");
-  EXPECT_EQ(clip.exit_code, 2);
-  EXPECT_THAT(clip.err, HasSubstr("--ranker-l2 and --ranker-clip must be > 0, got 0.001 and 0"));
-  const CommandResult floor =
-      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --kde-input-floor -0.5 --quiet");
-  EXPECT_EQ(floor.exit_code, 2);
-  EXPECT_THAT(floor.err, HasSubstr("--kde-input-floor must be finite and >= 0, got -0.5"));
-  const CommandResult budget =
-      Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo --lmnn-max-iterations 0 --quiet");
-  EXPECT_EQ(budget.exit_code, 2);
-  EXPECT_THAT(budget.err, HasSubstr("--lmnn-max-iterations must be >= 1, got 0"));
+  const std::vector<std::pair<std::string, std::string>> bad_options = {
+      {"--group objekt", "--group column 'objekt' is not a column of"},
+      {"--ranker-form cubic", "--ranker-form must be linear, quadratic or select, got 'cubic'"},
+      {"--ranker-clip 0", "--ranker-l2 and --ranker-clip must be > 0, got 0.001 and 0"},
+      {"--kde-input-floor -0.5", "--kde-input-floor must be finite and >= 0, got -0.5"},
+      {"--lmnn-max-iterations 0", "--lmnn-max-iterations must be >= 1, got 0"},
+  };
+  for (const auto& [option, message] : bad_options) {
+    const CommandResult r =
+        Graspctl("127.0.0.1:1", "train --csv " + dir + "/ok.csv --task t --out " + dir + "/zoo " + option + " --quiet");
+    EXPECT_EQ(r.exit_code, 2) << option;
+    EXPECT_THAT(r.err, HasSubstr(message)) << option;
+  }
 }
 
 }  // namespace
