@@ -11,7 +11,9 @@
 //       through graspd (the cost of shake-testing the answer's best grasps);
 //   BM_KeepDistinct/<cloud>/<candidates>          PlanGrasps' duplicate check alone (duplicates.h);
 //   BM_PlanGraspsDescribeAll/<cloud>/<dedup>      every collision-free candidate described (as for a
-//       task model), duplicate check off (0) or on (1).
+//       task model), duplicate check off (0) or on (1);
+//   BM_SafeApproachMeasures/<cloud>               the occluded share and approach clearance of
+//       every kept grasp alone (PlannedGrasp's safe-approach measures).
 // Clouds: 0 = tests/data/krylon.pcd, 1 = tests/data/table_mug.pcd (table plane removed),
 //         2 = a synthetic 20k-point cloud (seeded; a 6 cm x 12 cm cylinder on a 30 cm square
 //             table patch, both sampled uniformly by area, 20,000 points),
@@ -35,6 +37,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "client/cloud_convert.h"
+#include "grasp/collision/collision_checker.h"
 #include "grasp/io/cloud_io.h"
 #include "grasp/pipeline.h"
 #include "grasp/v1/grasp_planner.grpc.pb.h"
@@ -233,6 +236,40 @@ BENCHMARK(BM_KeepDistinct)
     ->ArgNames({"cloud", "candidates"})
     ->ArgsProduct({{0, 1, 2, 3}, {500, 2000}})
     ->Unit(benchmark::kMicrosecond);
+
+// The safe-approach measures PlanGrasps adds to every kept grasp (PlannedGrasp::occluded_fraction
+// and approach_clearance_m, for graspd's safe_approach_first) alone, over the kept grasps
+// of a describe-all plan (as BM_PlanGraspsDescribeAll, duplicate check on), on one thread.
+// Counters: grasps = kept grasps measured, us_per_grasp.
+void BM_SafeApproachMeasures(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  grasp::PlanOptions options = BenchOptions(which, 500, 1);
+  options.table_from_removed_plane = true;
+  options.max_grasps = 0;
+  options.compute_features = options.compute_metrics = false;
+  auto plan = grasp::PlanGrasps(Cloud(which), grasp::Scene{}, grasp::GripperSpec{}, options);
+  if (!plan.ok()) {
+    state.SkipWithError(plan.status().ToString().c_str());
+    return;
+  }
+  grasp::Scene scene;
+  scene.table = plan->preprocess.table_plane;
+  const grasp::CollisionChecker checker(*plan->prepared, scene, grasp::GripperSpec{}, options.collision);
+  double sum = 0.0, seconds = 0.0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    for (const grasp::PlannedGrasp& g : plan->grasps) {
+      sum += checker.OccludedFraction(g.grasp) + checker.ApproachClearance(g.grasp, grasp::kApproachClearanceCapM);
+    }
+    benchmark::DoNotOptimize(sum);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  const double n = static_cast<double>(plan->grasps.size());
+  state.counters["grasps"] = n;
+  state.counters["us_per_grasp"] = n > 0 ? 1e6 * seconds / (n * static_cast<double>(state.iterations())) : 0.0;
+  state.SetLabel(kCloudNames[which]);
+}
+BENCHMARK(BM_SafeApproachMeasures)->ArgNames({"cloud"})->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond);
 
 // What a task-aware request computes (graspd describes every collision-free candidate for the
 // task model: max_grasps 0, features and metrics), with the removed plane as the table, and

@@ -47,6 +47,19 @@ GripperBoxes MakeSweptGripperBoxes(const Grasp& grasp, const GripperSpec& spec, 
   return boxes;
 }
 
+GripperBoxes MakeApproachBoxes(const Grasp& grasp, const GripperSpec& spec, double open_clearance_m) {
+  GripperBoxes boxes = MakeSweptGripperBoxes(grasp, spec, open_clearance_m);
+  const Eigen::Matrix3d& R_CG = grasp.rotation;
+  const double w = grasp.width_m, t = spec.finger_thickness_m;
+  const double open = std::max(w, std::min(w + 2.0 * open_clearance_m, spec.max_width_m));
+  const double x_mid = 0.5 * open + 0.5 * t;
+  const Eigen::Vector3d finger_size(t, spec.finger_width_m, spec.finger_length_m + spec.pre_grasp_distance_m);
+  const Eigen::Vector3d z_shift_C = -R_CG.col(2) * (0.5 * spec.pre_grasp_distance_m);
+  boxes.left_finger = {grasp.position - R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
+  boxes.right_finger = {grasp.position + R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
+  return boxes;
+}
+
 std::array<Eigen::Vector3d, 8> BoxCorners(const OrientedBox& box) {
   std::array<Eigen::Vector3d, 8> corners;
   for (int k = 0; k < 8; ++k) {

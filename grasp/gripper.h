@@ -30,6 +30,13 @@ GripperBoxes MakeGripperBoxes(const Grasp& grasp, const GripperSpec& spec);
 /// MakeGripperBoxes; closing_region is the same.
 GripperBoxes MakeSweptGripperBoxes(const Grasp& grasp, const GripperSpec& spec, double open_clearance_m);
 
+/// The approach alone of MakeSweptGripperBoxes, without the fingers' closing sweep: the opened
+/// fingers travelling from the pre-grasp pose to the grasp, and the palm with them. In G:
+///   finger (per side): |x| in [o/2, o/2 + t],       z in [-L/2 - d, L/2]
+///   palm:              as in MakeSweptGripperBoxes
+/// Their distance to the object is the room the approach leaves for positioning error.
+GripperBoxes MakeApproachBoxes(const Grasp& grasp, const GripperSpec& spec, double open_clearance_m);
+
 /// The 8 corners of `box` in C (bit k of the index: + or - half size along axis k).
 std::array<Eigen::Vector3d, 8> BoxCorners(const OrientedBox& box);
 

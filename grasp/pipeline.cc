@@ -365,6 +365,21 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
     described.push_back(planned.grasp);
     result.grasps.push_back(std::move(planned));
   }
+  // How safe each kept grasp's approach is: the occluded share of its swept volume and the room
+  // its opened hand leaves (for orders that prefer safe approaches: server
+  // RequestDefaults::safe_approach_first).
+  t = Clock::now();
+  ParallelFor(
+      result.grasps.size(), options.synthesis.num_threads,
+      [&](std::size_t begin, std::size_t end, int) {
+        for (std::size_t k = begin; k < end; ++k) {
+          PlannedGrasp& g = result.grasps[k];
+          g.occluded_fraction = checker.OccludedFraction(g.grasp);
+          g.approach_clearance_m = checker.ApproachClearance(g.grasp, kApproachClearanceCapM);
+        }
+      },
+      /*min_per_thread=*/32);
+  result.timings.collision_ms += MsSince(t);
   if (absl::Status s = Describe(pc, cells, described, spec, options, stop, &result.features, &result.metrics,
                                 &result.timings);
       !s.ok()) {

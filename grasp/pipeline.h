@@ -70,7 +70,19 @@ struct PlannedGrasp {
   Grasp grasp;
   double geometric_score = 0.0;   ///< task-agnostic score (documented in pipeline.cc), higher is better
   int row = -1;                   ///< row in PlanResult::features / metrics
+  /// The largest share of the palm's or a finger's volume (the swept boxes with
+  /// CollisionOptions::check_approach) that lies in space hidden behind the observed surface
+  /// (CollisionChecker::OccludedFraction), in [0, collision.max_occluded_fraction] for a kept
+  /// grasp. 0 = the hand moves only through space the sensor saw empty.
+  double occluded_fraction = 0.0;
+  /// CollisionChecker::ApproachClearance, capped at kApproachClearanceCapM: how far the opened
+  /// palm and fingers pass from the cloud on their way in.
+  double approach_clearance_m = 0.0;
 };
+
+/// Cap of PlannedGrasp::approach_clearance_m: past 2 cm the approach's room no longer matters
+/// (GripperSim's pose noise is 2 mm + 2 mm).
+inline constexpr double kApproachClearanceCapM = 0.02;
 
 struct PlanResult {
   std::vector<PlannedGrasp> grasps;      ///< collision-free, sorted by geometric_score descending

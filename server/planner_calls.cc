@@ -174,6 +174,25 @@ void OrderAccepted(grasp::v1::GraspOrder how, const std::vector<TaskScores>& sco
   }
 }
 
+// RequestDefaults::safe_approach_first: among the first `v.safe_approach_within` of `order` (0 =
+// all), the grasps with more safe-approach points first (one for an unoccluded swept volume, one
+// for enough room to the opened hand), equal points in their given order. Grasps the GP scored
+// stay ahead of those it did not (gp_max_scored), as in every order.
+void SafeApproachFirst(const std::vector<grasp::PlannedGrasp>& grasps, const std::vector<TaskScores>& scores,
+                       const ValidatedScoreRequest& v, std::vector<std::size_t>* order) {
+  if (!v.safe_approach_first) return;
+  auto points = [&](std::size_t i) {
+    const grasp::PlannedGrasp& g = grasps[i];
+    return (scores[i].p_success ? 4 : 0) + (v.safe_approach_unoccluded && g.occluded_fraction <= 0.0 ? 1 : 0) +
+           (v.safe_approach_clearance_m > 0.0 && g.approach_clearance_m >= v.safe_approach_clearance_m ? 1 : 0);
+  };
+  const std::size_t n = v.safe_approach_within > 0
+                            ? std::min(order->size(), static_cast<std::size_t>(v.safe_approach_within))
+                            : order->size();
+  std::stable_sort(order->begin(), order->begin() + static_cast<std::ptrdiff_t>(n),
+                   [&](std::size_t a, std::size_t b) { return points(a) > points(b); });
+}
+
 // Fills grasps[i].explanation from the model's explanation of feature row rows[i].
 absl::Status Explain(const TaskModel& model, const Eigen::MatrixXd& features, const std::vector<int>& rows,
                      int top_features, google::protobuf::RepeatedPtrField<grasp::v1::Grasp>* grasps) {
@@ -271,6 +290,7 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
       }
     }
     OrderAccepted(request.order(), task_scores, model->info().rank_kde_weight, &order);
+    SafeApproachFirst(plan->grasps, task_scores, v, &order);
     response->mutable_timings()->set_task_scoring_ms(MsSince(scoring_start));
   } else {
     order.resize(plan->grasps.size());
@@ -292,6 +312,8 @@ absl::Status RunScoreGrasps(const grasp::v1::ScoreGraspsRequest& request, const 
     const TaskScores* ts = model != nullptr ? &task_scores[i] : nullptr;
     if (ts != nullptr) returned_scores.push_back(ts);
     ScoresToProto(planned.geometric_score, ts, g->mutable_scores());
+    g->mutable_scores()->set_occluded_fraction(planned.occluded_fraction);
+    g->mutable_scores()->set_approach_clearance_m(planned.approach_clearance_m);
     if (validated[i]) g->mutable_scores()->set_validated_success_rate(*validated[i]);
     if (request.return_features()) CopyRow(plan->features, planned.row, g->mutable_features());
     if (request.return_metrics()) CopyRow(plan->metrics, planned.row, g->mutable_metrics());

@@ -84,7 +84,8 @@ absl::Status Apply(const json& root, ServerOptions* o) {
   if (auto it = root.find("defaults"); it != root.end()) {
     if (absl::Status s = CheckKeys(*it, "defaults",
                                    {"num_candidates", "max_grasps", "voxel_size_m", "min_collision_free",
-                                    "max_synthesis_rounds", "plane_weak_quantile"});
+                                    "max_synthesis_rounds", "plane_weak_quantile", "safe_approach_first",
+                                    "safe_approach_within", "safe_approach_unoccluded", "safe_approach_clearance_m"});
         !s.ok()) {
       return s;
     }
@@ -94,6 +95,10 @@ absl::Status Apply(const json& root, ServerOptions* o) {
     Read(*it, "max_grasps", &o->defaults.max_grasps);
     Read(*it, "voxel_size_m", &o->defaults.voxel_size_m);
     Read(*it, "plane_weak_quantile", &o->defaults.plane_weak_quantile);
+    Read(*it, "safe_approach_first", &o->defaults.safe_approach_first);
+    Read(*it, "safe_approach_within", &o->defaults.safe_approach_within);
+    Read(*it, "safe_approach_unoccluded", &o->defaults.safe_approach_unoccluded);
+    Read(*it, "safe_approach_clearance_m", &o->defaults.safe_approach_clearance_m);
   }
   if (auto it = root.find("log"); it != root.end()) {
     if (absl::Status s = CheckKeys(*it, "log", {"format", "level"}); !s.ok()) return s;

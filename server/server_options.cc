@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "grasp/cloud/table_band.h"
 #include "grasp/gripper.h"
+#include "grasp/pipeline.h"
 
 namespace graspd::server {
 
@@ -55,6 +56,16 @@ absl::Status ServerOptions::Validate() const {
   if (defaults.min_collision_free < 0 || defaults.max_synthesis_rounds < 1 || defaults.max_synthesis_rounds > 64) {
     return absl::InvalidArgumentError(absl::StrCat("defaults.min_collision_free must be >= 0 and max_synthesis_rounds in [1, 64], got ",
                                                    defaults.min_collision_free, " and ", defaults.max_synthesis_rounds));
+  }
+  if (defaults.safe_approach_within < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "defaults.safe_approach_within must be >= 0 (0 = the whole order), got ", defaults.safe_approach_within));
+  }
+  if (!std::isfinite(defaults.safe_approach_clearance_m) || defaults.safe_approach_clearance_m < 0 ||
+      defaults.safe_approach_clearance_m > grasp::kApproachClearanceCapM) {
+    return absl::InvalidArgumentError(absl::StrCat("defaults.safe_approach_clearance_m must be in [0, ",
+                                                   grasp::kApproachClearanceCapM, "] m, got ",
+                                                   defaults.safe_approach_clearance_m));
   }
   if (defaults.num_candidates < 1 || defaults.num_candidates > limits.max_candidates) {
     return absl::InvalidArgumentError(absl::StrCat("defaults.num_candidates must be in [1, limits.max_candidates=",

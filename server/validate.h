@@ -55,6 +55,10 @@ struct ValidatedScoreRequest {
   int max_grasps = 0;                       ///< grasps to return (>= 1)
   int explain_features = 0;                 ///< > 0: explain each returned grasp (needs a model)
   AnswerValidationOptions validation;       ///< top_k 0 = not asked for
+  bool safe_approach_first = false;         ///< RequestDefaults::safe_approach_*
+  int safe_approach_within = 0;
+  bool safe_approach_unoccluded = true;
+  double safe_approach_clearance_m = 0.0;
 };
 
 absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::ScoreGraspsRequest& request,

@@ -210,4 +210,26 @@ double CollisionChecker::OccludedFraction(const Grasp& grasp) const {
   return worst;
 }
 
+double CollisionChecker::ApproachClearance(const Grasp& grasp, double cap_m) const {
+  if (!impl_->cloud->tree || !(cap_m > 0.0)) return std::max(0.0, cap_m);
+  const GripperBoxes boxes = MakeApproachBoxes(grasp, impl_->spec, impl_->options.open_clearance_m);
+  thread_local std::vector<std::uint32_t> near;
+  double clearance = cap_m;
+  for (const OrientedBox* part : {&boxes.palm, &boxes.left_finger, &boxes.right_finger}) {
+    // Candidates: point centres within the box grown by (clearance + radius); exact distance from
+    // the centre to the box is |max(|p_B| - half, 0)|.
+    const double reach = clearance + impl_->point_radius;
+    const Eigen::Vector3f grown = (0.5 * part->size.array() + reach).matrix().cast<float>();
+    impl_->cloud->tree->InOrientedBox(part->center.cast<float>(), part->rotation.cast<float>(), grown, &near);
+    const Eigen::Vector3d half = 0.5 * part->size;
+    for (std::uint32_t i : near) {
+      const Eigen::Vector3d p_B = part->rotation.transpose() * (impl_->cloud->cloud.points[i].cast<double>() - part->center);
+      const double outside = (p_B.cwiseAbs() - half).cwiseMax(0.0).norm();
+      clearance = std::min(clearance, std::max(0.0, outside - impl_->point_radius));
+    }
+    if (clearance == 0.0) break;
+  }
+  return clearance;
+}
+
 }  // namespace grasp

@@ -66,6 +66,13 @@ class CollisionChecker {
   /// The largest occluded share of the palm's and the fingers' volumes (the boxes Check tests),
   /// whether or not options().occluded_as_obstacle; 0 when the map is empty.
   double OccludedFraction(const Grasp& grasp) const;
+  /// The room the approach leaves: the smallest distance from a point sphere of the cloud to the
+  /// opened palm and fingers on their way in (MakeApproachBoxes with options().open_clearance_m),
+  /// capped at `cap_m` (also the answer when no point is that close; 0 when one touches). Robot
+  /// and object pose errors larger than this make the fingers meet the object on the approach:
+  /// GripperSim's 2 mm + 2 mm pose noise collides in ~35 % of the trials of grasps with less than
+  /// 6 mm, and in < 1 % from 10 mm (bench/README "Approach clearance").
+  double ApproachClearance(const Grasp& grasp, double cap_m) const;
   const CollisionOptions& options() const;
 
  private:

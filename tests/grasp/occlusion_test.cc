@@ -240,7 +240,18 @@ TEST(OcclusionPlanTest, RealMugKeepsASubsetWithNoGraspFromBehind) {
   absl::StatusOr<std::unique_ptr<PreparedCloud>> prepared = Preprocess(*cloud, on.preprocess);
   ASSERT_TRUE(prepared.ok());
   const CollisionChecker checker(**prepared, Scene{}, spec, on.collision);
-  for (const PlannedGrasp& g : with->grasps) EXPECT_LE(checker.OccludedFraction(g.grasp), on.collision.max_occluded_fraction);
+  // Each kept grasp carries its occluded share (PlannedGrasp::occluded_fraction) and approach
+  // clearance; on this view
+  // some approaches pass through hidden space under the rule's bound and some through none.
+  int seen = 0, partly_hidden = 0;
+  for (const PlannedGrasp& g : with->grasps) {
+    EXPECT_LE(checker.OccludedFraction(g.grasp), on.collision.max_occluded_fraction);
+    EXPECT_EQ(g.occluded_fraction, checker.OccludedFraction(g.grasp)) << "grasp " << g.grasp.id;
+    EXPECT_EQ(g.approach_clearance_m, checker.ApproachClearance(g.grasp, kApproachClearanceCapM)) << "grasp " << g.grasp.id;
+    ++(g.occluded_fraction == 0.0 ? seen : partly_hidden);
+  }
+  EXPECT_GT(seen, 0);
+  EXPECT_GT(partly_hidden, 0);
 }
 
 // krylon.pcd is segmented and centred on the origin, with no VIEWPOINT: the default viewpoint

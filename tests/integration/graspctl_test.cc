@@ -380,7 +380,10 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
   EXPECT_LE(kde_weight, 1.0);
   EXPECT_EQ(tasks[0].metadata.at("rank_kde_weight"), absl::StrCat(kde_weight));
   EXPECT_EQ(tasks[0].training_metrics.at("rank_kde_weight"), kde_weight);
-  TestServer t = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*repository)));
+  // The orders as the model defines them: without graspd's safe-approach re-sort.
+  server::ServerOptions model_order = TestOptions();
+  model_order.defaults.safe_approach_first = false;
+  TestServer t = TestServer::Start(model_order, std::shared_ptr<const server::ModelRegistry>(std::move(*repository)));
   grasp::v1::ScoreGraspsRequest request;
   absl::StatusOr<grasp::PointCloud> cloud = grasp::ReadCloudFile(dir + "/ds/clouds/o0_v0.pcd");
   ASSERT_TRUE(cloud.ok()) << cloud.status();
@@ -466,7 +469,7 @@ TEST(GraspctlTrainTest, GenDataTrainPredictAndServe) {
     ASSERT_TRUE(server::SaveTaskModel(*model, zoo + "/handover/1/model.pb").ok());
     auto moved = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(zoo));
     ASSERT_TRUE(moved.ok()) << moved.status();
-    TestServer tw = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*moved)));
+    TestServer tw = TestServer::Start(model_order, std::shared_ptr<const server::ModelRegistry>(std::move(*moved)));
     request.set_order(grasp::v1::GRASP_ORDER_COMBINED_RANK);
     grasp::v1::ScoreGraspsResponse at_w;
     auto context_w = Context();

@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <set>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -236,7 +238,8 @@ TEST(ShippedModelsTest, MetricsOnlyForScoredGraspsGiveTheSameAnswer) {
 }
 
 // gp_max_scored (graspd --gp-max-scored): the GP scores only the N best accepted grasps by KDE,
-// they come first in every order, and their scores equal those of the unlimited server.
+// they come first in every order, and their scores equal those of the unlimited server. (The
+// model's own order: safe_approach_first off.)
 TEST(ShippedModelsTest, GpMaxScoredScoresOnlyTheBestKdeRankedGrasps) {
   const std::string zoo = std::string(GRASPD_SOURCE_DIR) + "/models/zoo";
   auto limited_repo = server::ModelRepository::Open([&] {
@@ -247,8 +250,10 @@ TEST(ShippedModelsTest, GpMaxScoredScoresOnlyTheBestKdeRankedGrasps) {
   auto full_repo = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(zoo));
   ASSERT_TRUE(limited_repo.ok()) << limited_repo.status();
   ASSERT_TRUE(full_repo.ok()) << full_repo.status();
-  TestServer limited = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*limited_repo)));
-  TestServer full = TestServer::Start(TestOptions(), std::shared_ptr<const server::ModelRegistry>(std::move(*full_repo)));
+  server::ServerOptions options = TestOptions();
+  options.defaults.safe_approach_first = false;
+  TestServer limited = TestServer::Start(options, std::shared_ptr<const server::ModelRegistry>(std::move(*limited_repo)));
+  TestServer full = TestServer::Start(options, std::shared_ptr<const server::ModelRegistry>(std::move(*full_repo)));
   int checked = 0, tasks_checked = 0;
   for (const std::string task : {"pouring", "handover", "tool_use", "lift_up", "cap"}) {
     for (const auto order : {grasp::v1::GRASP_ORDER_KDE, grasp::v1::GRASP_ORDER_COMBINED}) {
@@ -291,6 +296,70 @@ TEST(ShippedModelsTest, GpMaxScoredScoresOnlyTheBestKdeRankedGrasps) {
   }
   EXPECT_GE(tasks_checked, 4);  // at least two tasks x two orders
   EXPECT_EQ(checked, 3 * tasks_checked);
+}
+
+// RequestDefaults::safe_approach_first with safe_approach_within N: among the first N of a task
+// model's order, the grasps with more safe-approach points (unoccluded swept volume; at least
+// safe_approach_clearance_m of room to the opened hand) come first, equal points keeping the
+// model's order; beyond N the order is the model's. Every returned grasp says both values.
+TEST(ShippedModelsTest, SafeApproachFirstReordersOnlyTheFirstN) {
+  const std::string zoo = std::string(GRASPD_SOURCE_DIR) + "/models/zoo";
+  auto plain_repo = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(zoo));
+  auto tiered_repo = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(zoo));
+  ASSERT_TRUE(plain_repo.ok()) << plain_repo.status();
+  ASSERT_TRUE(tiered_repo.ok()) << tiered_repo.status();
+  constexpr int kWithin = 8;
+  constexpr double kClearance = 0.01;
+  server::ServerOptions plain_options = TestOptions(), tiered_options = TestOptions();
+  plain_options.defaults.safe_approach_first = false;
+  tiered_options.defaults.safe_approach_first = true;
+  tiered_options.defaults.safe_approach_within = kWithin;
+  tiered_options.defaults.safe_approach_clearance_m = kClearance;
+  TestServer plain = TestServer::Start(plain_options, std::shared_ptr<const server::ModelRegistry>(std::move(*plain_repo)));
+  TestServer tiered = TestServer::Start(tiered_options, std::shared_ptr<const server::ModelRegistry>(std::move(*tiered_repo)));
+  int reordered = 0, compared = 0, tight = 0, roomy = 0;
+  for (const std::string cloud : {"table_mug.pcd", "krylon.pcd"}) {
+    for (const std::string task : {"pouring", "handover", "tool_use", "lift_up", "cap"}) {
+      grasp::v1::ScoreGraspsRequest request;
+      *request.mutable_cloud() = PackedCloud(LoadCoreCloud(cloud));
+      request.set_task(task);
+      request.set_max_grasps(1000);  // every accepted grasp
+      request.set_seed(3);
+      request.mutable_preprocessing()->set_remove_table_plane(true);
+      grasp::v1::ScoreGraspsResponse a, b;
+      auto c1 = Context();
+      ASSERT_TRUE(plain.planner->ScoreGrasps(c1.get(), request, &a).ok()) << cloud << " " << task;
+      auto c2 = Context();
+      ASSERT_TRUE(tiered.planner->ScoreGrasps(c2.get(), request, &b).ok()) << cloud << " " << task;
+      ASSERT_EQ(a.grasps_size(), b.grasps_size()) << cloud << " " << task;
+      // The expected order: the plain one with its first kWithin stably sorted by points.
+      std::vector<std::uint32_t> by_points[3], rest;
+      for (int i = 0; i < a.grasps_size(); ++i) {
+        const grasp::v1::GraspScores& s = a.grasps(i).scores();
+        ASSERT_TRUE(s.has_occluded_fraction() && s.has_approach_clearance_m());
+        EXPECT_GE(s.occluded_fraction(), 0.0);
+        EXPECT_LE(s.occluded_fraction(), 0.05 + 1e-12);  // the rejection rule's bound
+        EXPECT_GE(s.approach_clearance_m(), 0.0);
+        EXPECT_LE(s.approach_clearance_m(), 0.02);  // the cap
+        ++(s.approach_clearance_m() < kClearance ? tight : roomy);
+        const int points = (s.occluded_fraction() == 0.0 ? 1 : 0) + (s.approach_clearance_m() >= kClearance ? 1 : 0);
+        (i >= kWithin ? rest : by_points[points]).push_back(a.grasps(i).id());
+      }
+      std::vector<std::uint32_t> expected;
+      for (int p = 2; p >= 0; --p) expected.insert(expected.end(), by_points[p].begin(), by_points[p].end());
+      expected.insert(expected.end(), rest.begin(), rest.end());
+      std::vector<std::uint32_t> got, before;
+      for (const auto& g : b.grasps()) got.push_back(g.id());
+      for (const auto& g : a.grasps()) before.push_back(g.id());
+      EXPECT_EQ(got, expected) << cloud << " " << task;
+      ++compared;
+      if (got != before) ++reordered;
+    }
+  }
+  EXPECT_EQ(compared, 10);
+  EXPECT_GE(reordered, 1);  // at least one answer had a less safe grasp ahead of a safer one
+  EXPECT_GT(tight, 0);
+  EXPECT_GT(roomy, 0);
 }
 
 // Per-grasp explanations (issue 5): ScoreGrasps and EvaluateGrasps with explain_features name

@@ -16,7 +16,9 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
     "max_receive_message_bytes": 33554432, "drain_timeout_s": 4.5, "enable_reflection": false,
     "limits": {"max_points": 10, "max_candidates": 20, "max_grasps": 5},
     "defaults": {"num_candidates": 15, "max_grasps": 4, "voxel_size_m": 0.01, "min_collision_free": 7,
-                 "max_synthesis_rounds": 2, "plane_weak_quantile": 0.001},
+                 "max_synthesis_rounds": 2, "plane_weak_quantile": 0.001,
+                 "safe_approach_first": false, "safe_approach_within": 5, "safe_approach_unoccluded": false,
+                 "safe_approach_clearance_m": 0.008},
     "log": {"format": "json", "level": "debug"},
     "default_gripper": "big",
     "grippers": [{"name": "big", "max_width_m": 0.2}, {"name": "parallel_jaw_85", "finger_length_m": 0.05}]
@@ -41,6 +43,10 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
   EXPECT_EQ(o.defaults.min_collision_free, 7);
   EXPECT_EQ(o.defaults.max_synthesis_rounds, 2);
   EXPECT_DOUBLE_EQ(o.defaults.plane_weak_quantile, 0.001);
+  EXPECT_FALSE(o.defaults.safe_approach_first);
+  EXPECT_EQ(o.defaults.safe_approach_within, 5);
+  EXPECT_FALSE(o.defaults.safe_approach_unoccluded);
+  EXPECT_DOUBLE_EQ(o.defaults.safe_approach_clearance_m, 0.008);
   EXPECT_EQ(o.log_format, "json");
   EXPECT_EQ(o.log_level, "debug");
   ASSERT_EQ(o.grippers.size(), 2u);  // the built-in one was replaced, "big" added
@@ -86,6 +92,10 @@ TEST(ServerOptionsTest, ValidateNamesTheOffendingField) {
   EXPECT_THAT(message([](ServerOptions* o) { o->defaults.max_synthesis_rounds = 0; }),
               HasSubstr("max_synthesis_rounds in [1, 64], got 20 and 0"));
   EXPECT_THAT(message([](ServerOptions* o) { o->defaults.min_collision_free = -3; }), HasSubstr("got -3 and 4"));
+  EXPECT_THAT(message([](ServerOptions* o) { o->defaults.safe_approach_within = -2; }),
+              HasSubstr("defaults.safe_approach_within must be >= 0 (0 = the whole order), got -2"));
+  EXPECT_THAT(message([](ServerOptions* o) { o->defaults.safe_approach_clearance_m = 0.05; }),
+              HasSubstr("defaults.safe_approach_clearance_m must be in [0, 0.02] m, got 0.05"));
   EXPECT_THAT(message([](ServerOptions* o) { o->default_gripper = "nope"; }), HasSubstr("default_gripper 'nope'"));
   EXPECT_THAT(message([](ServerOptions* o) { o->grippers.push_back(o->grippers[0]); }), HasSubstr("appears twice"));
   EXPECT_THAT(message([](ServerOptions* o) { o->grippers[0].max_width_m = -1; }),
