@@ -398,6 +398,8 @@ Json GraspRecord(const grasp::v1::Grasp& g, int rank, const grasp::v1::GraspShak
   }
   // Largest share of the palm's / a finger's swept volume hidden behind the seen surface.
   if (occlusion != nullptr) j["occluded_fraction"] = occlusion->OccludedFraction(server::GraspFromProto(g));
+  // The room the opened hand leaves on the approach, as graspd measured it.
+  if (g.scores().has_approach_clearance_m()) j["approach_clearance_m"] = g.scores().approach_clearance_m();
   // Where the pads close on the prepared cloud (grasp::AnalyzeGrip): mean |n.b| of the weaker
   // pad's contact normals and how far past the fingertip edge its deepest contact lies.
   if (prepared != nullptr && spec != nullptr) {

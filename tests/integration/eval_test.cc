@@ -204,6 +204,8 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
           EXPECT_LE(g["closing_dot_view"].get<double>(), 1.0 + 1e-9);
           EXPECT_GE(g["occluded_fraction"].get<double>(), 0.0);
           EXPECT_LE(g["occluded_fraction"].get<double>(), 1.0);
+          EXPECT_GE(g["approach_clearance_m"].get<double>(), 0.0);
+          EXPECT_LE(g["approach_clearance_m"].get<double>(), 0.02);
           // Distinct grasps per method over the clouds (r["outcomes"] counts each once).
           distinct[m][{cloud["cloud"].get<std::string>(), g["id"].get<int>()}] = g["outcomes"];
         }
