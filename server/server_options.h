@@ -39,14 +39,15 @@ struct RequestDefaults {
   std::int32_t max_synthesis_rounds = 4;
   /// safe_approach_first: a task model's order is re-sorted so that grasps with the safer
   /// approach come first, each group in the model's order, among its first
-  /// `safe_approach_within` accepted grasps (0 = the whole order). A grasp's approach scores a
+  /// `safe_approach_within` accepted grasps (0 = the whole order; 5 measured best: re-sorting
+  /// the whole order reaches grasps the task model ranks far down). A grasp's approach scores a
   /// point for passing only through space the sensor saw (safe_approach_unoccluded:
   /// grasp::PlannedGrasp::occluded_fraction == 0) and one for leaving at least
   /// safe_approach_clearance_m of room to the opened hand (PlannedGrasp::approach_clearance_m;
   /// 0 = not scored). Both predict the collisions on the approach that the rejection rules let
   /// through (bench/README "Safe approaches first"). Task-agnostic answers keep the geometric order.
   bool safe_approach_first = true;
-  std::int32_t safe_approach_within = 0;
+  std::int32_t safe_approach_within = 5;
   bool safe_approach_unoccluded = true;
   double safe_approach_clearance_m = 0.01;
 };

@@ -17,7 +17,7 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
     "limits": {"max_points": 10, "max_candidates": 20, "max_grasps": 5},
     "defaults": {"num_candidates": 15, "max_grasps": 4, "voxel_size_m": 0.01, "min_collision_free": 7,
                  "max_synthesis_rounds": 2, "plane_weak_quantile": 0.001,
-                 "safe_approach_first": false, "safe_approach_within": 5, "safe_approach_unoccluded": false,
+                 "safe_approach_first": false, "safe_approach_within": 7, "safe_approach_unoccluded": false,
                  "safe_approach_clearance_m": 0.008},
     "log": {"format": "json", "level": "debug"},
     "default_gripper": "big",
@@ -44,7 +44,7 @@ TEST(ServerConfigTest, AppliesEveryKeyOnTopOfTheDefaults) {
   EXPECT_EQ(o.defaults.max_synthesis_rounds, 2);
   EXPECT_DOUBLE_EQ(o.defaults.plane_weak_quantile, 0.001);
   EXPECT_FALSE(o.defaults.safe_approach_first);
-  EXPECT_EQ(o.defaults.safe_approach_within, 5);
+  EXPECT_EQ(o.defaults.safe_approach_within, 7);
   EXPECT_FALSE(o.defaults.safe_approach_unoccluded);
   EXPECT_DOUBLE_EQ(o.defaults.safe_approach_clearance_m, 0.008);
   EXPECT_EQ(o.log_format, "json");

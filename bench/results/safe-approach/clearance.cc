@@ -3,6 +3,9 @@
 //   clearance REPORT_DIR/report.json > REPORT_DIR/clearance.csv
 // Build (from the repository root, after the release build):
 //   see README.md in this directory.
+// Columns (metres, to the nearest prepared point centre): palm, left, right = the swept palm and
+// fingers of MakeSweptGripperBoxes (closing sweep included); fpalm = the swept palm again;
+// fleft, fright = the opened fingers on the approach only (what clearance_tiers.py reads).
 #include <cmath>
 #include <fstream>
 #include <iostream>

@@ -2,8 +2,9 @@
 """Approach clearance of the answers in graspctl eval reports, against their shake-test outcomes,
 and what re-sorting each answer's top K by safe-approach points would have given (offline).
 
-Each REPORT_DIR needs clearance.csv next to report.json (written by the clearance tool:
-`clearance REPORT_DIR/report.json > REPORT_DIR/clearance.csv`). Finger clearance = the opened
+Each REPORT_DIR needs its clearance CSV, written by the clearance tool (`clearance
+REPORT_DIR/report.json > CSV`): REPORT_DIR/clearance.csv, or clearance/<name of REPORT_DIR>.csv
+beside this script (those of ship11-14 in ../lmnn-subsample-fix are there). Finger clearance = the opened
 fingers on the approach (GripperSim's protocol), palm = the swept palm, both to the prepared cloud.
 
 Usage: clearance_tiers.py REPORT_DIR...
@@ -11,12 +12,16 @@ Usage: clearance_tiers.py REPORT_DIR...
 import collections
 import csv
 import json
+import os
 import sys
 
 METHOD = 'task:combined-rank'
 pairs = []
 for d in sys.argv[1:]:
-    clr = {(x['cloud'], x['task'], x['method'], int(x['rank'])): x for x in csv.DictReader(open(d + '/clearance.csv'))}
+    path = d + '/clearance.csv'
+    if not os.path.exists(path):
+        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'clearance', os.path.basename(d.rstrip('/')) + '.csv')
+    clr = {(x['cloud'], x['task'], x['method'], int(x['rank'])): x for x in csv.DictReader(open(path))}
     for c in json.load(open(d + '/report.json'))['clouds']:
         for t, v in c.get('tasks', {}).items():
             gs = v.get(METHOD)

@@ -1,3 +1,9 @@
+#!/usr/bin/env python3
+"""The occluded share of the answers in graspctl eval reports against their shake-test outcomes, and
+what re-sorting each answer's top K by it would have given (offline; the first look, 2026-12-24).
+
+Usage: occluded_tiers.py REPORT_DIR...
+"""
 import json,sys
 pairs=[]
 for d in sys.argv[1:]:
