@@ -62,18 +62,21 @@ void PrintTimings(const grasp::v1::StageTimings& t, std::ostream& out) {
 }
 
 void PrintGraspHeader(std::ostream& out, const char* first) {
-  out << absl::StrFormat("%-6s %6s %6s %8s  %-30s %-24s %6s %8s %6s %6s %6s\n", first, "id", "geom", "width_m",
-                         "position_m (x, y, z)", "approach (x, y, z)", "knn", "kde", "p_succ", "rank", "held");
+  out << absl::StrFormat("%-6s %6s %6s %8s  %-30s %-24s %6s %8s %6s %6s %6s %7s %6s\n", first, "id", "geom", "width_m",
+                         "position_m (x, y, z)", "approach (x, y, z)", "knn", "kde", "p_succ", "rank", "occl", "room_mm",
+                         "held");
 }
 
 void PrintGraspRow(const std::string& first, const grasp::v1::Grasp& g, std::ostream& out) {
   const grasp::v1::GraspScores& s = g.scores();
-  out << absl::StrFormat("%-6s %6d %6.3f %8.4f  %-30s %-24s %6s %8s %6s %6s %6s\n", first, g.id(), s.geometric_score(),
+  out << absl::StrFormat("%-6s %6d %6.3f %8.4f  %-30s %-24s %6s %8s %6s %6s %6s %7s %6s\n", first, g.id(), s.geometric_score(),
                          g.width_m(), Vec(g.position(), 4), Vec(g.approach(), 2),
                          Optional(s.has_knn_vote(), s.knn_vote(), "%.2f"),
                          Optional(s.has_kde_log_likelihood(), s.kde_log_likelihood(), "%.2f"),
                          Optional(s.has_p_success(), s.p_success(), "%.3f"),
                          Optional(s.has_success_rank(), s.success_rank(), "%.2f"),
+                         Optional(s.has_occluded_fraction(), s.occluded_fraction(), "%.3f"),
+                         Optional(s.has_approach_clearance_m(), 1e3 * s.approach_clearance_m(), "%.1f"),
                          Optional(s.has_validated_success_rate(), s.validated_success_rate(), "%.2f"));
 }
 

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "grasp/v1/gripper_sim.pb.h"
 #include "server/model_repository.h"
 #include "server/task_model_file.h"
@@ -100,6 +101,16 @@ TEST_F(GraspctlTest, ScoreTableShowsGraspsAndAbsentScores) {
   EXPECT_THAT(run.out, HasSubstr("absent scores: knn_vote, kde_log_likelihood, p_success, p_success_variance"));
   EXPECT_THAT(run.out, HasSubstr("voxel 0.0040 m"));
   EXPECT_THAT(run.out, HasSubstr("rank"));
+  // The safe-approach measures of each grasp: occluded share and room to the opened hand in mm,
+  // the values of the JSON answer to the same request.
+  EXPECT_THAT(run.out, HasSubstr("occl room_mm"));
+  const CommandResult json = Graspctl(Target(), "score --cloud " + DataPath("krylon.pcd") + " --top 3 --voxel 0.004 --seed 1 --json");
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  grasp::v1::ScoreGraspsResponse response;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json.out, &response).ok()) << json.out;
+  ASSERT_GT(response.grasps_size(), 0);
+  const grasp::v1::GraspScores& s = response.grasps(0).scores();
+  EXPECT_THAT(run.out, HasSubstr(absl::StrFormat("%6.3f %7.1f", s.occluded_fraction(), 1e3 * s.approach_clearance_m())));
 }
 
 TEST_F(GraspctlTest, ErrorsExitNonZeroWithTheStatus) {
