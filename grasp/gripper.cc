@@ -30,33 +30,44 @@ GripperBoxes MakeGripperBoxes(const Grasp& grasp, const GripperSpec& spec) {
   return boxes;
 }
 
+namespace {
+
+// GripperSim's opening on the approach: width + 2 open_clearance_m, at most max_width_m (never
+// below the width itself).
+double OpenedWidth(const Grasp& grasp, const GripperSpec& spec, double open_clearance_m) {
+  return std::max(grasp.width_m, std::min(grasp.width_m + 2.0 * open_clearance_m, spec.max_width_m));
+}
+
+// Both fingers as boxes spanning |x| in [x_inner, x_outer] and z in [-L/2 - d, L/2] of G (the
+// travel from the pre-grasp pose), and the palm extended by d along -z.
+void SweepFingersAndPalm(const Grasp& grasp, const GripperSpec& spec, double x_inner, double x_outer,
+                         GripperBoxes* boxes) {
+  const Eigen::Matrix3d& R_CG = grasp.rotation;
+  const double d = spec.pre_grasp_distance_m;
+  const double x_mid = 0.5 * (x_inner + x_outer);
+  const Eigen::Vector3d finger_size(x_outer - x_inner, spec.finger_width_m, spec.finger_length_m + d);
+  const Eigen::Vector3d z_shift_C = -R_CG.col(2) * (0.5 * d);
+  boxes->left_finger = {grasp.position - R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
+  boxes->right_finger = {grasp.position + R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
+  boxes->palm.center += z_shift_C;
+  boxes->palm.size.z() += d;
+}
+
+}  // namespace
+
 GripperBoxes MakeSweptGripperBoxes(const Grasp& grasp, const GripperSpec& spec, double open_clearance_m) {
   GripperBoxes boxes = MakeGripperBoxes(grasp, spec);
-  const Eigen::Matrix3d& R_CG = grasp.rotation;
-  const double w = grasp.width_m, t = spec.finger_thickness_m, L = spec.finger_length_m;
-  const double d = spec.pre_grasp_distance_m;
-  const double open = std::max(w, std::min(w + 2.0 * open_clearance_m, spec.max_width_m));
-  // Finger: x in [w/2, open/2 + t] (closing sweep + opened finger), z in [-L/2 - d, L/2].
-  const double x_mid = 0.5 * (0.5 * w + 0.5 * open + t), x_size = 0.5 * open + t - 0.5 * w;
-  const Eigen::Vector3d finger_size(x_size, spec.finger_width_m, L + d);
-  const Eigen::Vector3d z_shift_C = -R_CG.col(2) * (0.5 * d);
-  boxes.left_finger = {grasp.position - R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
-  boxes.right_finger = {grasp.position + R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
-  boxes.palm.center += z_shift_C;
-  boxes.palm.size.z() += d;
+  // Finger: x in [w/2, open/2 + t] (closing sweep + opened finger).
+  const double open = OpenedWidth(grasp, spec, open_clearance_m);
+  SweepFingersAndPalm(grasp, spec, 0.5 * grasp.width_m, 0.5 * open + spec.finger_thickness_m, &boxes);
   return boxes;
 }
 
 GripperBoxes MakeApproachBoxes(const Grasp& grasp, const GripperSpec& spec, double open_clearance_m) {
-  GripperBoxes boxes = MakeSweptGripperBoxes(grasp, spec, open_clearance_m);
-  const Eigen::Matrix3d& R_CG = grasp.rotation;
-  const double w = grasp.width_m, t = spec.finger_thickness_m;
-  const double open = std::max(w, std::min(w + 2.0 * open_clearance_m, spec.max_width_m));
-  const double x_mid = 0.5 * open + 0.5 * t;
-  const Eigen::Vector3d finger_size(t, spec.finger_width_m, spec.finger_length_m + spec.pre_grasp_distance_m);
-  const Eigen::Vector3d z_shift_C = -R_CG.col(2) * (0.5 * spec.pre_grasp_distance_m);
-  boxes.left_finger = {grasp.position - R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
-  boxes.right_finger = {grasp.position + R_CG.col(0) * x_mid + z_shift_C, R_CG, finger_size};
+  GripperBoxes boxes = MakeGripperBoxes(grasp, spec);
+  // Finger: x in [open/2, open/2 + t] (the opened finger alone).
+  const double open = OpenedWidth(grasp, spec, open_clearance_m);
+  SweepFingersAndPalm(grasp, spec, 0.5 * open, 0.5 * open + spec.finger_thickness_m, &boxes);
   return boxes;
 }
 
