@@ -432,6 +432,18 @@ void AddOutcomes(const Json& grasp, std::map<std::string, int>* counts) {
   for (const auto& [name, n] : grasp["outcomes"].items()) (*counts)[name] += n.get<int>();
 }
 
+// What the teacher and the pool's shake tests say of one (cloud, task) pair's collision-free
+// candidates; < 0 = not judged. `held`: candidates whose success rate (pool shake test) reaches
+// the threshold, whatever the task; `achievable`: of those, the ones the teacher judges to
+// satisfy the task. No order of the candidates gets a held (or held and satisfied) top 1 on a
+// pair without one, so the pairs with one are the ceiling of ranking; the rest is lost to the
+// candidates (synthesis, the gripper's reach).
+struct PairCandidates {
+  int satisfiable = -1;
+  int held = -1;
+  int achievable = -1;
+};
+
 // Aggregates of one (task, method) over clouds; an empty answer counts as a failure.
 // A pair is *satisfiable* when the teacher judges at least one of the cloud's collision-free
 // candidates to satisfy the task: no order of those candidates can satisfy the others, so an
@@ -440,6 +452,10 @@ struct Tally {
   int clouds = 0, answered = 0;
   int satisfiable = 0, top1_satisfied_satisfiable = 0, empty_satisfiable = 0, empty_unsatisfiable = 0;
   bool satisfiable_known = true;
+  // Ceiling (--pool-trials): pairs with a held candidate and their held top 1s; pairs with a held
+  // and satisfying candidate and their held-and-satisfied top 1s.
+  int held_possible = 0, top1_held_possible = 0, achievable = 0, top1_both_achievable = 0;
+  bool pool_known = true;
   double top1_success = 0, topk_success = 0;
   int top1_held = 0, top1_satisfied = 0, topk_satisfied_count = 0, topk_count = 0, top1_both = 0;
   double topk_satisfied_sum = 0;
@@ -449,13 +465,25 @@ struct Tally {
   // success rate, satisfied and held-and-satisfied (0 for an empty answer), and its object.
   std::vector<double> pair_success, pair_satisfied, pair_both;
   std::vector<int> pair_object;
-  /// `satisfiable_candidates`: the pair's teacher-positive collision-free candidates; < 0 = not judged.
-  void Add(const Json& grasps, double threshold, int object, int satisfiable_candidates) {
+  void Add(const Json& grasps, double threshold, int object, const PairCandidates& candidates) {
     ++clouds;
     pair_object.push_back(object);
     const bool any = !grasps.empty();
     const double first_rate = any ? grasps.front().value("success_rate", 0.0) : 0.0;
     const bool first_satisfied = any && grasps.front().value("satisfied", false);
+    const int satisfiable_candidates = candidates.satisfiable;
+    if (candidates.held < 0 || candidates.achievable < 0) {
+      pool_known = false;
+    } else {
+      if (candidates.held > 0) {
+        ++held_possible;
+        top1_held_possible += first_rate >= threshold;
+      }
+      if (candidates.achievable > 0) {
+        ++achievable;
+        top1_both_achievable += first_satisfied && first_rate >= threshold;
+      }
+    }
     if (satisfiable_candidates < 0) {
       satisfiable_known = false;
     } else if (satisfiable_candidates > 0) {
@@ -510,6 +538,14 @@ struct Tally {
       j["top1_satisfied_satisfiable"] = top1_satisfied_satisfiable / static_cast<double>(std::max(1, satisfiable));
       j["empty_satisfiable"] = empty_satisfiable;
       j["empty_unsatisfiable"] = empty_unsatisfiable;
+    }
+    if (judged && pool_known) {
+      const auto share = [](int k, int n) { return k / static_cast<double>(std::max(1, n)); };
+      j["held_possible"] = held_possible;
+      j["top1_held_held_possible"] = share(top1_held_possible, held_possible);
+      j["achievable"] = achievable;
+      j["ceiling_success_and_satisfied"] = share(achievable, clouds);
+      j["top1_both_achievable"] = share(top1_both_achievable, achievable);
     }
     return j;
   }
@@ -704,9 +740,9 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
     return kLocalError;
   }
   if (args.top < 1 || args.trials < 1 || args.validate_trials < 1 || args.validate_top < 0 || args.knn_splits < 0 ||
-      args.gp_splits < 0 || args.max_clouds < 0) {
-    err << "graspctl eval: --top, --trials and --validate-trials must be >= 1, splits, --validate-top and "
-           "--max-clouds >= 0\n";
+      args.gp_splits < 0 || args.max_clouds < 0 || args.pool_trials < 0) {
+    err << "graspctl eval: --top, --trials and --validate-trials must be >= 1, splits, --validate-top, "
+           "--max-clouds and --pool-trials >= 0\n";
     return kLocalError;
   }
   absl::StatusOr<EvalDataset> data = ReadEvalDataset(args.data_dir);
@@ -722,6 +758,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
                       {"methods", Methods(args)},
                       {"validate_top", args.validate_top > 0 ? args.validate_top : args.top},
                       {"validate_trials", args.validate_trials},
+                      {"pool_trials", args.pool_trials},
                       {"success_threshold", data->success_threshold}};
   if (args.plane_weak_quantile >= 0.0) report["config"]["plane_weak_quantile"] = args.plane_weak_quantile;
   // Held out by instance: no object seed of DIR may be among the training data's.
@@ -845,18 +882,50 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
       }
       Json record = {{"object", object.name}, {"class", object.object_class}, {"view", view.view},
                      {"cloud", view.cloud_path}, {"collision_free", answers.collision_free}};
-      // Teacher-positive collision-free candidates of this cloud, per task (one LabelAll each).
-      std::array<int, sim::kNumTasks> positives{};
+      // --pool-trials: every collision-free candidate's success rate (an answer's grasp keeps the
+      // rate of its `trials` shake test; the others are shake-tested here).
+      std::map<std::uint32_t, double> pool_rate;
+      if (args.pool_trials > 0) {
+        std::vector<grasp::v1::Grasp> rest;
+        for (const grasp::v1::Grasp& g : answers.pool) {
+          const auto s = shaken.find(g.id());
+          if (s != shaken.end()) {
+            pool_rate[g.id()] = s->second.success_rate();
+          } else {
+            rest.push_back(g);
+          }
+        }
+        std::vector<grasp::v1::GraspShakeResult> results;
+        const grpc::Status status = client.Shake(sim_object, rest, args.pool_trials, Mix(seed, 10, 0), &results);
+        if (!status.ok()) return RpcFailed("eval (ShakeTest, pool)", status, client.options(), err);
+        for (const auto& r : results) pool_rate[r.grasp_id()] = r.success_rate();
+      }
+      // Teacher-positive collision-free candidates of this cloud, per task (one LabelAll each), and
+      // with --pool-trials those that also hold.
+      std::array<int, sim::kNumTasks> positives{}, achievable{};
+      int pool_held = 0;
       for (const grasp::v1::Grasp& g : answers.pool) {
+        const auto rate = pool_rate.find(g.id());
+        const bool holds = rate != pool_rate.end() && rate->second >= data->success_threshold;
+        pool_held += holds;
         absl::StatusOr<std::array<sim::TeacherLabel, sim::kNumTasks>> labels =
             teacher->LabelAll(server::GraspFromProto(g), spec);
         if (!labels.ok()) continue;
-        for (int i = 0; i < sim::kNumTasks; ++i) positives[i] += (*labels)[i].positive;
+        for (int i = 0; i < sim::kNumTasks; ++i) {
+          positives[i] += (*labels)[i].positive;
+          achievable[i] += (*labels)[i].positive && holds;
+        }
       }
       for (const std::string& task : applicable) {
         const sim::Task t = *sim::ParseTask(task);
         Json per_method = Json::object();
         const int satisfiable = positives[static_cast<int>(t)];
+        PairCandidates candidates;
+        candidates.satisfiable = satisfiable;
+        if (args.pool_trials > 0) {
+          candidates.held = pool_held;
+          candidates.achievable = achievable[static_cast<int>(t)];
+        }
         for (const std::string& method : Methods(args)) {
           const std::vector<grasp::v1::Grasp>& grasps = answers.Of(task, method);
           Json list = Json::array();
@@ -866,13 +935,17 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
             list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second,
                                        label.ok() ? &*label : nullptr, &viewpoint, occlusion.get(), prepared.get(), &spec));
           }
-          tallies[task][method].Add(list, data->success_threshold, object_index, satisfiable);
-          pooled[method].Add(list, data->success_threshold, object_index, satisfiable);
+          tallies[task][method].Add(list, data->success_threshold, object_index, candidates);
+          pooled[method].Add(list, data->success_threshold, object_index, candidates);
           outcome_pool.Add(cloud_index, method, list);
           per_method[method] = list;
         }
         if (answers.task_empty_reason.count(task)) per_method["task_empty_reason"] = answers.task_empty_reason[task];
         per_method["satisfiable_candidates"] = satisfiable;
+        if (args.pool_trials > 0) {
+          per_method["held_candidates"] = pool_held;
+          per_method["achievable_candidates"] = candidates.achievable;
+        }
         record["tasks"][task] = per_method;
       }
       clouds.push_back(record);
@@ -923,7 +996,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
           list.push_back(GraspRecord(grasps[r], static_cast<int>(r) + 1, s == shaken.end() ? nullptr : &s->second, nullptr));
         }
         Tally tally;
-        tally.Add(list, data->success_threshold, /*object=*/0, /*satisfiable_candidates=*/-1);
+        tally.Add(list, data->success_threshold, /*object=*/0, PairCandidates{});
         Json summary = tally.ToJson();
         summary["grasps"] = list;
         record["tasks"][task][method] = summary;

@@ -62,6 +62,11 @@ struct EvalArgs {
   std::vector<std::string> orders = {"kde", "combined", "combined-rank"};
   int validate_trials = 10;
   int validate_top = 0;                 ///< grasps a +validated order shake-tests (0 = `top`)
+  /// > 0: also shake-test every collision-free candidate of each cloud (the pool), this many trials
+  /// each (a grasp an answer holds keeps its `trials` result), for the ceiling of any order of the
+  /// candidates: the pairs with a candidate that holds and satisfies the task (report
+  /// "achievable_candidates" per pair, "achievable" pooled). 0 = off.
+  int pool_trials = 0;
   /// Non-empty: the served models' files are read from DIR/<task>/<version>/model.pb and
   /// predicted on the held-out labelled grasps (client/eval_served.h; report "served").
   std::string models_dir;

@@ -210,6 +210,20 @@ void ServedModels(const Json& served, std::ostream& md) {
   md << "\n";
 }
 
+// Calls row(task, method, tally) on the pooled tallies (task "all", every method), then on each
+// task's task-aware ones.
+template <typename Row>
+void PooledThenPerTask(const Json& report, const Row& row) {
+  for (const std::string& m : MethodsOf(report)) {
+    if (report["shake_pooled"].contains(m)) row("all", m, report["shake_pooled"][m]);
+  }
+  for (const auto& [task, per_method] : report["shake"].items()) {
+    for (const std::string& m : MethodsOf(report)) {
+      if (m.rfind("task:", 0) == 0 && per_method.contains(m)) row(task, m, per_method[m]);
+    }
+  }
+}
+
 // How much of the satisfaction shortfall no order of the candidates could remove: a pair is
 // satisfiable when the teacher judges one of its collision-free candidates positive.
 void SatisfiablePairs(const Json& report, std::ostream& md) {
@@ -226,14 +240,29 @@ void SatisfiablePairs(const Json& report, std::ostream& md) {
        << Pct(t, "top1_satisfied_satisfiable") << " | " << t["empty_satisfiable"] << " | " << t["empty_unsatisfiable"]
        << " |\n";
   };
-  for (const std::string& m : MethodsOf(report)) {
-    if (report["shake_pooled"].contains(m)) row("all", m, report["shake_pooled"][m]);
-  }
-  for (const auto& [task, per_method] : report["shake"].items()) {
-    for (const std::string& m : MethodsOf(report)) {
-      if (m.rfind("task:", 0) == 0 && per_method.contains(m)) row(task, m, per_method[m]);
-    }
-  }
+  PooledThenPerTask(report, row);
+}
+
+// The ceiling of any order of the candidates (eval --pool-trials): a pair is achievable when one
+// of its collision-free candidates holds in the pool's shake test and satisfies the task.
+void AchievablePairs(const Json& report, std::ostream& md) {
+  bool any = false;
+  for (const auto& [method, t] : report["shake_pooled"].items()) any = any || t.contains("achievable");
+  if (!any) return;
+  md << "\nCeiling of ranking (--pool-trials " << report["config"].value("pool_trials", 0)
+     << "): every collision-free candidate shake-tested. A pair is achievable when a candidate holds (success rate >= "
+        "the threshold) and satisfies the task; no order does better than the achievable share. Pairs lost there "
+        "are lost to the candidates or the gripper, not to the ranking. The pool's rates are noisy, so the "
+        "ceiling is an upper estimate.\n\n"
+     << "| task | method | pairs | with a held candidate | top-1 held over those | achievable | ceiling | "
+        "top-1 held and satisfied over achievable |\n|---|---|---|---|---|---|---|---|\n";
+  auto row = [&](const std::string& task, const std::string& m, const Json& t) {
+    if (!t.contains("achievable")) return;
+    md << "| " << task << " | " << MethodLabel(m) << " | " << t["clouds"] << " | " << t["held_possible"] << " | "
+       << Pct(t, "top1_held_held_possible") << " | " << t["achievable"] << " | "
+       << Pct(t, "ceiling_success_and_satisfied") << " | " << Pct(t, "top1_both_achievable") << " |\n";
+  };
+  PooledThenPerTask(report, row);
 }
 
 // client/eval_concordance.h: how each score orders the grasps of one cloud.
@@ -516,6 +545,7 @@ std::string EvalSummaryMarkdown(const Json& report) {
     }
     PairedDifferences(report, md);
     SatisfiablePairs(report, md);
+    AchievablePairs(report, md);
     WithinCloud(report, md);
   }
   md << "\n";

@@ -253,6 +253,11 @@ int main(int argc, char** argv) {
                    "grasps a +validated order shake-tests before the answer's --top are chosen (0 = --top)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  eval->add_option("--pool-trials", ev.pool_trials,
+                   "also shake-test every collision-free candidate, this many trials each: the ceiling of any order "
+                   "(pairs with a candidate that holds and satisfies the task; 0 = off)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   eval->add_option("--models", ev.models_dir,
                    "model repository of the served models (e.g. models/zoo): also predict the held-out labelled grasps "
                    "with their own files")

@@ -63,7 +63,7 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   const std::string out = *dir_ + "/report";
   const CommandResult run = Graspctl(
       Target(), "eval --data " + *dir_ + "/heldout --out " + out + " --tasks handover,lift_up --top 2 --trials 2 "
-                "--knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5 --quiet --train-manifest " + Zoo() +
+                "--knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5 --pool-trials 2 --quiet --train-manifest " + Zoo() +
                 "/handover/1/DATA_MANIFEST.json --train-manifest " + Zoo() + "/handover/1/GP_DATA_MANIFEST.json" +
                 " --real-cloud " + GRASPD_TEST_DATA_DIR + "/table_mug.pcd --models " + Zoo());
   ASSERT_EQ(run.exit_code, 0) << run.err << run.out;
@@ -162,8 +162,39 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
   std::map<std::string, std::map<std::pair<std::string, int>, Json>> distinct;   // method -> (cloud, id) -> outcomes
   // method -> (satisfiable pairs, their satisfied top-1s, empty satisfiable, empty unsatisfiable)
   std::map<std::string, std::array<int, 4>> satisfiable;
+  // --pool-trials: method -> (pairs with a held candidate, their held top 1s, achievable pairs,
+  // their held-and-satisfied top 1s).
+  std::map<std::string, std::array<int, 4>> ceiling;
+  const double threshold = r["config"]["success_threshold"];
+  EXPECT_EQ(r["config"]["pool_trials"], 2);
   for (const Json& cloud : r["clouds"]) {
     for (const auto& [task, per_method] : cloud["tasks"].items()) {
+      // Every collision-free candidate was shake-tested: the held ones, and those of them the
+      // teacher judges positive. The answers' grasps keep their own rates, so a held (and
+      // satisfied) top 1 is one of them.
+      ASSERT_TRUE(per_method["held_candidates"].is_number_integer()) << per_method.dump();
+      ASSERT_TRUE(per_method["achievable_candidates"].is_number_integer()) << per_method.dump();
+      const int held = per_method["held_candidates"], achievable = per_method["achievable_candidates"];
+      EXPECT_LE(held, cloud["collision_free"].get<int>());
+      EXPECT_GE(achievable, 0);
+      EXPECT_LE(achievable, held);
+      EXPECT_LE(achievable, per_method["satisfiable_candidates"].get<int>());
+      for (const std::string& m : methods) {
+        const Json& answer = per_method[m];
+        const bool top1_held = !answer.empty() && answer[0]["success_rate"].get<double>() >= threshold;
+        const bool top1_both = top1_held && answer[0]["satisfied"].get<bool>();
+        if (top1_held) EXPECT_GE(held, 1) << task << " " << m;
+        if (top1_both) EXPECT_GE(achievable, 1) << task << " " << m;
+        std::array<int, 4>& c = ceiling[m];
+        if (held > 0) {
+          ++c[0];
+          c[1] += top1_held;
+        }
+        if (achievable > 0) {
+          ++c[2];
+          c[3] += top1_both;
+        }
+      }
       // The teacher-positive collision-free candidates: a satisfied answer is one of them.
       ASSERT_TRUE(per_method["satisfiable_candidates"].is_number_integer()) << per_method.dump();
       const int positives = per_method["satisfiable_candidates"];
@@ -243,6 +274,19 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
     EXPECT_EQ(p["empty_unsatisfiable"], s[3]) << m;
   }
   EXPECT_THAT(run.out, HasSubstr("| task | method | pairs | satisfiable | top-1 satisfied over satisfiable |"));
+  for (const auto& [m, c] : ceiling) {
+    const Json& p = r["shake_pooled"][m];
+    EXPECT_EQ(p["held_possible"], c[0]) << m;
+    EXPECT_NEAR(p["top1_held_held_possible"].get<double>(), c[0] > 0 ? c[1] / double(c[0]) : 0.0, 1e-12) << m;
+    EXPECT_EQ(p["achievable"], c[2]) << m;
+    EXPECT_NEAR(p["ceiling_success_and_satisfied"].get<double>(), c[2] / p["clouds"].get<double>(), 1e-12) << m;
+    EXPECT_NEAR(p["top1_both_achievable"].get<double>(), c[2] > 0 ? c[3] / double(c[2]) : 0.0, 1e-12) << m;
+    // No order beats the ceiling.
+    EXPECT_LE(p["top1_success_and_satisfied"].get<double>(), p["ceiling_success_and_satisfied"].get<double>() + 1e-12)
+        << m;
+  }
+  EXPECT_GT(ceiling.begin()->second[0], 0);  // some candidate holds
+  EXPECT_THAT(run.out, HasSubstr("| task | method | pairs | with a held candidate | top-1 held over those |"));
   // Within-cloud concordance (the counting is checked in eval_concordance_test.cc): an entry per
   // score only where some (cloud, task) pair's answers held at different rates; counts add up.
   ASSERT_TRUE(r["within_cloud"].is_object()) << r["within_cloud"].dump();
