@@ -277,6 +277,22 @@ std::vector<std::size_t> RankedDistinct(const std::vector<Grasp>& candidates, co
   return KeepDistinct(candidates, kept, tolerance);
 }
 
+/// How safe each of n grasps' approach is (CollisionChecker::OccludedFraction and
+/// ApproachClearance capped at kApproachClearanceCapM), handed to set(k, occluded, clearance).
+template <typename GraspAt, typename Set>
+void MeasureApproaches(const CollisionChecker& checker, std::size_t n, const GraspAt& grasp_at, int num_threads,
+                       const Set& set) {
+  ParallelFor(
+      n, num_threads,
+      [&](std::size_t begin, std::size_t end, int) {
+        for (std::size_t k = begin; k < end; ++k) {
+          const Grasp& g = grasp_at(k);
+          set(k, checker.OccludedFraction(g), checker.ApproachClearance(g, kApproachClearanceCapM));
+        }
+      },
+      /*min_per_thread=*/32);
+}
+
 }  // namespace
 
 absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scene, const GripperSpec& spec,
@@ -369,16 +385,12 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
   // its opened hand leaves (for orders that prefer safe approaches: server
   // RequestDefaults::safe_approach_first).
   t = Clock::now();
-  ParallelFor(
-      result.grasps.size(), options.synthesis.num_threads,
-      [&](std::size_t begin, std::size_t end, int) {
-        for (std::size_t k = begin; k < end; ++k) {
-          PlannedGrasp& g = result.grasps[k];
-          g.occluded_fraction = checker.OccludedFraction(g.grasp);
-          g.approach_clearance_m = checker.ApproachClearance(g.grasp, kApproachClearanceCapM);
-        }
-      },
-      /*min_per_thread=*/32);
+  MeasureApproaches(
+      checker, result.grasps.size(), [&](std::size_t k) -> const Grasp& { return result.grasps[k].grasp; },
+      options.synthesis.num_threads, [&](std::size_t k, double occluded, double clearance) {
+        result.grasps[k].occluded_fraction = occluded;
+        result.grasps[k].approach_clearance_m = clearance;
+      });
   result.timings.collision_ms += MsSince(t);
   if (absl::Status s = Describe(pc, cells, described, spec, options, stop, &result.features, &result.metrics,
                                 &result.timings);
@@ -414,6 +426,14 @@ absl::StatusOr<EvaluateResult> EvaluateGrasps(const PointCloud& cloud, const Sce
   std::vector<Grasp> as_given = grasps;
   CheckAndScore(pc, checker, cells, spec, &as_given, /*table=*/nullptr, /*adjust=*/false, 0.0,
                 options.synthesis.num_threads, &result.reasons, &result.geometric_scores, /*score_rejected=*/true);
+  result.occluded_fractions.resize(grasps.size());
+  result.approach_clearances_m.resize(grasps.size());
+  MeasureApproaches(
+      checker, grasps.size(), [&](std::size_t k) -> const Grasp& { return grasps[k]; }, options.synthesis.num_threads,
+      [&](std::size_t k, double occluded, double clearance) {
+        result.occluded_fractions[k] = occluded;
+        result.approach_clearances_m[k] = clearance;
+      });
   result.timings.collision_ms = MsSince(t);
   if (absl::Status s = Stop(stop); !s.ok()) return s;
 

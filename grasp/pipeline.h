@@ -113,6 +113,9 @@ absl::StatusOr<PlanResult> PlanGrasps(const PointCloud& cloud, const Scene& scen
 struct EvaluateResult {
   std::vector<RejectReason> reasons;
   std::vector<double> geometric_scores;
+  /// PlannedGrasp::occluded_fraction and approach_clearance_m of each grasp, rejected or not
+  /// (a grasp that collides leaves 0 room).
+  std::vector<double> occluded_fractions, approach_clearances_m;
   Eigen::MatrixXd features, metrics;
   PreprocessStats preprocess;
   StageTimings timings;

@@ -368,7 +368,8 @@ absl::Status RunEvaluateGrasps(const grasp::v1::EvaluateGraspsRequest& request, 
       grasp::EvaluateGrasps(*cloud, v.scene, v.gripper, v.grasps, v.plan, stop);
   if (!result.ok()) return result.status();
   ToProto(result->timings, response->mutable_timings());
-  if (result->reasons.size() != v.grasps.size() || result->geometric_scores.size() != v.grasps.size()) {
+  if (result->reasons.size() != v.grasps.size() || result->geometric_scores.size() != v.grasps.size() ||
+      result->occluded_fractions.size() != v.grasps.size() || result->approach_clearances_m.size() != v.grasps.size()) {
     return absl::InternalError(absl::StrCat("EvaluateGrasps returned ", result->reasons.size(), " reasons and ",
                                             result->geometric_scores.size(), " scores for ", v.grasps.size(),
                                             " grasps"));
@@ -397,6 +398,8 @@ absl::Status RunEvaluateGrasps(const grasp::v1::EvaluateGraspsRequest& request, 
     const TaskScores* ts = model != nullptr ? &task_scores[i] : nullptr;
     if (ts != nullptr) returned_scores.push_back(ts);
     ScoresToProto(result->geometric_scores[i], ts, out->mutable_grasp()->mutable_scores());
+    out->mutable_grasp()->mutable_scores()->set_occluded_fraction(result->occluded_fractions[i]);
+    out->mutable_grasp()->mutable_scores()->set_approach_clearance_m(result->approach_clearances_m[i]);
     if (request.return_features()) CopyRow(result->features, static_cast<int>(i), out->mutable_grasp()->mutable_features());
     if (request.return_metrics()) CopyRow(result->metrics, static_cast<int>(i), out->mutable_grasp()->mutable_metrics());
   }

@@ -308,13 +308,25 @@ TEST_F(ScoreGraspsTest, EvaluateGraspsAgreesWithScoreGrasps) {
   wide.set_id(1001);
   wide.set_width_m(0.5);
   *request.add_grasps() = wide;
+  // The first grasp pushed 3 cm further along its approach, into the object.
+  grasp::v1::Grasp deeper = scored.grasps(0);
+  deeper.set_id(1002);
+  {
+    const auto& q = deeper.orientation();
+    const Eigen::Vector3d approach =
+        Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix().col(2);
+    deeper.mutable_position()->set_x(deeper.position().x() + 0.03 * approach.x());
+    deeper.mutable_position()->set_y(deeper.position().y() + 0.03 * approach.y());
+    deeper.mutable_position()->set_z(deeper.position().z() + 0.03 * approach.z());
+  }
+  *request.add_grasps() = deeper;
   request.set_return_metrics(true);
 
   grasp::v1::EvaluateGraspsResponse r;
   auto context = Context();
   const grpc::Status status = server_->planner->EvaluateGrasps(context.get(), request, &r);
   ASSERT_TRUE(status.ok()) << status.error_message();
-  ASSERT_EQ(r.results_size(), scored.grasps_size() + 2);
+  ASSERT_EQ(r.results_size(), scored.grasps_size() + 3);
   EXPECT_EQ(r.frame_id(), "camera");
   EXPECT_EQ(r.absent_scores_size(), 5);
   const int num_metrics = static_cast<int>(grasp::QualityMetricNames().size());
@@ -324,9 +336,20 @@ TEST_F(ScoreGraspsTest, EvaluateGraspsAgreesWithScoreGrasps) {
     EXPECT_EQ(r.results(i).collision(), grasp::v1::COLLISION_FREE) << "grasp " << i;
     EXPECT_NEAR(r.results(i).grasp().scores().geometric_score(), scored.grasps(i).scores().geometric_score(), 1e-6);
     EXPECT_EQ(r.results(i).grasp().metrics_size(), num_metrics);
+    // The same approach measures as the answer (same cloud, same preparation).
+    const grasp::v1::GraspScores& e = r.results(i).grasp().scores();
+    ASSERT_TRUE(e.has_occluded_fraction() && e.has_approach_clearance_m()) << "grasp " << i;
+    EXPECT_NEAR(e.occluded_fraction(), scored.grasps(i).scores().occluded_fraction(), 1e-9) << "grasp " << i;
+    EXPECT_NEAR(e.approach_clearance_m(), scored.grasps(i).scores().approach_clearance_m(), 1e-9) << "grasp " << i;
   }
   EXPECT_EQ(r.results(scored.grasps_size()).collision(), grasp::v1::EMPTY_CLOSING_REGION);
   EXPECT_EQ(r.results(scored.grasps_size() + 1).collision(), grasp::v1::TOO_WIDE);
+  // Rejected grasps are measured too: 5 m away nothing is near the hand (the 2 cm cap); pushed
+  // into the object, the hand has less room than where it was.
+  EXPECT_DOUBLE_EQ(r.results(scored.grasps_size()).grasp().scores().approach_clearance_m(), 0.02);
+  const grasp::v1::EvaluatedGrasp& pushed = r.results(scored.grasps_size() + 2);
+  EXPECT_NE(pushed.collision(), grasp::v1::COLLISION_FREE);
+  EXPECT_LT(pushed.grasp().scores().approach_clearance_m(), scored.grasps(0).scores().approach_clearance_m());
 }
 
 // Krylon tiled to one million points with sub-voxel jitter: 12 MB of xyz, far over gRPC's
