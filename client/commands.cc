@@ -78,6 +78,7 @@ int RunScore(const ClientOptions& options, const ScoreArgs& args, std::ostream& 
   request.set_return_metrics(args.metrics);
   FillPreprocessing(args.remove_plane, args.voxel_m, request.mutable_preprocessing(), args.plane_as_table);
   if (const std::optional<grasp::v1::GraspOrder> order = GraspOrderFromName(args.order)) request.set_order(*order);
+  request.set_keep_task_order(args.keep_order);
   request.set_explain_features(args.explain);
   request.mutable_validation()->set_top_k(args.validate);
   request.mutable_validation()->set_num_trials(args.validate_trials);

@@ -48,6 +48,7 @@ struct ScoreArgs {
   bool features = false, metrics = false;
   bool json = false;
   std::string order;             ///< "", kde, p, combined (task-aware answers)
+  bool keep_order = false;       ///< keep_task_order: no safe-approach re-sort of the task order
   int explain = 0;               ///< explain_features (needs a task)
   int validate = 0;              ///< validation.top_k: shake-test the best K on the cloud (0 = off)
   int validate_trials = 0;       ///< validation.num_trials (0 = server default 10)

@@ -64,6 +64,8 @@ int main(int argc, char** argv) {
                     "task-aware order: combined-rank (default: Borda count of KDE and the model's within-object success "
                     "ranker, weighted per task by the model), combined (Borda count of KDE and P(success)), kde, p (P(success)), rank (the ranker)")
       ->check(CLI::IsMember({"kde", "p", "combined", "rank", "combined-rank"}));
+  score->add_flag("--keep-order", score_args.keep_order,
+                  "with --task: the model's order as it is, without moving the grasps with the safer approach ahead");
   score->add_option("--explain", score_args.explain,
                     "with --task: list the N features that separate each grasp from its nearest demonstration")
       ->check(CLI::NonNegativeNumber);

@@ -438,7 +438,7 @@ absl::StatusOr<ValidatedScoreRequest> ValidateScoreRequest(const grasp::v1::Scor
       request.num_candidates() == 0 ? options.defaults.num_candidates : request.num_candidates();
   out.max_grasps = request.max_grasps() == 0 ? options.defaults.max_grasps : request.max_grasps();
   out.plan.min_collision_free = options.defaults.min_collision_free;
-  out.safe_approach_first = options.defaults.safe_approach_first;
+  out.safe_approach_first = options.defaults.safe_approach_first && !request.keep_task_order();
   out.safe_approach_within = options.defaults.safe_approach_within;
   out.safe_approach_unoccluded = options.defaults.safe_approach_unoccluded;
   out.safe_approach_clearance_m = options.defaults.safe_approach_clearance_m;

@@ -302,7 +302,7 @@ TEST(ShippedModelsTest, GpMaxScoredScoresOnlyTheBestKdeRankedGrasps) {
 // model's order, the grasps with more safe-approach points (unoccluded swept volume; at least
 // safe_approach_clearance_m of room to the opened hand) come first, equal points keeping the
 // model's order; beyond N the order is the model's. Every returned grasp says both values.
-TEST(ShippedModelsTest, SafeApproachFirstReordersOnlyTheFirstN) {
+TEST(ShippedModelsTest, SafeApproachFirstReordersOnlyTheFirstNUnlessTheRequestKeepsTheOrder) {
   const std::string zoo = std::string(GRASPD_SOURCE_DIR) + "/models/zoo";
   auto plain_repo = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(zoo));
   auto tiered_repo = server::ModelRepository::Open(server::ModelRepositoryOptions::ForFeatureExtractor(zoo));
@@ -352,6 +352,14 @@ TEST(ShippedModelsTest, SafeApproachFirstReordersOnlyTheFirstN) {
       for (const auto& g : b.grasps()) got.push_back(g.id());
       for (const auto& g : a.grasps()) before.push_back(g.id());
       EXPECT_EQ(got, expected) << cloud << " " << task;
+      // keep_task_order: the re-sorting server answers in the model's own order.
+      request.set_keep_task_order(true);
+      grasp::v1::ScoreGraspsResponse kept;
+      auto c3 = Context();
+      ASSERT_TRUE(tiered.planner->ScoreGrasps(c3.get(), request, &kept).ok()) << cloud << " " << task;
+      std::vector<std::uint32_t> kept_ids;
+      for (const auto& g : kept.grasps()) kept_ids.push_back(g.id());
+      EXPECT_EQ(kept_ids, before) << cloud << " " << task;
       ++compared;
       if (got != before) ++reordered;
     }
