@@ -904,6 +904,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
       // with --pool-trials those that also hold.
       std::array<int, sim::kNumTasks> positives{}, achievable{};
       int pool_held = 0;
+      Json pool_records = Json::array();  // --pool-trials: each candidate's pose, rate and satisfied tasks
       for (const grasp::v1::Grasp& g : answers.pool) {
         const auto rate = pool_rate.find(g.id());
         const bool holds = rate != pool_rate.end() && rate->second >= data->success_threshold;
@@ -911,9 +912,17 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
         absl::StatusOr<std::array<sim::TeacherLabel, sim::kNumTasks>> labels =
             teacher->LabelAll(server::GraspFromProto(g), spec);
         if (!labels.ok()) continue;
+        Json satisfied = Json::array();
         for (int i = 0; i < sim::kNumTasks; ++i) {
           positives[i] += (*labels)[i].positive;
           achievable[i] += (*labels)[i].positive && holds;
+          if ((*labels)[i].positive) satisfied.push_back(std::string(sim::TaskName(static_cast<sim::Task>(i))));
+        }
+        if (rate != pool_rate.end()) {
+          Json r = GraspRecord(g, /*rank=*/0, nullptr, nullptr);
+          r["success_rate"] = rate->second;
+          r["satisfied_tasks"] = satisfied;
+          pool_records.push_back(r);
         }
       }
       for (const std::string& task : applicable) {
@@ -948,6 +957,7 @@ int RunEval(const ClientOptions& options, const EvalArgs& args, std::ostream& ou
         }
         record["tasks"][task] = per_method;
       }
+      if (args.pool_trials > 0) record["pool"] = pool_records;
       clouds.push_back(record);
       if (!args.quiet) {
         err << "eval: cloud " << cloud_index << " (" << object.name << " " << object.object_class << " view "

@@ -1,6 +1,7 @@
 // graspctl eval (issue 5) in its small CI configuration: a held-out gen-data set, the shipped
 // models served by an in-process graspd, the real graspctl binary; checks the report's
 // structure, that its aggregates follow from its per-grasp records, and the refusals.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -179,6 +180,18 @@ TEST_F(EvalTest, SmallConfigurationWritesAConsistentReport) {
       EXPECT_GE(achievable, 0);
       EXPECT_LE(achievable, held);
       EXPECT_LE(achievable, per_method["satisfiable_candidates"].get<int>());
+      // ... and they are the cloud's pool records that hold (and name the task).
+      ASSERT_TRUE(cloud["pool"].is_array());
+      EXPECT_EQ(cloud["pool"].size(), cloud["collision_free"].get<std::size_t>());
+      int held_records = 0, achievable_records = 0;
+      for (const Json& g : cloud["pool"]) {
+        const bool holds = g["success_rate"].get<double>() >= threshold;
+        held_records += holds;
+        const std::vector<std::string> tasks = g["satisfied_tasks"];
+        achievable_records += holds && std::find(tasks.begin(), tasks.end(), task) != tasks.end();
+      }
+      EXPECT_EQ(held, held_records) << task;
+      EXPECT_EQ(achievable, achievable_records) << task;
       for (const std::string& m : methods) {
         const Json& answer = per_method[m];
         const bool top1_held = !answer.empty() && answer[0]["success_rate"].get<double>() >= threshold;
