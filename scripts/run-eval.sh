@@ -9,8 +9,9 @@
 #                    bench/results/eval-heldout42), 100 k-NN splits, 10 GP splits, top 5, 10
 #                    trials, orders kde, combined, combined-rank (the server default) and
 #                    combined-rank+validated
-#                    (ScoreGraspsRequest.validation of the top 5, 10 trials each) (~70 min on 2 cores:
-#                    the 100 k-NN splits take 48 of them)
+#                    (ScoreGraspsRequest.validation of the top 5, 10 trials each), and the
+#                    ceiling of any order (--pool-trials 5: every collision-free candidate
+#                    shake-tested) (~85 min on 2 cores: the 100 k-NN splits take 48 of them)
 #   --reduced:       21 objects x 2 views (--objects 3), 20 k-NN splits, 5 GP splits, 5 trials
 #                    (~11 min; bench/results/eval/)
 #   --small:         the CI configuration of tests/integration/eval_test.cc (~1 min)
@@ -56,13 +57,14 @@ for _ in $(seq 1 100); do
   sleep 0.1
 done
 if [ $small = 1 ]; then
-  args=(--tasks handover,lift_up --top 2 --trials 2 --knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5)
+  args=(--tasks handover,lift_up --top 2 --trials 2 --knn-splits 3 --gp-splits 2 --max-clouds 2 --seed 5
+        --pool-trials 2)
 elif [ $reduced = 1 ]; then
   args=(--top 5 --trials 5 --knn-splits 20 --gp-splits 5 --seed 1 --real-cloud tests/data/krylon.pcd
         --orders kde,combined,combined-rank,combined-rank+validated)
 else
   args=(--top 5 --trials 10 --knn-splits 100 --gp-splits 10 --seed 1 --real-cloud tests/data/krylon.pcd
-        --orders kde,combined,combined-rank,combined-rank+validated)
+        --orders kde,combined,combined-rank,combined-rank+validated --pool-trials 5)
 fi
 $G --target "$addr" --timeout-ms 600000 eval --data "$data" --out "$out" \
   --train-manifest models/zoo/pouring/1/DATA_MANIFEST.json --train-manifest models/zoo/pouring/1/GP_DATA_MANIFEST.json \
