@@ -13,8 +13,10 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "sim/objects/procedural_objects.h"
 
 namespace graspd::sim {
 namespace {
@@ -25,21 +27,45 @@ absl::Status Bad(std::string_view name, const std::string& what) {
   return absl::InvalidArgumentError(absl::StrCat(S(name), ": ", what));
 }
 
-/// "graspd_class NAME" / "graspd_part_rgb PART r g b" comment payloads (tokens after the keyword).
-void ApplyGraspdComment(const std::vector<std::string>& tok, LabelledMesh* m) {
+/// Comment payloads (tokens after the keyword) that WriteMeshFile writes:
+///   graspd_class NAME, graspd_part_rgb PART r g b   (unparsable ones are skipped, as before)
+///   graspd_density RHO                              (kg/m^3, finite and > 0)
+///   graspd_opening cx cy cz nx ny nz r              (an Opening: centre, normal, radius [m])
+/// Density and openings change what the shake test and the teacher compute, so a malformed one
+/// is an error rather than a silent default.
+absl::Status ApplyGraspdComment(const std::vector<std::string>& tok, LabelledMesh* m, bool* saw_density) {
   if (tok.size() == 2 && tok[0] == "graspd_class") {
     if (auto c = ParseObjectClass(tok[1]); c.ok()) m->object_class = *c;
   } else if (tok.size() == 5 && tok[0] == "graspd_part_rgb") {
     const auto label = ParsePartLabel(tok[1]);
     int rgb[3];
-    if (!label) return;
+    if (!label) return absl::OkStatus();
     for (int i = 0; i < 3; ++i) {
-      if (!absl::SimpleAtoi(tok[2 + i], &rgb[i]) || rgb[i] < 0 || rgb[i] > 255) return;
+      if (!absl::SimpleAtoi(tok[2 + i], &rgb[i]) || rgb[i] < 0 || rgb[i] > 255) return absl::OkStatus();
     }
     m->part_rgb[static_cast<std::size_t>(*label)] = {static_cast<std::uint8_t>(rgb[0]),
                                                      static_cast<std::uint8_t>(rgb[1]),
                                                      static_cast<std::uint8_t>(rgb[2])};
+  } else if (!tok.empty() && tok[0] == "graspd_density") {
+    double rho = 0.0;
+    if (tok.size() != 2 || !absl::SimpleAtod(tok[1], &rho) || !std::isfinite(rho) || rho <= 0.0) {
+      return absl::InvalidArgumentError(absl::StrCat("bad graspd_density '", absl::StrJoin(tok, " "),
+                                                     "' (want one finite density > 0 in kg/m^3)"));
+    }
+    m->density_kg_m3 = rho;
+    *saw_density = true;
+  } else if (!tok.empty() && tok[0] == "graspd_opening") {
+    double v[7];
+    bool ok = tok.size() == 8;
+    for (int i = 0; ok && i < 7; ++i) ok = absl::SimpleAtod(tok[1 + i], &v[i]) && std::isfinite(v[i]);
+    const Eigen::Vector3d normal(v[3], v[4], v[5]);
+    if (!ok || !(normal.norm() > 1e-9) || !(v[6] > 0.0)) {
+      return absl::InvalidArgumentError(absl::StrCat("bad graspd_opening '", absl::StrJoin(tok, " "),
+                                                     "' (want cx cy cz nx ny nz r: finite, a non-zero normal, r > 0)"));
+    }
+    m->openings.push_back({Eigen::Vector3d(v[0], v[1], v[2]), normal.normalized(), v[6]});
   }
+  return absl::OkStatus();
 }
 
 std::vector<std::string> Tokens(std::string_view line) {
@@ -51,18 +77,33 @@ std::vector<std::string> Tokens(std::string_view line) {
   return out;
 }
 
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 void DefaultColors(LabelledMesh* m) {
   for (auto& c : m->part_rgb) c = {180, 180, 180};
 }
 
-absl::Status Finish(LabelledMesh* m, const MeshReadOptions& o, std::string_view name) {
+/// Scale and grounding apply to the openings too. A file with a graspd_class but no
+/// graspd_density (WriteMeshFile before 2026-12-24) is one of our procedural objects: it gets its
+/// class's density (DefaultDensity), as gen-data simulated it, not LabelledMesh's 500 kg/m^3.
+absl::Status Finish(LabelledMesh* m, const MeshReadOptions& o, std::string_view name, bool saw_density) {
   if (m->mesh.triangles.empty()) return Bad(name, "the mesh has no faces");
   for (auto& v : m->mesh.vertices) v *= o.scale;
+  for (auto& op : m->openings) {
+    op.center *= o.scale;
+    op.radius_m *= o.scale;
+  }
   if (o.rest_on_ground && !m->mesh.vertices.empty()) {
     double min_z = m->mesh.vertices[0].z();
     for (const auto& v : m->mesh.vertices) min_z = std::min(min_z, v.z());
     for (auto& v : m->mesh.vertices) v.z() -= min_z;
+    for (auto& op : m->openings) op.center.z() -= min_z;
   }
+  if (!saw_density && m->object_class != ObjectClass::kUnknown) m->density_kg_m3 = DefaultDensity(m->object_class);
   if (auto s = ValidateLabelledMesh(*m); !s.ok()) return Bad(name, std::string(s.message()));
   return absl::OkStatus();
 }
@@ -177,6 +218,7 @@ class PlyReader {
 
 absl::StatusOr<LabelledMesh> ParsePly(std::string_view content, const MeshReadOptions& o, std::string_view name) {
   LabelledMesh m;
+  bool saw_density = false;
   DefaultColors(&m);
   // Header: lines up to "end_header".
   std::size_t pos = 0;
@@ -205,7 +247,10 @@ absl::StatusOr<LabelledMesh> ParsePly(std::string_view content, const MeshReadOp
       if (tok.size() < 2) return Bad(name, where + ": format without a value");
       format = tok[1];
     } else if (tok[0] == "comment" || tok[0] == "obj_info") {
-      ApplyGraspdComment(std::vector<std::string>(tok.begin() + 1, tok.end()), &m);
+      if (auto s = ApplyGraspdComment(std::vector<std::string>(tok.begin() + 1, tok.end()), &m, &saw_density);
+          !s.ok()) {
+        return Bad(name, absl::StrCat(where, ": ", s.message()));
+      }
     } else if (tok[0] == "element") {
       std::size_t count = 0;
       if (tok.size() != 3 || !absl::SimpleAtoi(tok[2], &count)) return Bad(name, where + ": bad element line");
@@ -308,12 +353,13 @@ absl::StatusOr<LabelledMesh> ParsePly(std::string_view content, const MeshReadOp
     }
   }
   if (!have_vertices) return Bad(name, "PLY file has no vertex element");
-  if (auto s = Finish(&m, o, name); !s.ok()) return s;
+  if (auto s = Finish(&m, o, name, saw_density); !s.ok()) return s;
   return m;
 }
 
 absl::StatusOr<LabelledMesh> ParseObj(std::string_view content, const MeshReadOptions& o, std::string_view name) {
   LabelledMesh m;
+  bool saw_density = false;
   DefaultColors(&m);
   PartLabel label = PartLabel::kBody;
   std::size_t pos = 0;
@@ -330,7 +376,9 @@ absl::StatusOr<LabelledMesh> ParseObj(std::string_view content, const MeshReadOp
     if (tok[0][0] == '#') {
       std::vector<std::string> rest(tok.begin() + 1, tok.end());
       if (tok[0].size() > 1) rest.insert(rest.begin(), tok[0].substr(1));
-      ApplyGraspdComment(rest, &m);
+      if (auto s = ApplyGraspdComment(rest, &m, &saw_density); !s.ok()) {
+        return Bad(name, absl::StrCat(where, ": ", s.message()));
+      }
     } else if (tok[0] == "v") {
       Eigen::Vector3d v;
       if (tok.size() < 4 || !absl::SimpleAtod(tok[1], &v.x()) || !absl::SimpleAtod(tok[2], &v.y()) ||
@@ -362,7 +410,7 @@ absl::StatusOr<LabelledMesh> ParseObj(std::string_view content, const MeshReadOp
       }
     }
   }
-  if (auto s = Finish(&m, o, name); !s.ok()) return s;
+  if (auto s = Finish(&m, o, name, saw_density); !s.ok()) return s;
   return m;
 }
 
@@ -392,8 +440,16 @@ absl::Status WriteMeshFile(const std::string& path, const LabelledMesh& mesh) {
                            " ", c[0], " ", c[1], " ", c[2], "\n");
   }
   const std::string cls = absl::StrCat(ply ? "comment" : "#", " graspd_class ", S(ObjectClassName(mesh.object_class)), "\n");
+  // What the shake test and the teacher need beyond the surface: density and openings, in the
+  // shortest text that reads back to the same doubles.
+  std::string extra = absl::StrCat(ply ? "comment" : "#", " graspd_density ", Num(mesh.density_kg_m3), "\n");
+  for (const Opening& op : mesh.openings) {
+    extra += absl::StrCat(ply ? "comment" : "#", " graspd_opening ", Num(op.center.x()), " ", Num(op.center.y()), " ",
+                          Num(op.center.z()), " ", Num(op.normal.x()), " ", Num(op.normal.y()), " ",
+                          Num(op.normal.z()), " ", Num(op.radius_m), "\n");
+  }
   if (ply) {
-    out << "ply\nformat binary_little_endian 1.0\n" << cls << colors << "element vertex " << mesh.mesh.vertices.size()
+    out << "ply\nformat binary_little_endian 1.0\n" << cls << colors << extra << "element vertex " << mesh.mesh.vertices.size()
         << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << mesh.mesh.triangles.size()
         << "\nproperty list uchar int vertex_indices\nproperty uchar label\nend_header\n";
     for (const auto& v : mesh.mesh.vertices) {
@@ -410,7 +466,7 @@ absl::Status WriteMeshFile(const std::string& path, const LabelledMesh& mesh) {
       out.write(reinterpret_cast<const char*>(&label), 1);
     }
   } else {
-    out << cls << colors;
+    out << cls << colors << extra;
     char buf[128];
     for (const auto& v : mesh.mesh.vertices) {
       std::snprintf(buf, sizeof(buf), "v %.9g %.9g %.9g\n", v.x(), v.y(), v.z());

@@ -8,10 +8,15 @@
 //         values are an error). Polygons are fan-triangulated. Header comments
 //         "comment graspd_class <name>" and "comment graspd_part_rgb <part> r g b" restore the
 //         class and part colours (written by WriteMeshFile). Other elements/properties are skipped.
+//         "comment graspd_density <kg/m^3>" and "comment graspd_opening cx cy cz nx ny nz r"
+//         restore the density and the openings (a container's mouth, which the teacher's pouring
+//         rule tests); a malformed one is INVALID_ARGUMENT. A file with a class but no density
+//         (written before 2026-12-24) gets the class's DefaultDensity.
 //   .obj  `v x y z [...]` and `f i j k ...` (i, i/t, i//n, i/t/n; negative = relative), polygons
 //         fan-triangulated. `usemtl NAME`, `g NAME` and `o NAME` set the label of the faces that
 //         follow when NAME is a part name ("handle", "cap", ...; else kBody). The comments
-//         "# graspd_class <name>" and "# graspd_part_rgb <part> r g b" as for PLY. Other
+//         "# graspd_class <name>", "# graspd_part_rgb <part> r g b", "# graspd_density" and
+//         "# graspd_opening" as for PLY. Other
 //         statements (vt, vn, s, mtllib, l, ...) are ignored.
 // Loaded meshes are not checked for closedness (CountOpenOrInconsistentEdges tells).
 

@@ -8,7 +8,10 @@
 #include <set>
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include "absl/strings/str_cat.h"
 
 #include "sim/camera/ray_caster.h"
 #include "sim/objects/labelled_mesh.h"
@@ -221,6 +224,13 @@ void ExpectSameMesh(const LabelledMesh& a, const LabelledMesh& b, double tol) {
   EXPECT_EQ(ta, tb);
   EXPECT_EQ(a.object_class, b.object_class);
   for (int l = 0; l < static_cast<int>(PartLabel::kTable); ++l) EXPECT_EQ(a.part_rgb[l], b.part_rgb[l]) << l;
+  EXPECT_EQ(a.density_kg_m3, b.density_kg_m3);
+  ASSERT_EQ(a.openings.size(), b.openings.size());
+  for (std::size_t i = 0; i < a.openings.size(); ++i) {
+    EXPECT_LE((a.openings[i].center - b.openings[i].center).cwiseAbs().maxCoeff(), tol) << i;
+    EXPECT_LE((a.openings[i].normal - b.openings[i].normal).cwiseAbs().maxCoeff(), 1e-12) << i;
+    EXPECT_NEAR(a.openings[i].radius_m, b.openings[i].radius_m, tol) << i;
+  }
 }
 
 TEST(MeshIoTest, PlyAndObjRoundTripLabelsColoursAndClass) {
@@ -234,6 +244,64 @@ TEST(MeshIoTest, PlyAndObjRoundTripLabelsColoursAndClass) {
   auto b = ReadMeshFile(obj);
   ASSERT_TRUE(b.ok()) << b.status();
   ExpectSameMesh(m, *b, 1e-9);
+}
+
+// The shake test and the teacher read more than the surface: eval (client/eval_command.cc)
+// rebuilds both from gen-data's mesh files, so a mug must come back with its density (2000
+// kg/m^3, not LabelledMesh's 500) and its opening (the pouring rule's disc).
+TEST(MeshIoTest, DensityAndOpeningsRoundTrip) {
+  const LabelledMesh mug = *RandomObject(ObjectClass::kMug, 5);
+  ASSERT_EQ(mug.openings.size(), 1u);
+  ASSERT_EQ(mug.density_kg_m3, DefaultDensity(ObjectClass::kMug));
+  LabelledMesh odd = mug;
+  odd.density_kg_m3 = 1234.5678;  // not a class default: it must come from the file
+  odd.openings.push_back({Eigen::Vector3d(0.01, -0.02, 0.03), Eigen::Vector3d(0.6, 0.0, 0.8), 0.0125});
+  for (const char* ext : {".ply", ".obj"}) {
+    const std::string path = TempPath(absl::StrCat("odd_mug", ext));
+    ASSERT_TRUE(WriteMeshFile(path, odd).ok());
+    auto back = ReadMeshFile(path);
+    ASSERT_TRUE(back.ok()) << back.status();
+    EXPECT_EQ(back->density_kg_m3, 1234.5678) << ext;
+    ExpectSameMesh(odd, *back, std::string(ext) == ".ply" ? 0.0 : 1e-9);
+    // Scale and grounding move the openings with the surface.
+    MeshReadOptions scaled;
+    scaled.scale = 2.0;
+    scaled.rest_on_ground = true;
+    auto big = ReadMeshFile(path, scaled);
+    ASSERT_TRUE(big.ok()) << big.status();
+    ASSERT_EQ(big->openings.size(), 2u);
+    EXPECT_NEAR(big->openings[1].radius_m, 0.025, 1e-12);
+    EXPECT_NEAR(big->openings[1].center.x(), 0.02, 1e-12);
+    const double min_z = 2.0 * MeshBounds(odd.mesh).min().z();
+    EXPECT_NEAR(big->openings[1].center.z(), 0.06 - min_z, 1e-12);
+  }
+}
+
+TEST(MeshIoTest, FilesWithoutADensityGetTheirClassDefault) {
+  // A graspd file written before the density comment: class comment, no density.
+  const std::string tetra_faces =
+      "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+      "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const std::string head = "ply\nformat ascii 1.0\n";
+  const std::string vertex = "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n";
+  auto hammer = ParsePly(head + "comment graspd_class hammer\n" + vertex + tetra_faces);
+  ASSERT_TRUE(hammer.ok()) << hammer.status();
+  EXPECT_EQ(hammer->density_kg_m3, DefaultDensity(ObjectClass::kHammer));
+  auto unknown = ParsePly(head + vertex + tetra_faces);
+  ASSERT_TRUE(unknown.ok()) << unknown.status();
+  EXPECT_EQ(unknown->density_kg_m3, LabelledMesh{}.density_kg_m3);
+  auto given = ParsePly(head + "comment graspd_class hammer\ncomment graspd_density 700\n" + vertex + tetra_faces);
+  ASSERT_TRUE(given.ok()) << given.status();
+  EXPECT_EQ(given->density_kg_m3, 700.0);
+  // Malformed density or opening: an error naming the line and the text, never a silent default.
+  for (const std::string bad : {"comment graspd_density -3", "comment graspd_density heavy",
+                                "comment graspd_opening 0 0 0 0 0 0 0.01", "comment graspd_opening 0 0 0 0 0 1"}) {
+    auto r = ParsePly(head + bad + "\n" + vertex + tetra_faces, {}, "t.ply");
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(std::string(r.status().message()), ::testing::HasSubstr("t.ply: header line 3"));
+    EXPECT_THAT(std::string(r.status().message()), ::testing::HasSubstr(bad.substr(8))) << r.status();
+  }
 }
 
 TEST(MeshIoTest, AsciiPlyWithQuadsScaleAndGround) {
