@@ -152,6 +152,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   gen_data->add_option("--success-threshold", gen.success_threshold, "success = success rate >= this")
       ->capture_default_str();
+  gen_data->add_flag("--random-yaw", gen.random_yaw,
+                     "turn each object by a seeded yaw about the vertical (default: all along one world direction)");
   bool gen_quiet = false;
   gen_data->add_flag("--quiet", gen_quiet, "no progress bar");
 

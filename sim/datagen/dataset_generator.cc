@@ -48,7 +48,7 @@ std::string TaskStr(Task t) { return std::string(TaskName(t)); }
 std::string ClassStr(ObjectClass c) { return std::string(ObjectClassName(c)); }
 
 // Purposes of the seed streams.
-enum Stream : std::uint64_t { kObject = 1, kView = 2, kNoise = 3, kSample = 4, kShake = 5, kPlan = 6 };
+enum Stream : std::uint64_t { kObject = 1, kView = 2, kNoise = 3, kSample = 4, kShake = 5, kPlan = 6, kYaw = 7 };
 
 // Shortest text that reads back to the same double (bit-reproducible files).
 std::string Num(double v) {
@@ -213,6 +213,18 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
       const std::uint64_t object_seed = Seed(options.seed, {kObject, static_cast<std::uint64_t>(object_index)});
       absl::StatusOr<LabelledMesh> mesh = RandomObject(object_class, object_seed);
       if (!mesh.ok()) return mesh.status();
+      double yaw_rad = 0.0;
+      if (options.random_yaw) {
+        std::mt19937_64 rng(Seed(options.seed, {kYaw, static_cast<std::uint64_t>(object_index)}));
+        yaw_rad = std::uniform_real_distribution<double>(0.0, 2.0 * M_PI)(rng);
+        // X = T(c) R_z(yaw) T(-c), c the bounding-box centre on the table (z = 0 stays the table).
+        Eigen::Vector3d c = MeshBounds(mesh->mesh).center();
+        c.z() = 0.0;
+        Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+        X.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        X.translation() = c - X.linear() * c;
+        *mesh = TransformMesh(*mesh, X);
+      }
       const std::string name = absl::StrCat("o", object_index);
       if (absl::Status s = WriteMeshFile((dir / "meshes" / (name + ".ply")).string(), *mesh); !s.ok()) return s;
       absl::StatusOr<MeshRenderer> renderer = MeshRenderer::Create(*mesh);
@@ -235,6 +247,7 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
                                     {"bounds_min", {bounds.min().x(), bounds.min().y(), bounds.min().z()}},
                                     {"bounds_max", {bounds.max().x(), bounds.max().y(), bounds.max().z()}},
                                     {"views", nlohmann::json::array()}};
+      if (options.random_yaw) object_json["yaw_rad"] = yaw_rad;
       ++summary.objects;
       for (int v = 0; v < options.views_per_object; ++v) {
         const auto ukey = [&](Stream s) {
@@ -433,6 +446,10 @@ absl::StatusOr<DatasetSummary> GenerateDataset(const DatasetOptions& options, co
   // DATA_MANIFEST.json) regenerate unchanged.
   if (summary.views_skipped > 0) manifest["counts"]["views_skipped"] = summary.views_skipped;
   manifest["options"]["plane_weak_quantile"] = options.plane_weak_quantile;
+  if (options.random_yaw) {
+    manifest["options"]["random_yaw"] = true;
+    manifest["frame"] = "world: the table is z = 0; each object rests on it near the origin, turned by its yaw_rad";
+  }
   std::ofstream out(dir / "manifest.json");
   out << manifest.dump(2) << "\n";
   out.close();

@@ -64,6 +64,11 @@ struct DatasetOptions {
   /// models/zoo's data). Models trained on such data should be served with the same value
   /// (PreprocessingOptions.plane_weak_quantile / graspd defaults.plane_weak_quantile).
   double plane_weak_quantile = grasp::kDefaultPlaneWeakQuantile;
+  /// Turn each object about the vertical through its bounding-box centre by a seeded yaw
+  /// ~ U[0, 2 pi) before anything else sees it (mesh file, camera, teacher, shake test). Off, every
+  /// procedural object lies along the same world direction (a tool's handle always toward -x),
+  /// which a robot's scene does not promise; the manifest records each object's yaw_rad.
+  bool random_yaw = false;
   CameraIntrinsics intrinsics;     ///< 320 x 240 Kinect-like by default
   ViewSphere views;                ///< viewpoints (distance, elevation) around the object
   grasp::GripperSpec gripper;

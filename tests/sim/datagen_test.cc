@@ -11,11 +11,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "grasp/features/feature_extractor.h"
 #include "grasp/io/cloud_io.h"
 #include "grasp/metrics/quality_metrics.h"
 #include "sim/datagen/grasp_sampling.h"
+#include "sim/objects/mesh_io.h"
 #include "sim/teacher/task_teacher.h"
 
 namespace graspd::sim {
@@ -163,6 +165,56 @@ TEST(DatasetGeneratorTest, SameSeedSameBytesOnAnyThreadCount) {
     EXPECT_EQ(Slurp(std::filesystem::path(a) / f), Slurp(std::filesystem::path(b) / f)) << f;
   }
   EXPECT_NE(Slurp(std::filesystem::path(a) / "grasps.csv"), Slurp(std::filesystem::path(c) / "grasps.csv"));
+}
+
+// --random-yaw turns each whole object about the vertical through its centre: the mesh file is
+// the unturned one rotated (z kept: it still rests on the table), the mass and the teacher's
+// task set do not change, each object draws its own yaw, and the same seed gives the same bytes.
+TEST(DatasetGeneratorTest, RandomYawTurnsEachObjectAboutTheVertical) {
+  const std::string plain = TempDir("yaw_off"), turned = TempDir("yaw_on"), again = TempDir("yaw_again");
+  DatasetOptions o = Small(21, 2);
+  o.grasps_per_view = 1;
+  o.shake_trials = 1;
+  ASSERT_TRUE(GenerateDataset(o, plain).ok());
+  o.random_yaw = true;
+  ASSERT_TRUE(GenerateDataset(o, turned).ok());
+  ASSERT_TRUE(GenerateDataset(o, again).ok());
+  const std::filesystem::path a(plain), b(turned);
+  const nlohmann::json ma = nlohmann::json::parse(Slurp(a / "manifest.json"));
+  const nlohmann::json mb = nlohmann::json::parse(Slurp(b / "manifest.json"));
+  EXPECT_FALSE(ma["objects"][0].contains("yaw_rad"));
+  EXPECT_FALSE(ma["options"].contains("random_yaw"));
+  EXPECT_EQ(mb["options"]["random_yaw"], true);
+  ASSERT_EQ(mb["objects"].size(), 2u);
+  std::vector<double> yaws;
+  for (int i = 0; i < 2; ++i) {
+    const double yaw = mb["objects"][i]["yaw_rad"].get<double>();
+    ASSERT_GE(yaw, 0.0);
+    ASSERT_LT(yaw, 2.0 * M_PI);
+    yaws.push_back(yaw);
+    EXPECT_NEAR(mb["objects"][i]["mass_kg"].get<double>(), ma["objects"][i]["mass_kg"].get<double>(), 1e-9);
+    const std::string mesh = absl::StrCat("meshes/o", i, ".ply");
+    absl::StatusOr<LabelledMesh> m0 = ReadMeshFile((a / mesh).string()), m1 = ReadMeshFile((b / mesh).string());
+    ASSERT_TRUE(m0.ok() && m1.ok());
+    ASSERT_EQ(m0->mesh.vertices.size(), m1->mesh.vertices.size());
+    Eigen::Vector3d c = MeshBounds(m0->mesh).center();
+    c.z() = 0.0;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    double worst = 0.0;
+    for (std::size_t v = 0; v < m0->mesh.vertices.size(); ++v) {
+      worst = std::max(worst, (c + R * (m0->mesh.vertices[v] - c) - m1->mesh.vertices[v]).norm());
+    }
+    EXPECT_LT(worst, 1e-12) << mesh;
+    ASSERT_EQ(m0->openings.size(), m1->openings.size());
+    for (std::size_t k = 0; k < m0->openings.size(); ++k) {
+      EXPECT_LT((c + R * (m0->openings[k].center - c) - m1->openings[k].center).norm(), 1e-12);
+    }
+  }
+  EXPECT_NE(yaws[0], yaws[1]);
+  for (const char* f : {"grasps.csv", "manifest.json", "clouds/o0_v0.pcd"}) {
+    EXPECT_EQ(Slurp(b / f), Slurp(std::filesystem::path(again) / f)) << f;
+  }
+  EXPECT_NE(Slurp(a / "clouds/o1_v0.pcd"), Slurp(b / "clouds/o1_v0.pcd"));
 }
 
 // PickLabelledGrasps: candidate i's labels; tasks in AllTasks() order (pouring, handover,
