@@ -250,10 +250,59 @@ void EstimateNormals(const KdTree& tree, const std::vector<Eigen::Vector3f>& poi
   }, /*min_per_thread=*/256);
 }
 
-/// Step 7: C = 1/N sum (p - c)(p - c)^T; axes = eigenvectors by descending eigenvalue. Signs:
-/// the major and middle axes are flipped so their largest-magnitude component in C is positive,
-/// and minor = major x middle (right-handed).
-ObjectFrame ComputeObjectFrame(const std::vector<Eigen::Vector3f>& points) {
+/// Step 7 signs. An eigenvector's sign is arbitrary; relative_grasp_position (feature_layout.h)
+/// reads it, so it must follow the object, not the cloud's frame: a tool turned on the table
+/// must keep its handle at the same end of the major axis. With the table's upward normal u
+/// (a removed plane) and heights h = u.(p - c), axis a is flipped so that
+///   corr(a.(p - c), h) > 0    (it points where the object is taller: a hammer's head, a
+///                              screwdriver's handle, an upright bottle's top),
+/// when |corr| >= kSignDecisive; else so that the third central moment of a.(p - c) is positive
+/// (toward the long tail of the points) when the standardized moment is >= kSignDecisive; else,
+/// and always without a table, the largest-magnitude component of a in C is made positive
+/// (yaw-dependent: the rule before 2026-12-24).
+constexpr double kSignDecisive = 0.05;
+
+void OrientAxis(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3d& c,
+                const std::optional<Eigen::Vector3d>& up, Eigen::Ref<Eigen::Vector3d> a) {
+  double st = 0.0, stt = 0.0, sttt = 0.0, sth = 0.0, shh = 0.0, sh = 0.0;
+  for (const auto& p : points) {
+    const Eigen::Vector3d d = p.cast<double>() - c;
+    const double t = d.dot(a);
+    st += t;
+    stt += t * t;
+    sttt += t * t * t;
+    if (up) {
+      const double h = d.dot(*up);
+      sh += h;
+      sth += t * h;
+      shh += h * h;
+    }
+  }
+  const double n = static_cast<double>(points.size());
+  // c is the centroid, so sum t = sum h = 0 up to rounding; the sums are central moments.
+  const double var_t = stt / n - (st / n) * (st / n);
+  double sign = 0.0;
+  if (up) {
+    const double var_h = shh / n - (sh / n) * (sh / n);
+    const double cov = sth / n - (st / n) * (sh / n);
+    const double corr = var_t > 0.0 && var_h > 0.0 ? cov / std::sqrt(var_t * var_h) : 0.0;
+    if (std::abs(corr) >= kSignDecisive) sign = corr;
+  }
+  if (sign == 0.0 && var_t > 0.0) {
+    const double skew = (sttt / n) / std::pow(var_t, 1.5);
+    if (std::abs(skew) >= kSignDecisive) sign = skew;
+  }
+  if (sign == 0.0) {
+    Eigen::Index k;
+    a.cwiseAbs().maxCoeff(&k);
+    sign = a(k);
+  }
+  if (sign < 0.0) a = -a;
+}
+
+/// C = 1/N sum (p - c)(p - c)^T; axes = eigenvectors by descending eigenvalue; the major and
+/// middle axes oriented by OrientAxis, and minor = major x middle (right-handed).
+ObjectFrame ComputeObjectFrame(const std::vector<Eigen::Vector3f>& points, const std::optional<Eigen::Vector3d>& up) {
   ObjectFrame f;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : points) c += p.cast<double>();
@@ -267,11 +316,7 @@ ObjectFrame ComputeObjectFrame(const std::vector<Eigen::Vector3f>& points) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   Eigen::Matrix3d axes;
   for (int j = 0; j < 3; ++j) axes.col(j) = eig.eigenvectors().col(2 - j);
-  for (int j = 0; j < 2; ++j) {
-    Eigen::Index k;
-    axes.col(j).cwiseAbs().maxCoeff(&k);
-    if (axes(k, j) < 0.0) axes.col(j) = -axes.col(j);
-  }
+  for (int j = 0; j < 2; ++j) OrientAxis(points, c, up, axes.col(j));
   axes.col(2) = axes.col(0).cross(axes.col(1)).normalized();
   f.centroid = c;
   f.axes = axes;
@@ -393,7 +438,9 @@ absl::StatusOr<std::unique_ptr<PreparedCloud>> Preprocess(const PointCloud& inpu
   }
 
   // Step 7.
-  out->frame = ComputeObjectFrame(cloud.points);
+  std::optional<Eigen::Vector3d> up;
+  if (stats.table_plane) up = stats.table_plane->normal.normalized();
+  out->frame = ComputeObjectFrame(cloud.points, up);
   return out;
 }
 

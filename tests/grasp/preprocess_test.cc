@@ -205,6 +205,72 @@ TEST(PreprocessTest, ObjectFrameOfLongCylinderFollowsItsAxis) {
   EXPECT_GT(f.eigenvalues[0], 0.5 * height * height / 12);
 }
 
+// A hammer lying on a table: a handle along x and a taller head at +x, off-centre in y (a claw),
+// so that no axis is symmetric. Turned by `yaw` about the vertical through the origin.
+PointCloud HammerScene(double yaw, bool with_table) {
+  Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  X_WS.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  SurfaceOptions handle;
+  handle.num_points = 5000;
+  handle.seed = 4;
+  handle.X_CO = X_WS * Eigen::Translation3d(-0.01, 0.0, 0.013) *
+                Eigen::AngleAxisd(M_PI / 2.0, Eigen::Vector3d::UnitY());  // cylinder axis z -> x
+  PointCloud scene = testutil::SampleCylinder(0.012, 0.2, true, handle);
+  SurfaceOptions head;
+  head.num_points = 4000;
+  head.seed = 5;
+  head.X_CO = X_WS * Eigen::Translation3d(0.105, 0.015, 0.021);
+  testutil::AppendCloud(testutil::SampleBox({0.03, 0.09, 0.042}, head), &scene);
+  if (with_table) {
+    SurfaceOptions table;
+    table.num_points = 20000;
+    table.seed = 6;
+    table.X_CO = X_WS;
+    PointCloud t = testutil::SamplePlanePatch(0.6, table);
+    testutil::AppendCloud(scene, &t);
+    scene = std::move(t);
+  }
+  scene.viewpoint = {0.0f, 0.0f, 0.6f};
+  return scene;
+}
+
+// The object frame's signs follow the object, not the cloud's frame: relative_grasp_position
+// reads them, and a tool turned on the table must keep its head at the same end of the major
+// axis. With a table, the major axis points to the taller end (the head); without one the
+// frame is still turned with the object (the third-moment rule). The old rule (largest
+// component positive) flipped the major axis between yaw 0 and yaw pi.
+TEST(PreprocessTest, ObjectFrameTurnsWithTheObjectAboutTheVertical) {
+  for (const bool with_table : {true, false}) {
+    PreprocessOptions o;
+    o.remove_table_plane = with_table;
+    o.plane_distance_threshold_m = 0.004;
+    o.plane_weak_quantile = 0.0;
+    o.voxel_size_m = 0.0;
+    o.seed = 7;
+    const auto ref = Preprocess(HammerScene(0.0, with_table), o);
+    ASSERT_TRUE(ref.ok()) << ref.status();
+    const ObjectFrame& f0 = (*ref)->frame;
+    if (with_table) {
+      ASSERT_TRUE((*ref)->stats.table_plane.has_value());
+      EXPECT_GT(f0.axes(0, 0), 0.99) << "major toward the taller head (+x): " << f0.axes.col(0).transpose();
+    }
+    for (const double yaw : {1.0, 2.5, M_PI, 4.4, 6.0}) {
+      const auto r = Preprocess(HammerScene(yaw, with_table), o);
+      ASSERT_TRUE(r.ok()) << r.status();
+      const ObjectFrame& f = (*r)->frame;
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      for (int j = 0; j < 3; ++j) {
+        EXPECT_GT(f.axes.col(j).dot(R * f0.axes.col(j)), 0.99)
+            << "table " << with_table << " yaw " << yaw << " axis " << j << ": " << f.axes.col(j).transpose()
+            << " vs turned " << (R * f0.axes.col(j)).transpose();
+      }
+      EXPECT_LT((f.extent_min - f0.extent_min).cwiseAbs().maxCoeff(), 2e-3) << yaw;
+      EXPECT_LT((f.extent_max - f0.extent_max).cwiseAbs().maxCoeff(), 2e-3) << yaw;
+      EXPECT_NEAR(f.axes.determinant(), 1.0, 1e-9);
+    }
+  }
+}
+
 TEST(PreprocessTest, RemovesSyntheticTableUnderObject) {
   SurfaceOptions table_o;
   table_o.num_points = 20000;
