@@ -38,7 +38,9 @@ struct PreprocessOptions {
   int num_threads = 1;                    ///< > 1 splits normal estimation over threads (same output)
 };
 
-/// Object frame O from PCA of the prepared points.
+/// Object frame O from PCA of the prepared points. The axes' signs follow the object, not C
+/// (preprocess.cc, OrientAxis): toward where the object is taller above the removed table plane,
+/// else toward the long tail of the points, else the largest component in C positive.
 struct ObjectFrame {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();       ///< p_CO_C [m]
   Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();       ///< R_CO: columns major, middle, minor
