@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Issue 5's evaluation of the shipped models (graspctl eval, client/eval_command.h), by hand:
 #   1. a held-out data set: graspctl gen-data with seed 7 (the zoo's training data used 2026, so
-#      every object instance is new; eval checks the instance seeds against DATA_MANIFEST.json and GP_DATA_MANIFEST.json);
+#      every object instance is new; eval checks the instance seeds against DATA_MANIFEST.json and GP_DATA_MANIFEST.json),
+#      each object turned by a seeded yaw (--random-yaw, since 2026-12-24: a robot's objects do not
+#      all point one way; bench/README "True densities, turned objects, ...");
 #   2. graspd on models/zoo at $GRASPD_EVAL_ADDR (default 127.0.0.1:50061);
 #   3. graspctl eval -> bench/results/eval/{report.md, report.json, *.png}.
 # Usage: scripts/run-eval.sh [--small | --reduced] [DATA_DIR] [OUT_DIR]
@@ -30,7 +32,7 @@ objects=6
 suffix=42
 if [ $small = 1 ]; then suffix=-small; elif [ $reduced = 1 ]; then objects=3; suffix=21; fi
 objects="${GRASPD_EVAL_OBJECTS:-$objects}"
-data="${1:-${TMPDIR:-/tmp}/graspd-eval-data$suffix}"
+data="${1:-${TMPDIR:-/tmp}/graspd-eval-data$suffix$([ $small = 1 ] || echo -yaw)}"
 out="${2:-bench/results/eval$([ $small = 1 ] && echo -small)}"
 addr="${GRASPD_EVAL_ADDR:-127.0.0.1:50061}"
 bin="${GRASPD_EVAL_BIN:-}"
@@ -44,7 +46,7 @@ if [ ! -f "$data/manifest.json" ]; then
     $G gen-data --out "$data" --seed 99 --classes mug,glass,knife,bottle --objects 1 --views 1 --grasps 8 --trials 2 \
       --candidates 200 --quiet
   else
-    $G gen-data --out "$data" --seed 7 --objects $objects --views 2 --grasps 16 --trials 5 --quiet
+    $G gen-data --out "$data" --seed 7 --objects $objects --views 2 --grasps 16 --trials 5 --random-yaw --quiet
   fi
 fi
 log="$(mktemp "${TMPDIR:-/tmp}/graspd-eval.XXXXXX.log")"
